@@ -1,1 +1,35 @@
-fn main(){}
+//! Build and study tasks of aniso-dem, run as `cargo xtask <task>` (alias in .cargo/config.toml).
+//!
+//! - `contact`: the contact calculator (one query from flags, or JSON Lines on stdin with
+//!   `--batch`).
+
+use clap::{Parser, Subcommand};
+
+mod contact;
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "aniso-dem tasks")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Contact moduli (and later forces) for one query or a JSON Lines batch.
+    Contact(contact::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.task {
+        Task::Contact(args) => contact::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

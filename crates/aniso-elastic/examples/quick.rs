@@ -9,7 +9,11 @@ fn main() {
         for n in [DVec3::X, DVec3::Z, DVec3::new(1.0, 1.0, 1.0)] {
             let t = b.truncated_modulus(n, Quadrature::DEFAULT).unwrap();
             let a = b.adhoc(n).unwrap();
-            println!("{name:9} n = {n:?}: truncated {:.4} GPa, ad hoc {:.4} GPa", t / 1e9, a.e_star / 1e9);
+            println!(
+                "{name:9} n = {n:?}: truncated {:.4} GPa, ad hoc {:.4} GPa",
+                t / 1e9,
+                a.e_star / 1e9
+            );
         }
     }
 }

@@ -6,21 +6,37 @@ pub enum ElasticError {
     #[error("elastic constant {entry} is not finite ({value})")]
     NonFinite { entry: String, value: f64 },
     #[error("stiffness matrix is not symmetric: C{i}{j} = {cij:e} Pa but C{j}{i} = {cji:e} Pa")]
-    Asymmetric { i: usize, j: usize, cij: f64, cji: f64 },
+    Asymmetric {
+        i: usize,
+        j: usize,
+        cij: f64,
+        cji: f64,
+    },
     #[error(
         "stiffness matrix is not positive definite (Born stability fails): smallest eigenvalue \
          {min_eigenvalue:.6e} Pa, largest {max_eigenvalue:.6e} Pa"
     )]
-    NotPositiveDefinite { min_eigenvalue: f64, max_eigenvalue: f64 },
+    NotPositiveDefinite {
+        min_eigenvalue: f64,
+        max_eigenvalue: f64,
+    },
     #[error("invalid isotropic constants E = {e:e} Pa, nu = {nu} (need E > 0 and -1 < nu < 0.5)")]
     InvalidIsotropic { e: f64, nu: f64 },
     #[error("{symmetry} symmetry needs the constant {name}, which is missing")]
-    MissingConstant { symmetry: &'static str, name: String },
+    MissingConstant {
+        symmetry: &'static str,
+        name: String,
+    },
     #[error(
         "constant {name} = {given} GPa contradicts {symmetry} symmetry, which requires \
          {name} = {expected} GPa"
     )]
-    Contradiction { symmetry: &'static str, name: String, given: f64, expected: f64 },
+    Contradiction {
+        symmetry: &'static str,
+        name: String,
+        given: f64,
+        expected: f64,
+    },
     #[error("unknown elastic constant {0:?} (expected C11 … C66 with i <= j)")]
     UnknownConstant(String),
     #[error("unknown crystal symmetry {0:?} (expected isotropic, cubic, hexagonal, trigonal, tetragonal, orthorhombic, monoclinic or triclinic)")]
@@ -32,7 +48,16 @@ pub enum ElasticError {
     #[error("invalid quadrature: {0}")]
     InvalidQuadrature(String),
     #[error("material {source_name}: {message}")]
-    Material { source_name: String, message: String },
-    #[error("unknown material {name:?}: not a built-in ({builtins}) and not a readable file ({io})")]
-    UnknownMaterial { name: String, builtins: String, io: String },
+    Material {
+        source_name: String,
+        message: String,
+    },
+    #[error(
+        "unknown material {name:?}: not a built-in ({builtins}) and not a readable file ({io})"
+    )]
+    UnknownMaterial {
+        name: String,
+        builtins: String,
+        io: String,
+    },
 }

@@ -38,10 +38,16 @@ pub struct Quadrature {
 impl Quadrature {
     /// The default, from the measured convergence study (docs/green-convergence.md): relative error
     /// of Ẽ* below 1e-11 for iron, quartz and zirconia in random directions.
-    pub const DEFAULT: Quadrature = Quadrature { n_theta: 24, n_gamma: 24 };
+    pub const DEFAULT: Quadrature = Quadrature {
+        n_theta: 24,
+        n_gamma: 24,
+    };
 
     /// A reference rule far beyond convergence, for tests.
-    pub const REFERENCE: Quadrature = Quadrature { n_theta: 128, n_gamma: 128 };
+    pub const REFERENCE: Quadrature = Quadrature {
+        n_theta: 128,
+        n_gamma: 128,
+    };
 
     /// A quadrature with at least 4 points in each angle (and at most 100 000).
     pub fn new(n_theta: usize, n_gamma: usize) -> Result<Self, ElasticError> {
@@ -90,7 +96,11 @@ impl ContactBasis {
             ));
         }
         let x = xp.normalize();
-        Ok(Self { x, y: x.cross(n), n })
+        Ok(Self {
+            x,
+            y: x.cross(n),
+            n,
+        })
     }
 
     /// A basis with normal `n` and a deterministic tangent axis (any choice: the truncated law
@@ -128,30 +138,34 @@ pub struct HalfSpace {
 
 impl HalfSpace {
     pub fn new(stiffness: &Stiffness) -> Self {
-        Self { c: stiffness.tensor() }
+        Self {
+            c: stiffness.tensor(),
+        }
     }
 
     /// The Barnett–Lothe tensor L(t) = G(t)/(2π) for the direction t = p × q, from the trapezoid
     /// rule with `n_gamma` points over γ ∈ [0, π), where (p, q) is an orthonormal basis of the plane
     /// perpendicular to t (eq 61 takes p = (sin θ, −cos θ, 0)ˣ and q = −e_z).
+    ///
+    /// With r = cos γ p + sin γ q and s = −sin γ p + cos γ q the three matrices of eq 23 are
+    /// quadratic in (cos γ, sin γ) over {pp}, {pq}, {qq}; the mean of {rr} over a period is
+    /// exactly ({pp} + {qq})/2, so only {rs}{ss}⁻¹{sr} is summed.
     pub fn barnett_lothe_l(&self, p: DVec3, q: DVec3, n_gamma: usize) -> DMat3 {
         let a = ab_matrix(&self.c, p, p);
         let b = ab_matrix(&self.c, p, q);
         let d = ab_matrix(&self.c, q, q);
-        let bt = b.transpose();
-        let bsym = b + bt;
-        let mut sum = DMat3::ZERO;
         let dg = std::f64::consts::PI / n_gamma as f64;
-        for k in 0..n_gamma {
-            let (s, c) = (k as f64 * dg).sin_cos();
-            let (cc, ss, cs) = (c * c, s * s, c * s);
-            // r = c p + s q, s' = −s p + c q.
-            let rr = a * cc + bsym * cs + d * ss;
-            let sps = a * ss - bsym * cs + d * cc;
-            let rs = (d - a) * cs + b * cc - bt * ss;
-            sum += rr - rs * sps.inverse() * rs.transpose();
+        let mut acc = Sym3::ZERO;
+        // (cos γ, sin γ) by exact rotation steps from γ = 0: no transcendental call in the loop;
+        // the accumulated rounding is below 1e-15 · n_gamma.
+        let (sd, cd) = dg.sin_cos();
+        let (mut c, mut s) = (1.0_f64, 0.0_f64);
+        for _ in 0..n_gamma {
+            acc.add_assign(&rs_ss_inv_sr(&a, &b, &d, c * c, s * s, c * s));
+            (c, s) = (c * cd - s * sd, s * cd + c * sd);
         }
-        sum * (1.0 / n_gamma as f64)
+        let mean_rr = (a + d) * 0.5;
+        mean_rr - acc.to_mat() * (1.0 / n_gamma as f64)
     }
 
     /// h(θ; 0) of eq 25 at one angle θ (rad) from the basis x axis towards y.
@@ -164,7 +178,9 @@ impl HalfSpace {
 
     /// h(θ_j; 0) at the quadrature's θ samples θ_j = jπ/N_θ (units 1/Pa).
     pub fn h_samples(&self, basis: &ContactBasis, quad: Quadrature) -> Vec<f64> {
-        quad.thetas().map(|t| self.h(basis, t, quad.n_gamma)).collect()
+        quad.thetas()
+            .map(|t| self.h(basis, t, quad.n_gamma))
+            .collect()
     }
 
     /// The constant Fourier term a₀ = (1/π)∫₀^π h(θ) dθ (1/Pa), independent of the tangent axes.
@@ -181,4 +197,71 @@ impl HalfSpace {
     pub fn tensor(&self) -> &Tensor4 {
         &self.c
     }
+}
+
+/// A symmetric 3 × 3 matrix stored as (xx, yy, zz, yz, xz, xy).
+#[derive(Clone, Copy, Debug)]
+struct Sym3([f64; 6]);
+
+impl Sym3 {
+    const ZERO: Sym3 = Sym3([0.0; 6]);
+
+    #[inline(always)]
+    fn add_assign(&mut self, o: &Sym3) {
+        for (a, b) in self.0.iter_mut().zip(o.0) {
+            *a += b;
+        }
+    }
+
+    fn to_mat(self) -> DMat3 {
+        let [xx, yy, zz, yz, xz, xy] = self.0;
+        DMat3::from_cols_array(&[xx, xy, xz, xy, yy, yz, xz, yz, zz])
+    }
+}
+
+/// {rs}{ss}⁻¹{sr} at one γ, given {pp} = a, {pq} = b, {qq} = d and cos², sin², cos·sin of γ.
+/// Written out on plain arrays (the adjugate of the symmetric {ss}) because it is the innermost
+/// loop of every modulus evaluation.
+#[inline(always)]
+fn rs_ss_inv_sr(a: &DMat3, b: &DMat3, d: &DMat3, cc: f64, ss: f64, cs: f64) -> Sym3 {
+    let a = a.to_cols_array_2d();
+    let b = b.to_cols_array_2d();
+    let d = d.to_cols_array_2d();
+    // m[col][row]; {ss} = ss a − cs (b + bᵀ) + cc d (symmetric).
+    let t = |i: usize, j: usize| ss * a[j][i] - cs * (b[j][i] + b[i][j]) + cc * d[j][i];
+    let (t00, t11, t22, t12, t02, t01) = (t(0, 0), t(1, 1), t(2, 2), t(1, 2), t(0, 2), t(0, 1));
+    // Adjugate of {ss} (symmetric).
+    let c00 = t11 * t22 - t12 * t12;
+    let c11 = t00 * t22 - t02 * t02;
+    let c22 = t00 * t11 - t01 * t01;
+    let c12 = t01 * t02 - t00 * t12;
+    let c02 = t01 * t12 - t11 * t02;
+    let c01 = t02 * t12 - t01 * t22;
+    let det = t00 * c00 + t01 * c01 + t02 * c02;
+    let inv_det = 1.0 / det;
+    // {rs} = cs (d − a) + cc b − ss bᵀ, element (i, j).
+    let r = |i: usize, j: usize| cs * (d[j][i] - a[j][i]) + cc * b[j][i] - ss * b[i][j];
+    let rm = [
+        [r(0, 0), r(0, 1), r(0, 2)],
+        [r(1, 0), r(1, 1), r(1, 2)],
+        [r(2, 0), r(2, 1), r(2, 2)],
+    ];
+    // X = {rs} adj({ss}), row by row.
+    let x: [[f64; 3]; 3] = std::array::from_fn(|i| {
+        let ri = rm[i];
+        [
+            ri[0] * c00 + ri[1] * c01 + ri[2] * c02,
+            ri[0] * c01 + ri[1] * c11 + ri[2] * c12,
+            ri[0] * c02 + ri[1] * c12 + ri[2] * c22,
+        ]
+    });
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    Sym3([
+        dot(x[0], rm[0]) * inv_det,
+        dot(x[1], rm[1]) * inv_det,
+        dot(x[2], rm[2]) * inv_det,
+        dot(x[1], rm[2]) * inv_det,
+        dot(x[0], rm[2]) * inv_det,
+        dot(x[0], rm[1]) * inv_det,
+    ])
 }

@@ -92,7 +92,9 @@ impl Material {
                 let (a, b) = parse_constant_name(k).map_err(|e| err(e.to_string()))?;
                 given.push((a, b, v));
             }
-            symmetry.build(&given, 1e9).map_err(|e| err(e.to_string()))?
+            symmetry
+                .build(&given, 1e9)
+                .map_err(|e| err(e.to_string()))?
         };
         Ok(Material {
             name: file.name,
@@ -178,13 +180,16 @@ mod tests {
 
     #[test]
     fn contradiction_and_missing_constants_are_errors() {
-        let bad = "name='x'\nsymmetry='cubic'\n[constants_gpa]\nC11=200\nC12=100\nC44=80\nC22=210\n";
+        let bad =
+            "name='x'\nsymmetry='cubic'\n[constants_gpa]\nC11=200\nC12=100\nC44=80\nC22=210\n";
         let e = Material::from_toml_str(bad, "t").unwrap_err().to_string();
         assert!(e.contains("C22") && e.contains("contradicts"), "{e}");
         let ok = "name='x'\nsymmetry='cubic'\n[constants_gpa]\nC11=200\nC12=100\nC44=80\nC22=200\n";
         assert!(Material::from_toml_str(ok, "t").is_ok());
         let missing = "name='x'\nsymmetry='hexagonal'\n[constants_gpa]\nC11=200\nC12=100\nC44=80\n";
-        let e = Material::from_toml_str(missing, "t").unwrap_err().to_string();
+        let e = Material::from_toml_str(missing, "t")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("C13") && e.contains("missing"), "{e}");
         let lower = "name='x'\nsymmetry='cubic'\n[constants_gpa]\nC11=200\nC21=100\nC44=80\n";
         let e = Material::from_toml_str(lower, "t").unwrap_err().to_string();

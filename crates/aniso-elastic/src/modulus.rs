@@ -68,7 +68,11 @@ pub fn adhoc_from_compliance(s: &Tensor4, n: DVec3) -> AdHoc {
     let young_n = 1.0 / s_nnnn;
     let eps_t = 0.5 * (s_kknn - s_nnnn);
     let poisson_n = -eps_t / s_nnnn;
-    AdHoc { young_n, poisson_n, e_star: young_n / (1.0 - poisson_n * poisson_n) }
+    AdHoc {
+        young_n,
+        poisson_n,
+        e_star: young_n / (1.0 - poisson_n * poisson_n),
+    }
 }
 
 /// The elastic body data needed for its contact moduli: stiffness and compliance in dense form.
@@ -80,7 +84,10 @@ pub struct Body {
 
 impl Body {
     pub fn new(stiffness: &Stiffness) -> Self {
-        Self { half_space: HalfSpace::new(stiffness), compliance: stiffness.compliance_tensor() }
+        Self {
+            half_space: HalfSpace::new(stiffness),
+            compliance: stiffness.compliance_tensor(),
+        }
     }
 
     /// The half-space whose Green's function this body uses.

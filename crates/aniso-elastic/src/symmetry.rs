@@ -56,17 +56,19 @@ impl Symmetry {
 
     /// Parses a class name (case-insensitive; "transversely_isotropic" is an alias of hexagonal).
     pub fn parse(s: &str) -> Result<Self, ElasticError> {
-        Ok(match s.to_ascii_lowercase().replace([' ', '-'], "_").as_str() {
-            "isotropic" => Symmetry::Isotropic,
-            "cubic" => Symmetry::Cubic,
-            "hexagonal" | "transversely_isotropic" => Symmetry::Hexagonal,
-            "trigonal" => Symmetry::Trigonal,
-            "tetragonal" => Symmetry::Tetragonal,
-            "orthorhombic" => Symmetry::Orthorhombic,
-            "monoclinic" => Symmetry::Monoclinic,
-            "triclinic" => Symmetry::Triclinic,
-            _ => return Err(ElasticError::UnknownSymmetry(s.to_string())),
-        })
+        Ok(
+            match s.to_ascii_lowercase().replace([' ', '-'], "_").as_str() {
+                "isotropic" => Symmetry::Isotropic,
+                "cubic" => Symmetry::Cubic,
+                "hexagonal" | "transversely_isotropic" => Symmetry::Hexagonal,
+                "trigonal" => Symmetry::Trigonal,
+                "tetragonal" => Symmetry::Tetragonal,
+                "orthorhombic" => Symmetry::Orthorhombic,
+                "monoclinic" => Symmetry::Monoclinic,
+                "triclinic" => Symmetry::Triclinic,
+                _ => return Err(ElasticError::UnknownSymmetry(s.to_string())),
+            },
+        )
     }
 
     /// The independent constants of the class, as (a, b) 1-based Voigt pairs with a ≤ b.
@@ -141,7 +143,10 @@ impl Symmetry {
                 return Err(ElasticError::UnknownConstant(format!("C{a}{b}")));
             }
             if !v.is_finite() {
-                return Err(ElasticError::NonFinite { entry: format!("C{a}{b}"), value: v });
+                return Err(ElasticError::NonFinite {
+                    entry: format!("C{a}{b}"),
+                    value: v,
+                });
             }
             if value[a][b].is_some() {
                 return Err(ElasticError::Material {
@@ -206,9 +211,21 @@ impl Stiffness {
     }
 
     /// Hexagonal / transversely isotropic about X3 (Pa); C66 = (C11 − C12)/2.
-    pub fn hexagonal(c11: f64, c33: f64, c44: f64, c12: f64, c13: f64) -> Result<Self, ElasticError> {
+    pub fn hexagonal(
+        c11: f64,
+        c33: f64,
+        c44: f64,
+        c12: f64,
+        c13: f64,
+    ) -> Result<Self, ElasticError> {
         Symmetry::Hexagonal.build(
-            &[(1, 1, c11), (3, 3, c33), (4, 4, c44), (1, 2, c12), (1, 3, c13)],
+            &[
+                (1, 1, c11),
+                (3, 3, c33),
+                (4, 4, c44),
+                (1, 2, c12),
+                (1, 3, c13),
+            ],
             1.0,
         )
     }
@@ -223,7 +240,14 @@ impl Stiffness {
         c14: f64,
     ) -> Result<Self, ElasticError> {
         Symmetry::Trigonal.build(
-            &[(1, 1, c11), (3, 3, c33), (4, 4, c44), (1, 2, c12), (1, 3, c13), (1, 4, c14)],
+            &[
+                (1, 1, c11),
+                (3, 3, c33),
+                (4, 4, c44),
+                (1, 2, c12),
+                (1, 3, c13),
+                (1, 4, c14),
+            ],
             1.0,
         )
     }
@@ -238,14 +262,31 @@ impl Stiffness {
         c13: f64,
     ) -> Result<Self, ElasticError> {
         Symmetry::Tetragonal.build(
-            &[(1, 1, c11), (3, 3, c33), (4, 4, c44), (6, 6, c66), (1, 2, c12), (1, 3, c13)],
+            &[
+                (1, 1, c11),
+                (3, 3, c33),
+                (4, 4, c44),
+                (6, 6, c66),
+                (1, 2, c12),
+                (1, 3, c13),
+            ],
             1.0,
         )
     }
 
     /// Orthorhombic (Pa): `[C11, C22, C33, C44, C55, C66, C12, C13, C23]`.
     pub fn orthorhombic(c: [f64; 9]) -> Result<Self, ElasticError> {
-        let idx = [(1, 1), (2, 2), (3, 3), (4, 4), (5, 5), (6, 6), (1, 2), (1, 3), (2, 3)];
+        let idx = [
+            (1, 1),
+            (2, 2),
+            (3, 3),
+            (4, 4),
+            (5, 5),
+            (6, 6),
+            (1, 2),
+            (1, 3),
+            (2, 3),
+        ];
         let given: Vec<_> = idx.iter().zip(c).map(|(&(a, b), v)| (a, b, v)).collect();
         Symmetry::Orthorhombic.build(&given, 1.0)
     }
@@ -253,8 +294,22 @@ impl Stiffness {
     /// Monoclinic with unique axis X2 (Pa): the orthorhombic nine followed by
     /// `[C15, C25, C35, C46]`.
     pub fn monoclinic(ortho: [f64; 9], c15_c25_c35_c46: [f64; 4]) -> Result<Self, ElasticError> {
-        let idx = [(1, 1), (2, 2), (3, 3), (4, 4), (5, 5), (6, 6), (1, 2), (1, 3), (2, 3)];
-        let mut given: Vec<_> = idx.iter().zip(ortho).map(|(&(a, b), v)| (a, b, v)).collect();
+        let idx = [
+            (1, 1),
+            (2, 2),
+            (3, 3),
+            (4, 4),
+            (5, 5),
+            (6, 6),
+            (1, 2),
+            (1, 3),
+            (2, 3),
+        ];
+        let mut given: Vec<_> = idx
+            .iter()
+            .zip(ortho)
+            .map(|(&(a, b), v)| (a, b, v))
+            .collect();
         for (&(a, b), v) in [(1, 5), (2, 5), (3, 5), (4, 6)].iter().zip(c15_c25_c35_c46) {
             given.push((a, b, v));
         }

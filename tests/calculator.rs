@@ -1,0 +1,73 @@
+//! End-to-end tests of `cargo xtask contact`: JSON Lines in, one answer per line out, in order,
+//! errors reported per line and in the exit code.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn run_batch(input: &str) -> (Vec<serde_json::Value>, bool) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(["contact", "--batch"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("xtask runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let lines = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("every output line is JSON"))
+        .collect();
+    (lines, out.status.success())
+}
+
+fn data(name: &str) -> String {
+    format!("{}/../tests/data/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn isotropic_toml_gives_plane_strain_modulus_for_both_laws() {
+    let glass = data("isotropic-glass.toml");
+    let input = format!(
+        "{{\"material\":\"{glass}\",\"normal\":[1,2,3]}}\n{{\"material\":\"{glass}\",\"alpha\":1.0,\"beta\":2.0,\"law\":\"adhoc\"}}\n"
+    );
+    let (out, ok) = run_batch(&input);
+    assert!(ok);
+    let expect = 70e9 / (1.0 - 0.22f64 * 0.22);
+    for v in &out {
+        let e = v["e_star_pa"].as_f64().unwrap();
+        assert!(((e - expect) / expect).abs() < 1e-12, "{v}");
+    }
+    assert!((out[1]["poisson_n"].as_f64().unwrap() - 0.22).abs() < 1e-12);
+}
+
+#[test]
+fn composite_of_two_bodies_is_eq_40_and_errors_stay_in_order() {
+    let q = data("quartz-paper.toml");
+    let input = format!(
+        "{{\"material\":\"iron\",\"normal\":[0,0,1]}}\n\
+         not json\n\
+         {{\"material\":\"iron\",\"normal\":[0,0,1],\"body2\":{{\"material\":\"{q}\",\"normal\":[0,0,-1]}}}}\n\
+         {{\"material\":\"iron\",\"normal\":[0,0,0]}}\n\
+         {{\"material\":\"iron\",\"normal\":[1,0,0],\"law\":\"exactish\"}}\n"
+    );
+    let (out, ok) = run_batch(&input);
+    assert!(!ok, "a failed query makes the exit code non-zero");
+    assert_eq!(out.len(), 5);
+    assert!(out[1]["error"].as_str().unwrap().contains("line 2"));
+    assert!(out[3]["error"].as_str().unwrap().contains("zero vector"));
+    assert!(out[4]["error"].as_str().unwrap().contains("unknown law"));
+    let e1 = out[2]["e_star_body1_pa"].as_f64().unwrap();
+    let e2 = out[2]["e_star_body2_pa"].as_f64().unwrap();
+    let ec = out[2]["e_star_pa"].as_f64().unwrap();
+    assert!((ec - 1.0 / (1.0 / e1 + 1.0 / e2)).abs() < 1e-6 * ec);
+    // Body 1 alone against a rigid flat: iron along [001], published node 215.6671 GPa
+    // (../shared/reference/published-moduli.json).
+    assert!((out[0]["e_star_pa"].as_f64().unwrap() / 1e9 - 215.6671).abs() < 1e-4);
+    assert_eq!(out[0]["e_star_pa"], out[2]["e_star_body1_pa"]);
+}
