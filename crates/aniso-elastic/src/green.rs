@@ -37,7 +37,7 @@ pub struct Quadrature {
 
 impl Quadrature {
     /// The default, from the measured convergence study (docs/green-convergence.md): relative error
-    /// of Ẽ* below 1e-11 for iron, quartz and zirconia in random directions.
+    /// of Ẽ* below 1e-10 (at most 8e-11) for iron, quartz and zirconia in random directions.
     pub const DEFAULT: Quadrature = Quadrature {
         n_theta: 24,
         n_gamma: 24,
