@@ -71,3 +71,32 @@ fn composite_of_two_bodies_is_eq_40_and_errors_stay_in_order() {
     assert!((out[0]["e_star_pa"].as_f64().unwrap() / 1e9 - 215.6671).abs() < 1e-4);
     assert_eq!(out[0]["e_star_pa"], out[2]["e_star_body1_pa"]);
 }
+
+#[test]
+fn forces_for_every_law_and_exact_law_needs_its_axes() {
+    let glass = data("isotropic-glass.toml");
+    let (m, n, delta) = (1e6_f64, 1e6_f64, 1e-7_f64);
+    let input = format!(
+        "{{\"material\":\"{glass}\",\"normal\":[0,0,1],\"law\":\"exact\",\"m\":{m},\"n\":{n},\"delta\":{delta}}}\n\
+         {{\"material\":\"{glass}\",\"normal\":[0,0,1],\"law\":\"truncated\",\"m\":{m},\"n\":{n},\"delta\":{delta}}}\n\
+         {{\"material\":\"zirconia\",\"alpha\":0.3,\"beta\":0.4,\"law\":\"exact\",\"m\":1e6,\"n\":2e6,\"delta\":1e-7,\"body2\":{{\"material\":\"quartz\",\"normal\":[0,0,1]}}}}\n\
+         {{\"material\":\"zirconia\",\"alpha\":0.3,\"beta\":0.4,\"law\":\"exact\",\"m\":1e6,\"n\":2e6,\"delta\":1e-7}}\n\
+         {{\"material\":\"zirconia\",\"alpha\":0.3,\"beta\":0.4,\"law\":\"exact\",\"m\":1e6,\"n\":2e6}}\n"
+    );
+    let (out, ok) = run_batch(&input);
+    assert!(!ok);
+    // Hertz, eq 20: F = 4/3 E* R^½ δ^{3/2} with R = 1/(2M) against a rigid flat.
+    let e_star = 70e9 / (1.0 - 0.22f64 * 0.22);
+    let hertz = 4.0 / 3.0 * e_star * (0.5 / m).sqrt() * delta.powf(1.5);
+    for v in &out[..2] {
+        let f = v["force_n"].as_f64().unwrap();
+        assert!(((f - hertz) / hertz).abs() < 1e-12, "{v}");
+        assert!(v["eccentricity"].as_f64().unwrap() < 1e-12);
+    }
+    assert_eq!(out[0]["phi_determined"], false);
+    assert!(out[2]["error"].as_str().unwrap().contains("body2.gap_x"));
+    assert!(out[3]["residual"].as_f64().unwrap() < 1e-9);
+    let phi = out[3]["phi_rad"].as_f64().unwrap();
+    assert!((-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2).contains(&phi));
+    assert!(out[4]["error"].as_str().unwrap().contains("delta"));
+}

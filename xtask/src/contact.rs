@@ -5,18 +5,30 @@
 //! - `material`: built-in name or path to a material TOML file;
 //! - `normal`: `[x, y, z]` in body 1's crystal frame (normalised here), or `alpha`, `beta` (rad,
 //!   eq 35a);
-//! - `law`: `"truncated"` (default) or `"adhoc"`;
-//! - `body2`: `"rigid"` (default) or `{"material": …, "normal": [x, y, z]}` with the same physical
-//!   normal (from body 1 to body 2) in body 2's crystal frame (or `alpha`, `beta`).
+//! - `law`: `"truncated"` (default), `"adhoc"` or `"exact"`;
+//! - `m`, `n`: gap coefficients M ≤ N of eq 2 (1/m), and `delta`: the overlap (m) — with these the
+//!   answer includes the force; the exact law needs them;
+//! - `gap_x`: the gap's x axis (curvature M) `[x, y, z]` in body 1's crystal frame, projected on the
+//!   tangent plane and normalised. Default with `alpha`/`beta`: e_α = (−sin α, cos α, 0), so that
+//!   y = x × n = e_β = (cos α cos β, sin α cos β, −sin β). With `normal` and no `gap_x` the exact
+//!   law needs M = N and a rigid body 2, and φ is then measured from an arbitrary tangent axis;
+//! - `body2`: `"rigid"` (default) or `{"material": …, "normal": [x, y, z], "gap_x": [x, y, z]}`,
+//!   the same physical directions (normal from body 1 to body 2) in body 2's crystal frame
+//!   (`gap_x` is required there for the exact law).
 //!
-//! Output: `law`, `e_star_pa` (composite, eq 40), `e_star_body1_pa`, `e_star_body2_pa` (if
-//! elastic), and for the ad hoc law `young_n_pa`, `poisson_n` (body 1). A bad query gets
+//! Output: `law`, `e_star_pa` (composite, eq 40; not for the exact law), `e_star_body1_pa`,
+//! `e_star_body2_pa` (if elastic), for the ad hoc law `young_n_pa`, `poisson_n` (body 1); with a
+//! gap and overlap `force_n`, `eccentricity`, `phi_rad` (major axis from x towards y, in
+//! [−π/2, π/2)), `a1_m`, `a2_m`, `p0_pa`, `stiffness_n_per_m`; for the exact law also `residual`
+//! (largest relative residual of eqs 32a–d) and `phi_determined`. A bad query gets
 //! `{"error": "..."}`; the exit code is 1 if any query failed.
 
 use std::io::{BufRead, Write};
 
-use aniso_elastic::{Body, Material, Quadrature};
+use aniso_elastic::modulus::polar_axes;
+use aniso_elastic::{Body, ContactBasis, HalfSpace, Material, Quadrature};
 use anyhow::{anyhow, bail, Context, Result};
+use contact_exact::{elliptic_hertz, exact_law, ContactBody, ExactSettings, Gap};
 use glam::DVec3;
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
@@ -37,9 +49,21 @@ pub struct Args {
     alpha: Option<f64>,
     #[arg(long, allow_negative_numbers = true)]
     beta: Option<f64>,
-    /// truncated | adhoc.
+    /// truncated | adhoc | exact.
     #[arg(long, default_value = "truncated")]
     law: String,
+    /// Gap coefficient M (1/m).
+    #[arg(long)]
+    m: Option<f64>,
+    /// Gap coefficient N ≥ M (1/m).
+    #[arg(long)]
+    n: Option<f64>,
+    /// Overlap δ (m).
+    #[arg(long)]
+    delta: Option<f64>,
+    /// Gap x axis in body 1's crystal frame, "x,y,z".
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    gap_x: Option<[f64; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -52,6 +76,10 @@ struct Query {
     #[serde(default = "default_law")]
     law: String,
     body2: Option<Value>,
+    m: Option<f64>,
+    n: Option<f64>,
+    delta: Option<f64>,
+    gap_x: Option<[f64; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -61,6 +89,7 @@ struct Body2 {
     normal: Option<[f64; 3]>,
     alpha: Option<f64>,
     beta: Option<f64>,
+    gap_x: Option<[f64; 3]>,
 }
 
 fn default_law() -> String {
@@ -100,6 +129,14 @@ pub fn run(args: Args) -> Result<std::process::ExitCode> {
         if let Some(b) = args.beta {
             q["beta"] = json!(b);
         }
+        for (k, v) in [("m", args.m), ("n", args.n), ("delta", args.delta)] {
+            if let Some(v) = v {
+                q[k] = json!(v);
+            }
+        }
+        if let Some(x) = args.gap_x {
+            q["gap_x"] = json!(x);
+        }
         let answer = match answer_line(&q.to_string()) {
             Ok(v) => v,
             Err(e) => {
@@ -136,22 +173,94 @@ fn direction(normal: Option<[f64; 3]>, alpha: Option<f64>, beta: Option<f64>) ->
     Ok(aniso_elastic::green::unit(n)?)
 }
 
+/// The contact frame of one body: normal, and gap x axis (given, or e_α from the angles).
+fn basis(
+    n: DVec3,
+    gap_x: Option<[f64; 3]>,
+    alpha: Option<f64>,
+    beta: Option<f64>,
+) -> Result<Option<ContactBasis>> {
+    Ok(match (gap_x, alpha, beta) {
+        (Some(x), _, _) => Some(ContactBasis::new(n, DVec3::from_array(x))?),
+        (None, Some(a), Some(b)) => Some(ContactBasis::new(n, polar_axes(a, b).0)?),
+        _ => None,
+    })
+}
+
+struct Side {
+    stiffness: aniso_elastic::Stiffness,
+    normal: DVec3,
+    basis: Option<ContactBasis>,
+}
+
 fn answer_line(line: &str) -> Result<Value> {
     let q: Query = serde_json::from_str(line).context("malformed query")?;
     let n1 = direction(q.normal, q.alpha, q.beta)?;
-    let m1 = Material::resolve(&q.material)?;
-    let body1 = Body::new(&m1.stiffness);
-    let body2 = match &q.body2 {
+    let side1 = Side {
+        stiffness: Material::resolve(&q.material)?.stiffness,
+        normal: n1,
+        basis: basis(n1, q.gap_x, q.alpha, q.beta)?,
+    };
+    let side2 = match &q.body2 {
         None => None,
         Some(Value::String(s)) if s == "rigid" => None,
         Some(v @ Value::Object(_)) => {
             let b: Body2 = serde_json::from_value(v.clone()).context("malformed body2")?;
             let n2 = direction(b.normal, b.alpha, b.beta)?;
-            Some((Body::new(&Material::resolve(&b.material)?.stiffness), n2))
+            Some(Side {
+                stiffness: Material::resolve(&b.material)?.stiffness,
+                normal: n2,
+                basis: match b.gap_x {
+                    Some(x) => Some(ContactBasis::new(n2, DVec3::from_array(x))?),
+                    None => None,
+                },
+            })
         }
         Some(other) => bail!("body2 must be \"rigid\" or an object, got {other}"),
     };
+    let gap = match (q.m, q.n) {
+        (Some(m), Some(n)) => Some(Gap::new(m, n)?),
+        (None, None) => None,
+        _ => bail!("give both gap coefficients `m` and `n` (1/m), or neither"),
+    };
+    if gap.is_some() != q.delta.is_some() {
+        bail!("a force needs the gap (`m`, `n`) and the overlap `delta` together");
+    }
     let mut out = Map::new();
+    out.insert("law".into(), json!(q.law));
+    if q.law == "exact" {
+        let (gap, delta) = match (gap, q.delta) {
+            (Some(g), Some(d)) => (g, d),
+            _ => bail!("the exact law needs `m`, `n` (1/m) and `delta` (m)"),
+        };
+        let hs1 = HalfSpace::new(&side1.stiffness);
+        let b1 = match side1.basis {
+            Some(b) => b,
+            None if gap.is_circular() && side2.is_none() => ContactBasis::from_normal(n1)?,
+            None => bail!(
+                "the exact law needs `gap_x` (or `alpha`/`beta`) for an elliptic gap or two bodies"
+            ),
+        };
+        let hs2 = side2.as_ref().map(|s| HalfSpace::new(&s.stiffness));
+        let mut bodies = vec![ContactBody {
+            half_space: &hs1,
+            basis: b1,
+        }];
+        if let (Some(s2), Some(hs2)) = (&side2, &hs2) {
+            let b2 = s2.basis.ok_or_else(|| anyhow!("the exact law needs body2.gap_x: body 1's gap x axis in body 2's crystal frame"))?;
+            bodies.push(ContactBody {
+                half_space: hs2,
+                basis: b2,
+            });
+        }
+        let ex = exact_law(&bodies, gap, delta, ExactSettings::default())?;
+        contact_fields(&mut out, &ex.contact);
+        out.insert("residual".into(), json!(ex.residual));
+        out.insert("phi_determined".into(), json!(ex.phi_determined));
+        return Ok(Value::Object(out));
+    }
+    let body1 = Body::new(&side1.stiffness);
+    let body2 = side2.as_ref().map(|s| (Body::new(&s.stiffness), s.normal));
     let quad = Quadrature::DEFAULT;
     let (e1, e2) = match q.law.as_str() {
         "truncated" => (
@@ -173,16 +282,26 @@ fn answer_line(line: &str) -> Result<Value> {
                     .transpose()?,
             )
         }
-        other => bail!("unknown law {other:?} (expected \"truncated\" or \"adhoc\")"),
+        other => bail!("unknown law {other:?} (expected \"truncated\", \"adhoc\" or \"exact\")"),
     };
-    out.insert("law".into(), json!(q.law));
-    out.insert(
-        "e_star_pa".into(),
-        json!(aniso_elastic::modulus::composite_modulus(e1, e2)),
-    );
+    let e_star = aniso_elastic::modulus::composite_modulus(e1, e2);
+    out.insert("e_star_pa".into(), json!(e_star));
     out.insert("e_star_body1_pa".into(), json!(e1));
     if let Some(e2) = e2 {
         out.insert("e_star_body2_pa".into(), json!(e2));
     }
+    if let (Some(gap), Some(delta)) = (gap, q.delta) {
+        contact_fields(&mut out, &elliptic_hertz(e_star, gap, delta)?);
+    }
     Ok(Value::Object(out))
+}
+
+fn contact_fields(out: &mut Map<String, Value>, c: &contact_exact::EllipticContact) {
+    out.insert("force_n".into(), json!(c.force));
+    out.insert("eccentricity".into(), json!(c.e));
+    out.insert("phi_rad".into(), json!(c.phi));
+    out.insert("a1_m".into(), json!(c.a1));
+    out.insert("a2_m".into(), json!(c.a2));
+    out.insert("p0_pa".into(), json!(c.p0));
+    out.insert("stiffness_n_per_m".into(), json!(c.stiffness));
 }
