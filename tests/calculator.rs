@@ -100,3 +100,48 @@ fn forces_for_every_law_and_exact_law_needs_its_axes() {
     assert!((-std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2).contains(&phi));
     assert!(out[4]["error"].as_str().unwrap().contains("delta"));
 }
+
+#[test]
+fn table_answers_agree_with_direct_and_bad_tables_are_errors() {
+    let root = format!("{}/..", env!("CARGO_MANIFEST_DIR"));
+    let corrupt = std::env::temp_dir().join(format!("aniso-corrupt-{}.bin", std::process::id()));
+    let mut bytes = std::fs::read(format!("{root}/tables/quartz-truncated.bin")).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 1;
+    std::fs::write(&corrupt, &bytes).unwrap();
+    let input = format!(
+        "{{\"material\":\"quartz\",\"normal\":[0.2,0.5,0.7],\"m\":1e6,\"n\":1.5e6,\"delta\":1e-7}}\n\
+         {{\"material\":\"quartz\",\"normal\":[0.2,0.5,0.7],\"m\":1e6,\"n\":1.5e6,\"delta\":1e-7,\"table\":true}}\n\
+         {{\"material\":\"quartz\",\"normal\":[0.2,0.5,0.7],\"table\":\"{root}/tables/iron-truncated.bin\"}}\n\
+         {{\"material\":\"quartz\",\"normal\":[0.2,0.5,0.7],\"table\":\"{}\"}}\n\
+         {{\"material\":\"quartz\",\"normal\":[0.2,0.5,0.7],\"law\":\"adhoc\",\"table\":\"{root}/tables/quartz-truncated.bin\"}}\n",
+        corrupt.display()
+    );
+    let (out, ok) = run_batch(&input);
+    std::fs::remove_file(&corrupt).ok();
+    assert!(!ok);
+    let (d, t) = (
+        out[0]["force_n"].as_f64().unwrap(),
+        out[1]["force_n"].as_f64().unwrap(),
+    );
+    assert!(((t - d) / d).abs() < 1e-5 && t != d, "{d} vs {t}");
+    assert_eq!(out[1]["from_table"], true);
+    assert!(
+        out[2]["error"]
+            .as_str()
+            .unwrap()
+            .contains("other elastic constants"),
+        "{}",
+        out[2]
+    );
+    assert!(
+        out[3]["error"].as_str().unwrap().contains("corrupted"),
+        "{}",
+        out[3]
+    );
+    assert!(
+        out[4]["error"].as_str().unwrap().contains("law"),
+        "{}",
+        out[4]
+    );
+}

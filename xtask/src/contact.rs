@@ -14,7 +14,11 @@
 //!   law needs M = N and a rigid body 2, and φ is then measured from an arbitrary tangent axis;
 //! - `body2`: `"rigid"` (default) or `{"material": …, "normal": [x, y, z], "gap_x": [x, y, z]}`,
 //!   the same physical directions (normal from body 1 to body 2) in body 2's crystal frame
-//!   (`gap_x` is required there for the exact law).
+//!   (`gap_x` is required there for the exact law);
+//! - `table`: `true` (the committed table of a built-in material in `tables/`) or a path to a table
+//!   file, to answer truncated/ad hoc queries from the table instead of the direct computation;
+//!   body 2 may carry its own `table`, and otherwise uses the committed table of its material when
+//!   `table` is `true`. A bad or mismatched table gives that query an `error`.
 //!
 //! Output: `law`, `e_star_pa` (composite, eq 40; not for the exact law), `e_star_body1_pa`,
 //! `e_star_body2_pa` (if elastic), for the ad hoc law `young_n_pa`, `poisson_n` (body 1); with a
@@ -29,6 +33,7 @@ use aniso_elastic::modulus::polar_axes;
 use aniso_elastic::{Body, ContactBasis, HalfSpace, Material, Quadrature};
 use anyhow::{anyhow, bail, Context, Result};
 use contact_exact::{elliptic_hertz, exact_law, ContactBody, ExactSettings, Gap};
+use contact_table::{format as table_format, Law, ModulusTable};
 use glam::DVec3;
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
@@ -80,6 +85,7 @@ struct Query {
     n: Option<f64>,
     delta: Option<f64>,
     gap_x: Option<[f64; 3]>,
+    table: Option<Value>,
 }
 
 #[derive(Deserialize)]
@@ -90,6 +96,7 @@ struct Body2 {
     alpha: Option<f64>,
     beta: Option<f64>,
     gap_x: Option<[f64; 3]>,
+    table: Option<Value>,
 }
 
 fn default_law() -> String {
@@ -188,18 +195,44 @@ fn basis(
 }
 
 struct Side {
-    stiffness: aniso_elastic::Stiffness,
+    material: Material,
     normal: DVec3,
     basis: Option<ContactBasis>,
+    table: Option<Value>,
+}
+
+/// The table a query asks for: `true` is the committed table of a built-in material, a string is
+/// a path. The table is checked against the material and law.
+fn load_table(spec: &Value, material: &Material, law: Law) -> Result<ModulusTable> {
+    let path = match spec {
+        Value::Bool(true) => {
+            if Material::builtin(&material.name).is_none() {
+                bail!(
+                    "`table: true` needs a built-in material; give a table path for {:?}",
+                    material.name
+                );
+            }
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../tables")
+                .join(table_format::file_name(&material.name, law))
+        }
+        Value::String(p) => std::path::PathBuf::from(p),
+        other => bail!("`table` must be true or a path, got {other}"),
+    };
+    let t = table_format::read(&path).with_context(|| format!("table {}", path.display()))?;
+    t.check(material, law)
+        .with_context(|| format!("table {}", path.display()))?;
+    Ok(t)
 }
 
 fn answer_line(line: &str) -> Result<Value> {
     let q: Query = serde_json::from_str(line).context("malformed query")?;
     let n1 = direction(q.normal, q.alpha, q.beta)?;
     let side1 = Side {
-        stiffness: Material::resolve(&q.material)?.stiffness,
+        material: Material::resolve(&q.material)?,
         normal: n1,
         basis: basis(n1, q.gap_x, q.alpha, q.beta)?,
+        table: q.table.clone().filter(|v| *v != Value::Bool(false)),
     };
     let side2 = match &q.body2 {
         None => None,
@@ -207,13 +240,19 @@ fn answer_line(line: &str) -> Result<Value> {
         Some(v @ Value::Object(_)) => {
             let b: Body2 = serde_json::from_value(v.clone()).context("malformed body2")?;
             let n2 = direction(b.normal, b.alpha, b.beta)?;
+            let inherited = match (&b.table, &q.table) {
+                (Some(t), _) => Some(t.clone()),
+                (None, Some(Value::Bool(true))) => Some(Value::Bool(true)),
+                _ => None,
+            };
             Some(Side {
-                stiffness: Material::resolve(&b.material)?.stiffness,
+                material: Material::resolve(&b.material)?,
                 normal: n2,
                 basis: match b.gap_x {
                     Some(x) => Some(ContactBasis::new(n2, DVec3::from_array(x))?),
                     None => None,
                 },
+                table: inherited.filter(|v| *v != Value::Bool(false)),
             })
         }
         Some(other) => bail!("body2 must be \"rigid\" or an object, got {other}"),
@@ -228,12 +267,17 @@ fn answer_line(line: &str) -> Result<Value> {
     }
     let mut out = Map::new();
     out.insert("law".into(), json!(q.law));
+    if q.law == "exact"
+        && (side1.table.is_some() || side2.as_ref().is_some_and(|s| s.table.is_some()))
+    {
+        bail!("tables hold the truncated and ad hoc moduli; the exact law is always computed directly");
+    }
     if q.law == "exact" {
         let (gap, delta) = match (gap, q.delta) {
             (Some(g), Some(d)) => (g, d),
             _ => bail!("the exact law needs `m`, `n` (1/m) and `delta` (m)"),
         };
-        let hs1 = HalfSpace::new(&side1.stiffness);
+        let hs1 = HalfSpace::new(&side1.material.stiffness);
         let b1 = match side1.basis {
             Some(b) => b,
             None if gap.is_circular() && side2.is_none() => ContactBasis::from_normal(n1)?,
@@ -241,7 +285,9 @@ fn answer_line(line: &str) -> Result<Value> {
                 "the exact law needs `gap_x` (or `alpha`/`beta`) for an elliptic gap or two bodies"
             ),
         };
-        let hs2 = side2.as_ref().map(|s| HalfSpace::new(&s.stiffness));
+        let hs2 = side2
+            .as_ref()
+            .map(|s| HalfSpace::new(&s.material.stiffness));
         let mut bodies = vec![ContactBody {
             half_space: &hs1,
             basis: b1,
@@ -259,31 +305,33 @@ fn answer_line(line: &str) -> Result<Value> {
         out.insert("phi_determined".into(), json!(ex.phi_determined));
         return Ok(Value::Object(out));
     }
-    let body1 = Body::new(&side1.stiffness);
-    let body2 = side2.as_ref().map(|s| (Body::new(&s.stiffness), s.normal));
-    let quad = Quadrature::DEFAULT;
-    let (e1, e2) = match q.law.as_str() {
-        "truncated" => (
-            body1.truncated_modulus(n1, quad)?,
-            body2
-                .as_ref()
-                .map(|(b, n)| b.truncated_modulus(*n, quad))
-                .transpose()?,
-        ),
-        "adhoc" => {
-            let a = body1.adhoc(n1)?;
-            out.insert("young_n_pa".into(), json!(a.young_n));
-            out.insert("poisson_n".into(), json!(a.poisson_n));
-            (
-                a.e_star,
-                body2
-                    .as_ref()
-                    .map(|(b, n)| b.adhoc(*n).map(|a| a.e_star))
-                    .transpose()?,
-            )
-        }
+    let law = match q.law.as_str() {
+        "truncated" => Law::Truncated,
+        "adhoc" => Law::AdHoc,
         other => bail!("unknown law {other:?} (expected \"truncated\", \"adhoc\" or \"exact\")"),
     };
+    let modulus = |side: &Side, out: Option<&mut Map<String, Value>>| -> Result<f64> {
+        if let Some(spec) = &side.table {
+            return Ok(load_table(spec, &side.material, law)?.lookup(side.normal));
+        }
+        let body = Body::new(&side.material.stiffness);
+        Ok(match law {
+            Law::Truncated => body.truncated_modulus(side.normal, Quadrature::DEFAULT)?,
+            Law::AdHoc => {
+                let a = body.adhoc(side.normal)?;
+                if let Some(out) = out {
+                    out.insert("young_n_pa".into(), json!(a.young_n));
+                    out.insert("poisson_n".into(), json!(a.poisson_n));
+                }
+                a.e_star
+            }
+        })
+    };
+    let e1 = modulus(&side1, Some(&mut out))?;
+    let e2 = side2.as_ref().map(|s| modulus(s, None)).transpose()?;
+    if side1.table.is_some() {
+        out.insert("from_table".into(), json!(true));
+    }
     let e_star = aniso_elastic::modulus::composite_modulus(e1, e2);
     out.insert("e_star_pa".into(), json!(e_star));
     out.insert("e_star_body1_pa".into(), json!(e1));

@@ -1,11 +1,13 @@
 //! Build and study tasks of aniso-dem, run as `cargo xtask <task>` (alias in .cargo/config.toml).
 //!
 //! - `contact`: the contact calculator (one query from flags, or JSON Lines on stdin with
-//!   `--batch`).
+//!   `--batch`);
+//! - `gen-tables`: the binary modulus tables of `tables/`.
 
 use clap::{Parser, Subcommand};
 
 mod contact;
+mod gen_tables;
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "aniso-dem tasks")]
@@ -18,12 +20,15 @@ struct Cli {
 enum Task {
     /// Contact moduli (and later forces) for one query or a JSON Lines batch.
     Contact(contact::Args),
+    /// Generate the binary contact-modulus tables (tables/ by default).
+    GenTables(gen_tables::Args),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Contact(args) => contact::run(args),
+        Task::GenTables(args) => gen_tables::run(args),
     };
     match result {
         Ok(code) => code,

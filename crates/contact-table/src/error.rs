@@ -1,0 +1,44 @@
+//! Errors of table generation and loading: every failure names what is wrong with the file.
+
+/// What can go wrong with a table.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("not a contact-modulus table (bad magic bytes {found:?})")]
+    NotATable { found: Vec<u8> },
+    #[error("table format version {found}, but this build reads version {expected}: regenerate it with `cargo xtask gen-tables`")]
+    Version { found: u32, expected: u32 },
+    #[error("table file is truncated: the header announces {expected} bytes of data, the file holds {found}")]
+    Truncated { expected: u64, found: u64 },
+    #[error(
+        "table file is corrupted: checksum {found:016x} does not match the stored {expected:016x}"
+    )]
+    Checksum { expected: u64, found: u64 },
+    #[error("table file cannot be decoded: {0}")]
+    Decode(String),
+    #[error("table is inconsistent: {0}")]
+    Inconsistent(String),
+    #[error(
+        "table was made for material {table_material:?} with other elastic constants than \
+         {material:?} (largest difference {max_diff_pa:e} Pa in C{entry})"
+    )]
+    MaterialMismatch {
+        table_material: String,
+        material: String,
+        max_diff_pa: f64,
+        entry: String,
+    },
+    #[error("table holds the {found} law, but the {expected} law was asked for")]
+    LawMismatch {
+        expected: &'static str,
+        found: &'static str,
+    },
+    #[error(transparent)]
+    Elastic(#[from] aniso_elastic::ElasticError),
+    #[error(transparent)]
+    Contact(#[from] contact_exact::ContactError),
+}

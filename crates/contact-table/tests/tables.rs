@@ -1,0 +1,280 @@
+//! Tables: interpolation accuracy of the default grid against the direct modulus, the symmetry
+//! n ≡ −n, the file format's error handling, and reproducibility of the committed tables.
+
+use aniso_elastic::{Body, Material, Quadrature};
+use contact_exact::{elliptic_hertz, Gap};
+use contact_table::format::{self, FORMAT_VERSION};
+use contact_table::law::{composite_modulus, sphere_force, EccentricityTable};
+use contact_table::{Grid, Interp, Law, ModulusTable, TableError, DEFAULT_GRID};
+use glam::{DMat3, DQuat, DVec3};
+
+fn directions(k: usize) -> Vec<DVec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..k)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / k as f64;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64 + 0.37;
+            DVec3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .chain([
+            DVec3::Z,
+            -DVec3::Z,
+            DVec3::X,
+            DVec3::ONE.normalize(),
+            DVec3::new(1.0, -1.0, 1e-9).normalize(),
+        ])
+        .collect()
+}
+
+fn table(name: &str, law: Law, grid: Grid) -> ModulusTable {
+    ModulusTable::generate(
+        &Material::builtin(name).unwrap(),
+        law,
+        grid,
+        Quadrature::DEFAULT,
+        &|_, _| {},
+    )
+    .unwrap()
+}
+
+/// The default grid's largest relative error is below 1e-5 (measured 1.7e-6, docs/tables.md) for
+/// both laws, including the poles, cube edges and corners; n and −n give the same value.
+#[test]
+fn default_grid_accuracy_below_1e_5() {
+    for name in ["iron", "quartz", "zirconia"] {
+        let body = Body::new(&Material::builtin(name).unwrap().stiffness);
+        for law in [Law::Truncated, Law::AdHoc] {
+            let t = table(name, law, DEFAULT_GRID);
+            let mut worst = 0.0_f64;
+            for n in directions(1500) {
+                let direct = match law {
+                    Law::Truncated => body.truncated_modulus(n, Quadrature::DEFAULT).unwrap(),
+                    Law::AdHoc => body.adhoc(n).unwrap().e_star,
+                };
+                worst = worst.max(((t.lookup(n) - direct) / direct).abs());
+                assert_eq!(t.lookup(n), t.lookup(-n), "{name}: n and -n differ");
+            }
+            assert!(worst < 1e-5, "{name} {law:?}: {worst:e}");
+            assert!(
+                worst > 1e-9,
+                "the interpolation is not trivially exact ({worst:e})"
+            );
+            assert!(t.memory_bytes() < 256 * 1024, "fits in L2");
+        }
+    }
+}
+
+/// The paper's grid (bilinear in (α, β)) is continuous across the α = 0 seam and at the poles,
+/// and reproduces node values exactly.
+#[test]
+fn latlong_grid_seam_and_poles() {
+    let t = table(
+        "zirconia",
+        Law::Truncated,
+        Grid::LatLong {
+            n_alpha: 40,
+            n_beta: 20,
+        },
+    );
+    let body = Body::new(&Material::builtin("zirconia").unwrap().stiffness);
+    let beta = 0.9;
+    let a = t.lookup(aniso_elastic::modulus::normal_from_angles(1e-12, beta));
+    let b = t.lookup(aniso_elastic::modulus::normal_from_angles(-1e-12, beta));
+    assert!(((a - b) / a).abs() < 1e-10, "seam: {a} vs {b}");
+    let pole = body
+        .truncated_modulus(DVec3::Z, Quadrature::DEFAULT)
+        .unwrap();
+    for alpha in [0.0, 1.0, 4.0] {
+        let near = t.lookup(aniso_elastic::modulus::normal_from_angles(alpha, 1e-9));
+        assert!(
+            ((near - pole) / pole).abs() < 1e-7,
+            "pole at α = {alpha}: {near} vs {pole}"
+        );
+    }
+    // A node: α = 2π·3/40, β = π·7/20.
+    let n = aniso_elastic::modulus::normal_from_angles(
+        std::f64::consts::TAU * 3.0 / 40.0,
+        std::f64::consts::PI * 7.0 / 20.0,
+    );
+    let direct = body.truncated_modulus(n, Quadrature::DEFAULT).unwrap();
+    assert!(((t.lookup(n) - direct) / direct).abs() < 1e-12);
+}
+
+/// Cubic interpolation converges at fourth order: doubling the cells divides the error by ≥ 12.
+#[test]
+fn cube_cubic_converges_at_fourth_order() {
+    let body = Body::new(&Material::builtin("iron").unwrap().stiffness);
+    let dirs = directions(400);
+    let direct: Vec<f64> = dirs
+        .iter()
+        .map(|&n| body.truncated_modulus(n, Quadrature::DEFAULT).unwrap())
+        .collect();
+    let err = |cells| {
+        let t = table(
+            "iron",
+            Law::Truncated,
+            Grid::CubeMap {
+                cells,
+                interp: Interp::Cubic,
+            },
+        );
+        dirs.iter()
+            .zip(&direct)
+            .map(|(&n, &d)| ((t.lookup(n) - d) / d).abs())
+            .fold(0.0, f64::max)
+    };
+    let (e16, e32) = (err(16), err(32));
+    assert!(e16 / e32 > 12.0, "{e16:e} -> {e32:e}");
+}
+
+#[test]
+fn file_round_trip_and_every_kind_of_bad_file() {
+    let t = table(
+        "quartz",
+        Law::Truncated,
+        Grid::CubeMap {
+            cells: 8,
+            interp: Interp::Cubic,
+        },
+    );
+    let bytes = format::to_bytes(&t);
+    assert_eq!(format::from_bytes(&bytes).unwrap(), t);
+    // Not a table.
+    assert!(matches!(
+        format::from_bytes(b"hello world, not a table"),
+        Err(TableError::NotATable { .. })
+    ));
+    assert!(matches!(
+        format::from_bytes(b""),
+        Err(TableError::NotATable { .. })
+    ));
+    // Truncated anywhere.
+    for cut in [10, 20, 100, bytes.len() - 1] {
+        let e = format::from_bytes(&bytes[..cut]).unwrap_err();
+        assert!(matches!(e, TableError::Truncated { .. }), "cut {cut}: {e}");
+    }
+    // A flipped bit in the payload.
+    let mut bad = bytes.clone();
+    bad[200] ^= 0x10;
+    assert!(matches!(
+        format::from_bytes(&bad),
+        Err(TableError::Checksum { .. })
+    ));
+    // Another version.
+    let mut old = bytes.clone();
+    old[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
+    let e = format::from_bytes(&old).unwrap_err();
+    assert!(matches!(e, TableError::Version { .. }) && e.to_string().contains("gen-tables"));
+    // Trailing garbage.
+    let mut long = bytes.clone();
+    long.push(0);
+    assert!(format::from_bytes(&long).is_err());
+    // Mismatched material and law.
+    let quartz = Material::builtin("quartz").unwrap();
+    t.check(&quartz, Law::Truncated).unwrap();
+    let e = t
+        .check(&Material::builtin("iron").unwrap(), Law::Truncated)
+        .unwrap_err();
+    assert!(matches!(e, TableError::MaterialMismatch { .. }), "{e}");
+    let mut q2 = quartz.clone();
+    q2.stiffness = Material::from_toml_str(
+        &std::fs::read_to_string(format!(
+            "{}/../../tests/data/quartz-paper.toml",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap(),
+        "q",
+    )
+    .unwrap()
+    .stiffness;
+    assert!(
+        t.check(&q2, Law::Truncated).is_err(),
+        "slightly different constants are a mismatch"
+    );
+    assert!(matches!(
+        t.check(&quartz, Law::AdHoc),
+        Err(TableError::LawMismatch { .. })
+    ));
+    // A payload that decodes but is inconsistent (a NaN value), with a valid checksum.
+    let mut broken = t.clone();
+    broken.values[3] = f64::NAN;
+    let e = format::from_bytes(&format::to_bytes(&broken)).unwrap_err();
+    assert!(matches!(e, TableError::Inconsistent(_)), "{e}");
+    let mut short = t.clone();
+    short.values.pop();
+    assert!(matches!(
+        format::from_bytes(&format::to_bytes(&short)),
+        Err(TableError::Inconsistent(_))
+    ));
+}
+
+/// The committed tables in tables/ are exactly what the generator produces now.
+#[test]
+fn committed_tables_are_reproducible() {
+    let dir = format!("{}/../../tables", env!("CARGO_MANIFEST_DIR"));
+    let mut checked = 0;
+    for name in Material::builtin_names() {
+        for law in [Law::Truncated, Law::AdHoc] {
+            let path = std::path::Path::new(&dir).join(format::file_name(name, law));
+            let committed =
+                std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let fresh = format::to_bytes(&table(name, law, DEFAULT_GRID));
+            assert!(
+                committed == fresh,
+                "{} differs from a fresh generation: run `cargo xtask gen-tables`",
+                path.display()
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2 * Material::builtin_names().len());
+}
+
+/// Algorithm 3 / eq 40 with rotations: rotating a body and the normal together changes nothing;
+/// a rigid body 2 gives body 1's modulus; the spherical force is Hertz (eq 41) with its stiffness.
+#[test]
+fn composite_modulus_and_sphere_force() {
+    let t = table("zirconia", Law::Truncated, DEFAULT_GRID);
+    let body = Body::new(&Material::builtin("zirconia").unwrap().stiffness);
+    let q1 = DQuat::from_euler(glam::EulerRot::ZYX, 0.3, 1.1, -0.4);
+    let q2 = DQuat::from_euler(glam::EulerRot::ZYX, -2.0, 0.2, 0.9);
+    let (r1, r2) = (DMat3::from_quat(q1), DMat3::from_quat(q2));
+    let n = DVec3::new(0.3, -0.8, 0.5).normalize();
+    let e1 = body
+        .truncated_modulus(q1.inverse() * n, Quadrature::DEFAULT)
+        .unwrap();
+    let e2 = body
+        .truncated_modulus(q2.inverse() * n, Quadrature::DEFAULT)
+        .unwrap();
+    let ec = composite_modulus(&t, &r1.transpose(), Some((&t, &r2.transpose())), n);
+    assert!((ec / (e1 * e2 / (e1 + e2)) - 1.0).abs() < 1e-5);
+    assert!((composite_modulus(&t, &r1.transpose(), None, n) / e1 - 1.0).abs() < 1e-5);
+    let (f, k) = sphere_force(ec, 2.5e-3, 1e-6);
+    assert!((f / (4.0 / 3.0 * ec * 2.5e-3f64.sqrt() * 1e-9) - 1.0).abs() < 1e-14);
+    let h = 1e-12;
+    let (fp, _) = sphere_force(ec, 2.5e-3, 1e-6 + h);
+    let (fm, _) = sphere_force(ec, 2.5e-3, 1e-6 - h);
+    assert!((k / ((fp - fm) / (2.0 * h)) - 1.0).abs() < 1e-5);
+}
+
+/// The 1-D eccentricity table (eq 38) agrees with the Newton solve to 1e-10 (force) over e_g.
+#[test]
+fn eccentricity_table_matches_newton() {
+    let ecc = EccentricityTable::new();
+    let mut worst: f64 = 0.0;
+    for k in 0..=200 {
+        let eg = 0.995 * k as f64 / 200.0 + 1.3e-4;
+        let (m, n) = (1e6, 1e6 / (1.0 - eg * eg));
+        let fast = ecc.force(2e11, m, n, 1e-7);
+        let exact = elliptic_hertz(2e11, Gap::new(m, n).unwrap(), 1e-7).unwrap();
+        worst = worst.max((fast.force / exact.force - 1.0).abs());
+        assert!(
+            (fast.e - exact.e).abs() < 1e-8,
+            "e_g = {eg}: {} vs {}",
+            fast.e,
+            exact.e
+        );
+    }
+    assert!(worst < 1e-10, "{worst:e}");
+}
