@@ -1,0 +1,82 @@
+//! Time integration (Appendix H): semi-implicit (symplectic) Euler — velocities first from the
+//! forces, then positions from the new velocities; orientations from the new angular velocities by
+//! eq 52, q̇ = ½ A(q) ω with A of eq 53 (in quaternion form q̇ = ½ (0, ω) ⊗ q for ω in the global
+//! frame), renormalised every step. Fixed particles do not move.
+
+use glam::{DQuat, DVec3};
+
+use crate::neighbours::SimBox;
+use crate::particles::Particles;
+
+/// v ← v + dt F/m, x ← x + dt v (then wrapped into the periodic box).
+pub fn semi_implicit_euler(p: &mut Particles, force: &[DVec3], dt: f64, bx: &SimBox) {
+    for i in 0..p.len() {
+        if p.fixed[i] {
+            continue;
+        }
+        p.velocity[i] += force[i] * (dt / p.mass[i]);
+        p.position[i] = bx.wrap(p.position[i] + p.velocity[i] * dt);
+    }
+}
+
+/// One orientation step: q ← normalise(q + dt · ½ (0, ω) ⊗ q), eq 52 with the global-frame ω.
+pub fn orientation_step(q: DQuat, omega: DVec3, dt: f64) -> DQuat {
+    let w = DQuat::from_xyzw(omega.x, omega.y, omega.z, 0.0);
+    let dq = w * q * 0.5;
+    (q + dq * dt).normalize()
+}
+
+/// Orientation update of every free particle, refreshing the derived rotation matrices.
+pub fn integrate_orientations(p: &mut Particles, dt: f64) {
+    for i in 0..p.len() {
+        if p.fixed[i] {
+            continue;
+        }
+        p.orientation[i] = orientation_step(p.orientation[i], p.angular_velocity[i], dt);
+    }
+    p.refresh_orientations();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_spin_follows_the_exact_rotation() {
+        // ω about z at 2 rad/s for 1 s: the exact orientation is a rotation by 2 rad; first-order
+        // integration converges linearly in dt.
+        let omega = DVec3::new(0.0, 0.0, 2.0);
+        let exact = DQuat::from_rotation_z(2.0);
+        let mut errs = vec![];
+        for steps in [1000, 2000, 4000] {
+            let mut q = DQuat::IDENTITY;
+            for _ in 0..steps {
+                q = orientation_step(q, omega, 1.0 / steps as f64);
+            }
+            assert!((q.length() - 1.0).abs() < 1e-14);
+            errs.push(q.angle_between(exact));
+        }
+        assert!(
+            errs[0] < 1e-2 && errs[0] / errs[1] > 1.8 && errs[1] / errs[2] > 1.8,
+            "{errs:?}"
+        );
+    }
+
+    #[test]
+    fn matches_eq_53_matrix_form() {
+        // q̇ = ½ A(q) ω with A of eq 53 (Euler parameters ε0 = w, ε1..3 = x, y, z).
+        let q = DQuat::from_xyzw(0.1, -0.3, 0.5, 0.8).normalize();
+        let w = DVec3::new(0.7, -1.1, 0.4);
+        let (e0, e1, e2, e3) = (q.w, q.x, q.y, q.z);
+        let a = [[-e1, -e2, -e3], [e0, e3, -e2], [-e3, e0, e1], [e2, -e1, e0]];
+        let qdot: Vec<f64> = a
+            .iter()
+            .map(|r| 0.5 * (r[0] * w.x + r[1] * w.y + r[2] * w.z))
+            .collect();
+        let ours = DQuat::from_xyzw(w.x, w.y, w.z, 0.0) * q * 0.5;
+        let ours = [ours.w, ours.x, ours.y, ours.z];
+        for k in 0..4 {
+            assert!((qdot[k] - ours[k]).abs() < 1e-15, "{qdot:?} vs {ours:?}");
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! # dem-core
+//!
+//! A discrete-element engine for frictionless elastically anisotropic spheres (Mowlavi & Kamrin
+//! 2021, §6.1 and Appendices G–H):
+//!
+//! - [`particles`]: spheres with orientations (unit quaternions);
+//! - [`neighbours`]: cell grid and Verlet list with a skin, periodic in x and y;
+//! - [`world`]: the contact loop (eqs 56–59 with the table-based law of eq 58), walls, gravity,
+//!   energies, the time-step check, checkpoints;
+//! - [`integrator`]: semi-implicit Euler and the quaternion update of eqs 52–53;
+//! - [`lammps`]: LAMMPS `atom_style sphere` data files.
+//!
+//! dem-core never calls the exact solver nor the Green's function: it reads moduli from tables.
+
+pub mod error;
+pub mod integrator;
+pub mod lammps;
+pub mod neighbours;
+pub mod particles;
+pub mod world;
+
+pub use error::DemError;
+pub use neighbours::SimBox;
+pub use particles::{Particles, Sphere};
+pub use world::{Checkpoint, MaterialModel, Params, Wall, World};

@@ -1,0 +1,628 @@
+//! The DEM world (§6.1, Appendices G–H): particles, materials, walls, gravity, the contact loop
+//! (eqs 56–59 with the table-based normal law, eq 58) and the semi-implicit Euler step.
+//!
+//! Contact loop: one pass over the candidate pairs of the Verlet list computes each pair's force
+//! once (in parallel); a second pass gives every particle the sum of its pair forces in a fixed
+//! order (all partners by increasing index) plus gravity. Results are therefore bit-identical for
+//! any number of threads and across restarts. Frictionless spheres feel no torque (footnote 6), so
+//! orientations and angular velocities are not integrated unless `Params::rotations` is set.
+
+use std::sync::Arc;
+
+use contact_table::law::sphere_force;
+use contact_table::ModulusTable;
+use glam::{DMat3, DQuat, DVec3};
+use rayon::prelude::*;
+
+use crate::error::DemError;
+use crate::integrator;
+use crate::neighbours::{NeighbourList, SimBox};
+use crate::particles::Particles;
+
+/// How a material answers "what is your contact modulus along n".
+#[derive(Clone, Debug)]
+pub enum MaterialModel {
+    /// Isotropic: Ẽ* = E/(1 − ν²) of one body (Pa).
+    Isotropic { e_star: f64 },
+    /// Anisotropic: a table of Ẽ*_B(n) over the crystal frame (truncated or ad hoc).
+    Table(Arc<ModulusTable>),
+}
+
+impl MaterialModel {
+    /// Largest per-body modulus over all directions (Pa).
+    pub fn max_modulus(&self) -> f64 {
+        match self {
+            MaterialModel::Isotropic { e_star } => *e_star,
+            MaterialModel::Table(t) => t.values.iter().cloned().fold(0.0, f64::max),
+        }
+    }
+
+    #[inline(always)]
+    fn modulus(&self, crystal_from_global: &DMat3, n: DVec3) -> f64 {
+        match self {
+            MaterialModel::Isotropic { e_star } => *e_star,
+            MaterialModel::Table(t) => t.lookup(*crystal_from_global * n),
+        }
+    }
+}
+
+/// A plane wall {x : (x − point)·normal ≥ 0 is inside}, rigid or of a material and orientation.
+#[derive(Clone, Debug)]
+pub struct Wall {
+    pub point: DVec3,
+    /// Unit normal pointing into the domain.
+    pub normal: DVec3,
+    /// `None`: rigid (zero compliance). Otherwise a material index and the wall's orientation.
+    pub material: Option<(u16, DQuat)>,
+}
+
+impl Wall {
+    pub fn floor(z: f64) -> Self {
+        Self {
+            point: DVec3::new(0.0, 0.0, z),
+            normal: DVec3::Z,
+            material: None,
+        }
+    }
+}
+
+/// Run parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    /// Time step (s).
+    pub dt: f64,
+    pub gravity: DVec3,
+    /// Normal viscous damping γ_n (N s/m), eq 59.
+    pub gamma_n: f64,
+    /// Verlet skin (m).
+    pub skin: f64,
+    /// Integrate orientations (only needed when something exerts torques).
+    pub rotations: bool,
+    /// Run even if the step exceeds the stability estimate.
+    pub allow_unstable_dt: bool,
+    /// Largest overlap accepted, as a fraction of the smaller radius, before the run stops.
+    pub max_overlap_fraction: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            dt: 1e-6,
+            gravity: DVec3::new(0.0, 0.0, -9.81),
+            gamma_n: 0.0,
+            skin: 1e-4,
+            rotations: false,
+            allow_unstable_dt: false,
+            max_overlap_fraction: 0.2,
+        }
+    }
+}
+
+/// The world.
+pub struct World {
+    pub particles: Particles,
+    pub materials: Vec<MaterialModel>,
+    pub walls: Vec<Wall>,
+    pub bx: SimBox,
+    pub params: Params,
+    pub time: f64,
+    pub step: u64,
+    /// Net force on each particle at the last step (N), including gravity.
+    pub force: Vec<DVec3>,
+    /// Normal force magnitude of each candidate pair at the last step (N).
+    pub pair_force: Vec<f64>,
+    /// Force each wall received at the last step (N), per wall and particle-summed.
+    pub wall_force: Vec<DVec3>,
+    /// Σ_j |F_ij| over each particle's contacts (pairs and walls) at the last step (N).
+    pub contact_force_sum: Vec<f64>,
+    list: NeighbourList,
+    wall_rt: Vec<DMat3>,
+}
+
+/// Per-pair work item.
+#[derive(Clone, Copy, Default)]
+struct PairForce {
+    /// Force on the partner j (the force on i is its negative).
+    f: DVec3,
+    mag: f64,
+}
+
+impl World {
+    /// A world; checks materials, box and time step (see [`World::check_time_step`]).
+    pub fn new(
+        particles: Particles,
+        materials: Vec<MaterialModel>,
+        walls: Vec<Wall>,
+        bx: SimBox,
+        params: Params,
+    ) -> Result<Self, DemError> {
+        let n = particles.len();
+        for (i, &m) in particles.material.iter().enumerate() {
+            if m as usize >= materials.len() {
+                return Err(DemError::Config(format!(
+                    "particle {i} has material {m}, but only {} materials are defined",
+                    materials.len()
+                )));
+            }
+        }
+        if walls.len() > 8 {
+            return Err(DemError::Config(format!(
+                "{} walls given; at most 8 are supported",
+                walls.len()
+            )));
+        }
+        for w in &walls {
+            if let Some((m, _)) = w.material {
+                if m as usize >= materials.len() {
+                    return Err(DemError::Config(format!(
+                        "a wall has material {m}, but only {} materials are defined",
+                        materials.len()
+                    )));
+                }
+            }
+            if (w.normal.length() - 1.0).abs() > 1e-12 {
+                return Err(DemError::Config(format!(
+                    "wall normal {:?} is not a unit vector",
+                    w.normal
+                )));
+            }
+        }
+        for i in 0..n {
+            let ok = particles.position[i].is_finite()
+                && particles.velocity[i].is_finite()
+                && particles.radius[i].is_finite()
+                && particles.radius[i] > 0.0
+                && particles.mass[i].is_finite()
+                && particles.mass[i] > 0.0;
+            if !ok {
+                return Err(DemError::Config(format!(
+                    "particle {i} has a non-finite or non-positive state"
+                )));
+            }
+        }
+        if !(params.dt.is_finite() && params.dt > 0.0) {
+            return Err(DemError::Config(format!(
+                "time step {} s must be positive",
+                params.dt
+            )));
+        }
+        if !(params.skin.is_finite() && params.skin > 0.0) {
+            return Err(DemError::Config(format!(
+                "skin {} m must be positive",
+                params.skin
+            )));
+        }
+        let r_max = particles.radius.iter().cloned().fold(0.0, f64::max);
+        if bx.periodic_xy {
+            let l = bx.hi - bx.lo;
+            let range = 2.0 * r_max + params.skin;
+            if l.x < 2.0 * range || l.y < 2.0 * range {
+                return Err(DemError::Config(format!(
+                    "periodic box {l:?} m is smaller than twice the interaction range {range} m"
+                )));
+            }
+        }
+        let wall_rt = walls
+            .iter()
+            .map(|w| {
+                w.material.map_or(DMat3::IDENTITY, |(_, q)| {
+                    DMat3::from_quat(q.normalize()).transpose()
+                })
+            })
+            .collect();
+        let mut particles = particles;
+        particles.refresh_orientations();
+        let list = NeighbourList::build(&bx, &particles.position, &particles.radius, params.skin);
+        let mut w = World {
+            force: vec![DVec3::ZERO; n],
+            contact_force_sum: vec![0.0; n],
+            pair_force: vec![],
+            wall_force: vec![DVec3::ZERO; walls.len()],
+            particles,
+            materials,
+            walls,
+            bx,
+            params,
+            time: 0.0,
+            step: 0,
+            list,
+            wall_rt,
+        };
+        if !w.params.allow_unstable_dt {
+            w.check_time_step()?;
+        }
+        w.compute_forces();
+        Ok(w)
+    }
+
+    /// The stability estimate of the step (s): 2/ω_max · 1/5, with ω_max² = k_max/m_min from the
+    /// Hertz stiffness k = 2 Ẽ* (R δ)^½ of the stiffest possible pair at a reference overlap δ_ref:
+    /// the largest of the current overlaps, the overlap of a head-on impact at twice the largest
+    /// speed (Johnson 1985, eq 11.24), and the static overlap under 10⁴ particle weights. The
+    /// factor 1/5 covers the stiffening of Hertz contacts as they load; semi-implicit Euler on a
+    /// linear spring is stable up to 2/ω.
+    pub fn stable_time_step(&self) -> f64 {
+        let p = &self.particles;
+        if p.is_empty() {
+            return f64::INFINITY;
+        }
+        let e_body = self
+            .materials
+            .iter()
+            .map(|m| m.max_modulus())
+            .fold(0.0, f64::max);
+        let e_star = 0.5 * e_body; // two bodies of the stiffest material
+        let e_wall = e_body; // a rigid wall
+        let r_min = p.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        let m_min = p.mass.iter().cloned().fold(f64::INFINITY, f64::min);
+        let v_max = p.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let g = self.params.gravity.length();
+        let r_eff = r_min; // wall contact, the stiffest geometry
+        let m_eff = m_min;
+        let impact = if v_max > 0.0 {
+            (15.0 * m_eff * (2.0 * v_max).powi(2) / (16.0 * e_wall * r_eff.sqrt())).powf(0.4)
+        } else {
+            0.0
+        };
+        let weight = (3.0 * 1e4 * m_min * g / (4.0 * e_wall * r_eff.sqrt())).powf(2.0 / 3.0);
+        let current = self.max_overlap().0;
+        let delta_ref = impact.max(weight).max(current).max(1e-9 * r_min);
+        let k = 2.0 * e_wall.max(e_star) * (r_eff * delta_ref).sqrt();
+        0.2 * 2.0 / (k / m_min).sqrt()
+    }
+
+    /// Errors if the step exceeds [`World::stable_time_step`], naming both.
+    pub fn check_time_step(&self) -> Result<(), DemError> {
+        let limit = self.stable_time_step();
+        if self.params.dt > limit {
+            return Err(DemError::UnstableTimeStep {
+                dt: self.params.dt,
+                limit,
+            });
+        }
+        Ok(())
+    }
+
+    /// Largest overlap over pairs and walls (m) and the particle having it.
+    pub fn max_overlap(&self) -> (f64, usize) {
+        let p = &self.particles;
+        let mut best = (0.0_f64, 0usize);
+        for i in 0..p.len() {
+            for k in self.list.offsets[i]..self.list.offsets[i + 1] {
+                let j = self.list.partner[k as usize] as usize;
+                let d = p.radius[i] + p.radius[j]
+                    - self.bx.delta(p.position[i], p.position[j]).length();
+                if d > best.0 {
+                    best = (d, i);
+                }
+            }
+            for w in &self.walls {
+                let d = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                if d > best.0 {
+                    best = (d, i);
+                }
+            }
+        }
+        best
+    }
+
+    /// Number of pairs in contact at the last force computation (walls excluded).
+    pub fn contact_pairs(&self) -> usize {
+        self.pair_force.iter().filter(|&&f| f > 0.0).count()
+    }
+
+    /// Number of Verlet-list builds so far.
+    pub fn list_builds(&self) -> usize {
+        self.list.builds
+    }
+
+    /// Forces (eqs 56–59) into `force`, `pair_force`, `wall_force`, `contact_force_sum`.
+    pub fn compute_forces(&mut self) {
+        let p = &self.particles;
+        let list = &self.list;
+        let bx = self.bx;
+        let gamma = self.params.gamma_n;
+        let mats = &self.materials;
+        let n = p.len();
+        // Pass 1: each candidate pair once.
+        let owners: Vec<usize> = (0..n).collect();
+        let per_owner: Vec<Vec<PairForce>> = owners
+            .par_iter()
+            .with_min_len(256)
+            .map(|&i| {
+                let range = list.offsets[i] as usize..list.offsets[i + 1] as usize;
+                let mut out = Vec::with_capacity(range.len());
+                for k in range {
+                    let j = list.partner[k] as usize;
+                    let d = bx.delta(p.position[i], p.position[j]);
+                    let dist2 = d.length_squared();
+                    let rsum = p.radius[i] + p.radius[j];
+                    if dist2 >= rsum * rsum {
+                        out.push(PairForce::default());
+                        continue;
+                    }
+                    let dist = dist2.sqrt();
+                    let nrm = d / dist;
+                    let delta = rsum - dist;
+                    let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                    let e2 = mats[p.material[j] as usize].modulus(&p.crystal_from_global[j], nrm);
+                    let e = e1 * e2 / (e1 + e2);
+                    let r_eff = p.radius[i] * p.radius[j] / rsum;
+                    let (fe, _) = sphere_force(e, r_eff, delta);
+                    let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
+                    let f = (fe + gamma * delta_dot).max(0.0);
+                    out.push(PairForce { f: nrm * f, mag: f });
+                }
+                out
+            })
+            .collect();
+        let pair: Vec<PairForce> = per_owner.into_iter().flatten().collect();
+        // Pass 2: per particle, partners in increasing index order, then walls, then gravity.
+        let walls = &self.walls;
+        let wall_rt = &self.wall_rt;
+        let g = self.params.gravity;
+        let results: Vec<(DVec3, f64, [DVec3; 8])> = (0..n)
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let mut f = DVec3::ZERO;
+                let mut sum = 0.0;
+                for &k in
+                    &list.rev_pair[list.rev_offsets[i] as usize..list.rev_offsets[i + 1] as usize]
+                {
+                    let pf = pair[k as usize];
+                    f += pf.f;
+                    sum += pf.mag;
+                }
+                for k in list.offsets[i] as usize..list.offsets[i + 1] as usize {
+                    let pf = pair[k];
+                    f -= pf.f;
+                    sum += pf.mag;
+                }
+                let mut on_walls = [DVec3::ZERO; 8];
+                for (wi, w) in walls.iter().enumerate() {
+                    let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                    if delta <= 0.0 {
+                        continue;
+                    }
+                    // Contact normal from the particle (body 1) to the wall (body 2).
+                    let nrm = -w.normal;
+                    let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                    let e = match w.material {
+                        None => e1,
+                        Some((m, _)) => {
+                            let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
+                            e1 * e2 / (e1 + e2)
+                        }
+                    };
+                    let (fe, _) = sphere_force(e, p.radius[i], delta);
+                    let delta_dot = p.velocity[i].dot(nrm);
+                    let fw = (fe + gamma * delta_dot).max(0.0);
+                    f += w.normal * fw;
+                    sum += fw;
+                    if wi < 8 {
+                        on_walls[wi] = -w.normal * fw;
+                    }
+                }
+                (f + g * p.mass[i], sum, on_walls)
+            })
+            .collect();
+        let mut wall_force = vec![DVec3::ZERO; self.walls.len().min(8)];
+        for (i, (f, s, w)) in results.into_iter().enumerate() {
+            self.force[i] = f;
+            self.contact_force_sum[i] = s;
+            for (a, b) in wall_force.iter_mut().zip(w) {
+                *a += b;
+            }
+        }
+        self.wall_force = wall_force;
+        self.pair_force = pair.iter().map(|p| p.mag).collect();
+    }
+
+    /// One semi-implicit Euler step (Appendix H): velocities from the forces, then positions (and
+    /// orientations if enabled) from the new velocities; then the forces at the new state. Errors
+    /// (with the particle and step) on a non-finite state or an overlap beyond the sane fraction.
+    pub fn advance(&mut self) -> Result<(), DemError> {
+        let dt = self.params.dt;
+        integrator::semi_implicit_euler(&mut self.particles, &self.force, dt, &self.bx);
+        if self.params.rotations {
+            integrator::integrate_orientations(&mut self.particles, dt);
+        }
+        self.time += dt;
+        self.step += 1;
+        if self.list.needs_rebuild(&self.bx, &self.particles.position) {
+            let builds = self.list.builds;
+            self.list = NeighbourList::build(
+                &self.bx,
+                &self.particles.position,
+                &self.particles.radius,
+                self.params.skin,
+            );
+            self.list.builds = builds + 1;
+        }
+        self.compute_forces();
+        self.check_state()
+    }
+
+    /// Runs `steps` steps.
+    pub fn run(&mut self, steps: u64) -> Result<(), DemError> {
+        for _ in 0..steps {
+            self.advance()?;
+        }
+        Ok(())
+    }
+
+    fn check_state(&self) -> Result<(), DemError> {
+        let p = &self.particles;
+        if let Some(i) =
+            (0..p.len()).find(|&i| !(p.position[i].is_finite() && p.velocity[i].is_finite()))
+        {
+            return Err(DemError::Diverged {
+                step: self.step,
+                particle: i,
+                what: "position or velocity is not finite".into(),
+            });
+        }
+        let (d, i) = self.max_overlap();
+        if d > self.params.max_overlap_fraction * p.radius[i] {
+            return Err(DemError::Diverged {
+                step: self.step,
+                particle: i,
+                what: format!(
+                    "overlap {d:e} m exceeds {} of the radius {} m",
+                    self.params.max_overlap_fraction, p.radius[i]
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Kinetic energy (J), translational (plus rotational when rotations are integrated).
+    pub fn kinetic_energy(&self) -> f64 {
+        let p = &self.particles;
+        (0..p.len())
+            .map(|i| {
+                let mut e = 0.5 * p.mass[i] * p.velocity[i].length_squared();
+                if self.params.rotations {
+                    e += 0.5 * p.inertia(i) * p.angular_velocity[i].length_squared();
+                }
+                e
+            })
+            .sum()
+    }
+
+    /// Elastic energy stored in the contacts (J): U = (8/15) Ẽ* R^½ δ^{5/2} per contact.
+    pub fn elastic_energy(&self) -> f64 {
+        let p = &self.particles;
+        let mut u = 0.0;
+        for i in 0..p.len() {
+            for k in self.list.offsets[i]..self.list.offsets[i + 1] {
+                let j = self.list.partner[k as usize] as usize;
+                let d = self.bx.delta(p.position[i], p.position[j]);
+                let delta = p.radius[i] + p.radius[j] - d.length();
+                if delta > 0.0 {
+                    let nrm = d.normalize();
+                    let e1 = self.materials[p.material[i] as usize]
+                        .modulus(&p.crystal_from_global[i], nrm);
+                    let e2 = self.materials[p.material[j] as usize]
+                        .modulus(&p.crystal_from_global[j], nrm);
+                    let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+                    u += 8.0 / 15.0 * (e1 * e2 / (e1 + e2)) * r_eff.sqrt() * delta.powf(2.5);
+                }
+            }
+            for (wi, w) in self.walls.iter().enumerate() {
+                let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                if delta > 0.0 {
+                    let nrm = -w.normal;
+                    let e1 = self.materials[p.material[i] as usize]
+                        .modulus(&p.crystal_from_global[i], nrm);
+                    let e = match w.material {
+                        None => e1,
+                        Some((m, _)) => {
+                            let e2 = self.materials[m as usize].modulus(&self.wall_rt[wi], nrm);
+                            e1 * e2 / (e1 + e2)
+                        }
+                    };
+                    u += 8.0 / 15.0 * e * p.radius[i].sqrt() * delta.powf(2.5);
+                }
+            }
+        }
+        u
+    }
+
+    /// Gravitational potential energy (J) relative to the origin.
+    pub fn potential_energy(&self) -> f64 {
+        let p = &self.particles;
+        (0..p.len())
+            .map(|i| -p.mass[i] * self.params.gravity.dot(p.position[i]))
+            .sum()
+    }
+
+    /// Total linear momentum of the free particles (kg m/s).
+    pub fn momentum(&self) -> DVec3 {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| !p.fixed[i])
+            .map(|i| p.velocity[i] * p.mass[i])
+            .sum()
+    }
+
+    /// The state needed to resume a run bit-identically.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            particles: self.particles.clone(),
+            time: self.time,
+            step: self.step,
+        }
+    }
+
+    /// Resumes from a checkpoint (the materials, walls, box and parameters are the caller's).
+    pub fn restore(&mut self, c: Checkpoint) -> Result<(), DemError> {
+        if c.particles.len() != self.particles.len() {
+            return Err(DemError::Checkpoint(format!(
+                "checkpoint has {} particles, the world {}",
+                c.particles.len(),
+                self.particles.len()
+            )));
+        }
+        self.particles = c.particles;
+        self.particles.refresh_orientations();
+        self.time = c.time;
+        self.step = c.step;
+        self.list = NeighbourList::build(
+            &self.bx,
+            &self.particles.position,
+            &self.particles.radius,
+            self.params.skin,
+        );
+        self.compute_forces();
+        Ok(())
+    }
+}
+
+/// A saved state.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    pub particles: Particles,
+    pub time: f64,
+    pub step: u64,
+}
+
+const CHECKPOINT_MAGIC: &[u8; 8] = b"ANISOCKP";
+
+impl Checkpoint {
+    /// `magic | u64 payload length | bincode payload | u64 FNV-1a`.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let payload =
+            bincode::serde::encode_to_vec(self, bincode::config::standard()).expect("encodes");
+        let mut out = CHECKPOINT_MAGIC.to_vec();
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&payload);
+        out.extend_from_slice(&contact_table::format::fnv1a(&payload).to_le_bytes());
+        out
+    }
+
+    pub fn from_bytes(b: &[u8]) -> Result<Self, DemError> {
+        let bad = |m: &str| DemError::Checkpoint(m.to_string());
+        if b.len() < 16 || &b[..8] != CHECKPOINT_MAGIC {
+            return Err(bad("not a checkpoint file (bad magic bytes)"));
+        }
+        let len = u64::from_le_bytes(b[8..16].try_into().unwrap()) as usize;
+        if b.len() != 16 + len + 8 {
+            return Err(bad(&format!(
+                "checkpoint is truncated or padded: {} bytes, expected {}",
+                b.len(),
+                24 + len
+            )));
+        }
+        let payload = &b[16..16 + len];
+        let stored = u64::from_le_bytes(b[16 + len..].try_into().unwrap());
+        if contact_table::format::fnv1a(payload) != stored {
+            return Err(bad("checkpoint is corrupted (checksum mismatch)"));
+        }
+        let (c, _): (Checkpoint, usize) =
+            bincode::serde::decode_from_slice(payload, bincode::config::standard())
+                .map_err(|e| bad(&format!("checkpoint cannot be decoded: {e}")))?;
+        Ok(c)
+    }
+}

@@ -1,0 +1,531 @@
+//! Physics checks of the engine against closed forms (Hertz impact, Johnson 1985 §11.4; Chung &
+//! Ooi 2011 tests 1–2), conservation laws, the brute-force neighbour search, settling, determinism
+//! and the diagnostics.
+
+use std::sync::Arc;
+
+use aniso_elastic::{Material, Quadrature};
+use contact_table::{Law, ModulusTable, DEFAULT_GRID};
+use dem_core::neighbours::NeighbourList;
+use dem_core::{
+    Checkpoint, DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World,
+};
+use glam::{DQuat, DVec3};
+use proptest::prelude::*;
+
+const E_STEEL: f64 = 200e9 / (1.0 - 0.09); // per body
+const RHO: f64 = 7850.0;
+
+fn open_box() -> SimBox {
+    SimBox {
+        lo: DVec3::splat(-1.0),
+        hi: DVec3::splat(1.0),
+        periodic_xy: false,
+    }
+}
+
+fn no_gravity(dt: f64, gamma_n: f64) -> Params {
+    Params {
+        dt,
+        gravity: DVec3::ZERO,
+        gamma_n,
+        skin: 1e-4,
+        ..Params::default()
+    }
+}
+
+/// Hertz contact duration, t_c = 2.8683 (m*² / (R* E*² v))^{1/5} (Johnson 1985, eq 11.24 with
+/// 2 · 1.4716), with v the approach speed.
+fn hertz_duration(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> f64 {
+    2.8683 * (m_eff * m_eff / (r_eff * e_star * e_star * v)).powf(0.2)
+}
+
+struct Impact {
+    duration: f64,
+    restitution: f64,
+    energy_error: f64,
+}
+
+/// Two equal spheres (or one against the floor) meeting at relative speed v; runs until they part.
+fn impact(
+    material: MaterialModel,
+    orientation: DQuat,
+    wall: bool,
+    v: f64,
+    gamma_n: f64,
+    dt: f64,
+) -> Impact {
+    let (d, r) = (0.01, 0.005);
+    let mut p = Particles::default();
+    let gap = 1e-7;
+    if wall {
+        let mut s = Sphere::new(DVec3::new(0.0, 0.0, r + gap), d, RHO);
+        s.velocity = DVec3::new(0.0, 0.0, -v);
+        s.orientation = orientation;
+        p.push(s);
+    } else {
+        for (x, u) in [(-(r + gap / 2.0), 0.5 * v), (r + gap / 2.0, -0.5 * v)] {
+            let mut s = Sphere::new(DVec3::new(x, 0.0, 0.0), d, RHO);
+            s.velocity = DVec3::new(u, 0.0, 0.0);
+            s.orientation = orientation;
+            p.push(s);
+        }
+    }
+    let walls = if wall { vec![Wall::floor(0.0)] } else { vec![] };
+    let mut w = World::new(
+        p,
+        vec![material],
+        walls,
+        open_box(),
+        no_gravity(dt, gamma_n),
+    )
+    .unwrap();
+    let e0 = w.kinetic_energy();
+    let v_rel = |w: &World| {
+        if wall {
+            -w.particles.velocity[0].z
+        } else {
+            w.particles.velocity[0].x - w.particles.velocity[1].x
+        }
+    };
+    let (mut start, mut end) = (None, None);
+    let mut worst = 0.0_f64;
+    for _ in 0..2_000_000 {
+        w.advance().unwrap();
+        let touching = w.max_overlap().0 > 0.0;
+        if touching && start.is_none() {
+            start = Some(w.time);
+        }
+        if start.is_some() {
+            let e = w.kinetic_energy() + w.elastic_energy();
+            worst = worst.max(((e - e0) / e0).abs());
+        }
+        if start.is_some() && !touching {
+            end = Some(w.time);
+            break;
+        }
+    }
+    let duration = end.expect("the spheres part") - start.unwrap();
+    Impact {
+        duration,
+        restitution: -v_rel(&w) / v,
+        energy_error: worst,
+    }
+}
+
+#[test]
+fn head_on_impact_matches_hertz() {
+    let v = 1.0;
+    let dt = 1e-8;
+    let m = RHO * std::f64::consts::PI * 1e-6 / 6.0;
+    let imp = impact(
+        MaterialModel::Isotropic { e_star: E_STEEL },
+        DQuat::IDENTITY,
+        false,
+        v,
+        0.0,
+        dt,
+    );
+    let tc = hertz_duration(0.5 * m, 0.0025, 0.5 * E_STEEL, v);
+    assert!(
+        (imp.duration / tc - 1.0).abs() < 5e-3,
+        "duration {} vs Hertz {tc}",
+        imp.duration
+    );
+    assert!(
+        (imp.restitution - 1.0).abs() < 1e-6,
+        "restitution {}",
+        imp.restitution
+    );
+    // Semi-implicit Euler conserves a modified energy; the error is O(ω dt) during contact and
+    // vanishes once the spheres part (the restitution above).
+    assert!(
+        imp.energy_error < 2e-3,
+        "energy error during contact {}",
+        imp.energy_error
+    );
+    let wall = impact(
+        MaterialModel::Isotropic { e_star: E_STEEL },
+        DQuat::IDENTITY,
+        true,
+        v,
+        0.0,
+        dt,
+    );
+    let tc_wall = hertz_duration(m, 0.005, E_STEEL, v);
+    assert!(
+        (wall.duration / tc_wall - 1.0).abs() < 5e-3,
+        "wall: {} vs {tc_wall}",
+        wall.duration
+    );
+    assert!((wall.restitution - 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn damping_lowers_restitution_monotonically() {
+    let mut last = 1.0 + 1e-6;
+    for gamma in [0.0, 1.0, 3.0, 10.0] {
+        let e = impact(
+            MaterialModel::Isotropic { e_star: E_STEEL },
+            DQuat::IDENTITY,
+            false,
+            1.0,
+            gamma,
+            2e-8,
+        )
+        .restitution;
+        assert!(e < last, "γ = {gamma}: {e} not below {last}");
+        if gamma > 0.0 {
+            assert!(e < 1.0 - 1e-4);
+        }
+        last = e;
+    }
+}
+
+/// With anisotropic zirconia the duration follows the composite modulus: t_c ∝ Ẽ*^{−2/5}.
+#[test]
+fn anisotropic_duration_follows_the_composite_modulus() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = Arc::new(
+        ModulusTable::generate(
+            &zr,
+            Law::Truncated,
+            DEFAULT_GRID,
+            Quadrature::DEFAULT,
+            &|_, _| {},
+        )
+        .unwrap(),
+    );
+    let body = aniso_elastic::Body::new(&zr.stiffness);
+    // Contact normal along x in the global frame: crystal direction q⁻¹ x.
+    let orientations = [
+        DQuat::IDENTITY,
+        DQuat::from_rotation_z(std::f64::consts::FRAC_PI_2),
+        DQuat::from_euler(glam::EulerRot::ZYX, 0.4, 1.0, 0.3),
+    ];
+    let mut base = None;
+    let mut moduli = vec![];
+    for q in orientations {
+        let e_body = body
+            .truncated_modulus(q.inverse() * DVec3::X, Quadrature::DEFAULT)
+            .unwrap();
+        moduli.push(e_body);
+        let imp = impact(
+            MaterialModel::Table(table.clone()),
+            q,
+            false,
+            1.0,
+            0.0,
+            1e-8,
+        );
+        let (d0, e0) = *base.get_or_insert((imp.duration, e_body));
+        let predicted = (e_body / e0).powf(-0.4);
+        assert!(
+            (imp.duration / d0 / predicted - 1.0).abs() < 2e-3,
+            "{} vs {predicted}",
+            imp.duration / d0
+        );
+    }
+    let (lo, hi) = moduli
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &e| (a.min(e), b.max(e)));
+    assert!(
+        hi / lo > 1.05,
+        "the orientations differ enough to test something: {moduli:?}"
+    );
+}
+
+fn random_packing(n: usize, seed: u64, polydisperse: bool, periodic: bool) -> (Particles, SimBox) {
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407)
+        | 1;
+    let mut u = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let l = 0.06;
+    let bx = SimBox {
+        lo: DVec3::ZERO,
+        hi: DVec3::splat(l),
+        periodic_xy: periodic,
+    };
+    let mut p = Particles::default();
+    // Random sequential addition allowing overlaps up to 10% of the radius sum.
+    let mut tries = 0;
+    while p.len() < n && tries < 100 * n {
+        tries += 1;
+        let d = if polydisperse {
+            0.004 + 0.006 * u()
+        } else {
+            0.008
+        };
+        let pos = DVec3::new(u() * l, u() * l, u() * l);
+        if (0..p.len())
+            .any(|j| bx.delta(pos, p.position[j]).length() < 0.9 * (0.5 * d + p.radius[j]))
+        {
+            continue;
+        }
+        let mut sp = Sphere::new(pos, d, 5680.0);
+        sp.velocity = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 0.1;
+        p.push(sp);
+    }
+    (p, bx)
+}
+
+/// Momentum conservation and Newton's third law in a dense random packing (many overlaps).
+#[test]
+fn momentum_is_conserved_in_a_dense_packing() {
+    let (p, bx) = random_packing(300, 7, true, true);
+    let params = Params {
+        dt: 1e-7,
+        gravity: DVec3::ZERO,
+        gamma_n: 5.0,
+        skin: 5e-4,
+        allow_unstable_dt: true,
+        max_overlap_fraction: 1.0,
+        ..Params::default()
+    };
+    let mut w = World::new(
+        p,
+        vec![MaterialModel::Isotropic { e_star: 2e8 }],
+        vec![],
+        bx,
+        params,
+    )
+    .unwrap();
+    let fmax = w.force.iter().map(|f| f.length()).fold(0.0, f64::max);
+    assert!(
+        fmax > 0.0 && w.contact_pairs() > 50,
+        "a dense packing: {} contacts",
+        w.contact_pairs()
+    );
+    let total: DVec3 = w.force.iter().sum();
+    assert!(
+        total.length() < 1e-12 * fmax * 300.0,
+        "third law: net force {total:?}"
+    );
+    let p0 = w.momentum();
+    w.run(200).unwrap();
+    let p1 = w.momentum();
+    let scale: f64 = w.particles.mass.iter().sum::<f64>() * 0.1;
+    assert!(
+        (p1 - p0).length() < 1e-12 * scale,
+        "momentum {p0:?} -> {p1:?}"
+    );
+}
+
+/// A damped two-layer periodic bed settles; the floor reaction equals the weight to 1e-6.
+#[test]
+fn damped_bed_settles_with_floor_reaction_equal_to_weight() {
+    let d = 0.01;
+    let n = 4;
+    let l = n as f64 * d;
+    let bx = SimBox {
+        lo: DVec3::ZERO,
+        hi: DVec3::new(l, l, 1.0),
+        periodic_xy: true,
+    };
+    let mut p = Particles::default();
+    for i in 0..n {
+        for j in 0..n {
+            p.push(Sphere::new(
+                DVec3::new((i as f64 + 0.5) * d, (j as f64 + 0.5) * d, 0.5 * d),
+                d,
+                5680.0,
+            ));
+            // Second layer in the hollows: height above the first √2/2 d.
+            p.push(Sphere::new(
+                DVec3::new(
+                    (i as f64 + 1.0) * d,
+                    (j as f64 + 1.0) * d,
+                    0.5 * d + 0.5f64.sqrt() * d + 1e-6,
+                ),
+                d,
+                5680.0,
+            ));
+        }
+    }
+    let params = Params {
+        dt: 1e-6,
+        gamma_n: 20.0,
+        skin: 2e-4,
+        ..Params::default()
+    };
+    let mut w = World::new(
+        p,
+        vec![MaterialModel::Isotropic { e_star: E_STEEL }],
+        vec![Wall::floor(0.0)],
+        bx,
+        params,
+    )
+    .unwrap();
+    let weight: f64 = w.particles.mass.iter().sum::<f64>() * 9.81;
+    // Settled: every particle's net force (gravity included) below 1e-8 of its weight, so that
+    // the floor reaction, which balances the sum of those net forces, is the weight to 1e-7.
+    let mut settled = false;
+    for _ in 0..400 {
+        w.run(500).unwrap();
+        let worst = (0..w.particles.len())
+            .map(|i| w.force[i].length() / (w.particles.mass[i] * 9.81))
+            .fold(0.0, f64::max);
+        if worst < 1e-8 {
+            settled = true;
+            break;
+        }
+    }
+    assert!(
+        settled,
+        "not settled after {} steps: kinetic energy {}",
+        w.step,
+        w.kinetic_energy()
+    );
+    let reaction = -w.wall_force[0].z;
+    assert!(
+        (reaction / weight - 1.0).abs() < 1e-6,
+        "floor {reaction} N vs weight {weight} N"
+    );
+}
+
+/// Results do not depend on the number of threads, and a restart continues bit-identically.
+#[test]
+fn bit_identical_across_threads_and_restarts() {
+    let run = |threads: usize, split: Option<u64>| -> Vec<DVec3> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let (p, bx) = random_packing(400, 11, true, true);
+            let params = Params {
+                dt: 1e-7,
+                gravity: DVec3::new(0.0, 0.0, -9.81),
+                gamma_n: 1.0,
+                skin: 3e-4,
+                allow_unstable_dt: true,
+                max_overlap_fraction: 1.0,
+                ..Params::default()
+            };
+            let mats = vec![MaterialModel::Isotropic { e_star: 2e8 }];
+            let mut w =
+                World::new(p, mats.clone(), vec![Wall::floor(0.0)], bx, params.clone()).unwrap();
+            match split {
+                None => w.run(300).unwrap(),
+                Some(k) => {
+                    w.run(k).unwrap();
+                    let bytes = w.checkpoint().to_bytes();
+                    let (p2, _) = random_packing(400, 11, true, true);
+                    let mut w2 = World::new(p2, mats, vec![Wall::floor(0.0)], bx, params).unwrap();
+                    w2.restore(Checkpoint::from_bytes(&bytes).unwrap()).unwrap();
+                    w2.run(300 - k).unwrap();
+                    w = w2;
+                }
+            }
+            w.particles.position.clone()
+        })
+    };
+    let a = run(1, None);
+    assert_eq!(a, run(2, None), "1 vs 2 threads");
+    assert_eq!(a, run(2, Some(137)), "restart at step 137");
+    // A corrupted checkpoint is an error.
+    let (p, bx) = random_packing(10, 3, false, false);
+    let w = World::new(
+        p,
+        vec![MaterialModel::Isotropic { e_star: 2e8 }],
+        vec![],
+        bx,
+        Params {
+            allow_unstable_dt: true,
+            ..Params::default()
+        },
+    )
+    .unwrap();
+    let mut b = w.checkpoint().to_bytes();
+    let mid = b.len() / 2;
+    b[mid] ^= 4;
+    assert!(
+        matches!(Checkpoint::from_bytes(&b), Err(DemError::Checkpoint(m)) if m.contains("corrupted"))
+    );
+    assert!(Checkpoint::from_bytes(&b[..20]).is_err());
+}
+
+#[test]
+fn unstable_step_is_refused_and_divergence_is_diagnosed() {
+    let mut p = Particles::default();
+    let mut s = Sphere::new(DVec3::new(0.0, 0.0, 0.0051), 0.01, RHO);
+    s.velocity = DVec3::new(0.0, 0.0, -20.0);
+    p.push(s);
+    let mk = |dt: f64, allow: bool| {
+        World::new(
+            p.clone(),
+            vec![MaterialModel::Isotropic { e_star: E_STEEL }],
+            vec![Wall::floor(0.0)],
+            open_box(),
+            Params {
+                dt,
+                allow_unstable_dt: allow,
+                ..Params::default()
+            },
+        )
+    };
+    match mk(1e-4, false) {
+        Err(DemError::UnstableTimeStep { dt, limit }) => {
+            assert_eq!(dt, 1e-4);
+            assert!(limit < 1e-5 && limit > 1e-8, "{limit}");
+        }
+        Err(e) => panic!("expected an unstable-step error, got {e}"),
+        Ok(_) => panic!("expected an unstable-step error, got a world"),
+    }
+    let msg = mk(1e-4, false).err().unwrap().to_string();
+    assert!(msg.contains("1e-4") && msg.contains("stability"), "{msg}");
+    assert!(mk(1e-7, false).is_ok());
+    // Forced to run with a huge step, the run stops with a diagnostic naming the particle.
+    let mut w = mk(2e-4, true).unwrap();
+    let err = w.run(100).unwrap_err();
+    assert!(
+        matches!(err, DemError::Diverged { particle: 0, .. }),
+        "{err}"
+    );
+}
+
+fn brute_force(p: &Particles, bx: &SimBox, skin: f64) -> Vec<(u32, u32)> {
+    let mut v = vec![];
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            let cut = p.radius[i] + p.radius[j] + skin;
+            if bx.delta(p.position[i], p.position[j]).length_squared() < cut * cut {
+                v.push((i as u32, j as u32));
+            }
+        }
+    }
+    v
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// The cell grid finds exactly the pairs of a brute-force O(N²) search.
+    #[test]
+    fn grid_equals_brute_force(n in 2usize..300, seed in any::<u64>(), poly in any::<bool>(), periodic in any::<bool>(), skin in 1e-5..3e-3f64) {
+        let (p, bx) = random_packing(n, seed, poly, periodic);
+        let list = NeighbourList::build(&bx, &p.position, &p.radius, skin);
+        let mut got = vec![];
+        for i in 0..p.len() {
+            for k in list.offsets[i]..list.offsets[i + 1] {
+                got.push((i as u32, list.partner[k as usize]));
+            }
+        }
+        prop_assert_eq!(got, brute_force(&p, &bx, skin));
+        // The reverse list holds every pair once, at its second particle.
+        let mut rev = 0;
+        for i in 0..p.len() {
+            for &k in &list.rev_pair[list.rev_offsets[i] as usize..list.rev_offsets[i + 1] as usize] {
+                prop_assert_eq!(list.partner[k as usize] as usize, i);
+                rev += 1;
+            }
+        }
+        prop_assert_eq!(rev, list.pairs());
+    }
+}
