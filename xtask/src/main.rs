@@ -2,11 +2,13 @@
 //!
 //! - `contact`: the contact calculator (one query from flags, or JSON Lines on stdin with
 //!   `--batch`);
-//! - `gen-tables`: the binary modulus tables of `tables/`.
+//! - `gen-tables`: the binary modulus tables of `tables/`;
+//! - `impact`, `bench-dem`: DEM verification and benchmark runs.
 
 use clap::{Parser, Subcommand};
 
 mod contact;
+mod dem;
 mod gen_tables;
 
 #[derive(Parser)]
@@ -22,6 +24,10 @@ enum Task {
     Contact(contact::Args),
     /// Generate the binary contact-modulus tables (tables/ by default).
     GenTables(gen_tables::Args),
+    /// Head-on impact of two spheres, or of a sphere on a wall (JSON).
+    Impact(dem::ImpactArgs),
+    /// The DEM benchmark scene from a LAMMPS data file (JSON).
+    BenchDem(dem::BenchArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -29,6 +35,8 @@ fn main() -> std::process::ExitCode {
     let result = match cli.task {
         Task::Contact(args) => contact::run(args),
         Task::GenTables(args) => gen_tables::run(args),
+        Task::Impact(args) => dem::impact(args),
+        Task::BenchDem(args) => dem::bench(args),
     };
     match result {
         Ok(code) => code,

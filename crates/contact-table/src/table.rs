@@ -138,6 +138,28 @@ impl ModulusTable {
         Ok(())
     }
 
+    /// An estimate of max |∇ ln Ẽ*| over the sphere (per radian): the largest relative change
+    /// between neighbouring nodes divided by the angle between them.
+    pub fn max_log_gradient(&self) -> f64 {
+        let nodes = self.grid.nodes();
+        let row = match self.grid {
+            crate::grid::Grid::LatLong { n_alpha, .. } => n_alpha + 1,
+            crate::grid::Grid::CubeMap { cells, .. } => cells + 1 + 2 * crate::grid::GHOST,
+        };
+        let mut g = 0.0_f64;
+        for k in 0..nodes.len() {
+            for other in [k + 1, k + row] {
+                if other < nodes.len() && (other != k + 1 || (k + 1) % row != 0) {
+                    let ang = nodes[k].angle_between(nodes[other]);
+                    if ang > 1e-9 && ang < 0.2 {
+                        g = g.max((self.values[other] / self.values[k]).ln().abs() / ang);
+                    }
+                }
+            }
+        }
+        g
+    }
+
     /// Memory held by the values (bytes).
     pub fn memory_bytes(&self) -> usize {
         self.values.len() * std::mem::size_of::<f64>()

@@ -4,19 +4,28 @@
 //! frame), renormalised every step. Fixed particles do not move.
 
 use glam::{DQuat, DVec3};
+use rayon::prelude::*;
 
 use crate::neighbours::SimBox;
 use crate::particles::Particles;
 
 /// v ← v + dt F/m, x ← x + dt v (then wrapped into the periodic box).
 pub fn semi_implicit_euler(p: &mut Particles, force: &[DVec3], dt: f64, bx: &SimBox) {
-    for i in 0..p.len() {
-        if p.fixed[i] {
-            continue;
-        }
-        p.velocity[i] += force[i] * (dt / p.mass[i]);
-        p.position[i] = bx.wrap(p.position[i] + p.velocity[i] * dt);
-    }
+    p.velocity
+        .par_iter_mut()
+        .zip(p.position.par_iter_mut())
+        .zip(
+            force
+                .par_iter()
+                .zip(p.mass.par_iter().zip(p.fixed.par_iter())),
+        )
+        .with_min_len(1024)
+        .for_each(|((v, x), (f, (m, fixed)))| {
+            if !*fixed {
+                *v += *f * (dt / m);
+                *x = bx.wrap(*x + *v * dt);
+            }
+        });
 }
 
 /// One orientation step: q ← normalise(q + dt · ½ (0, ω) ⊗ q), eq 52 with the global-frame ω.

@@ -20,19 +20,33 @@ pub struct SimBox {
 }
 
 impl SimBox {
-    /// The minimum-image separation b − a.
+    /// The minimum-image separation b − a. Positions are kept wrapped into the box, so one
+    /// conditional shift per periodic axis suffices (no division, no rounding call).
     #[inline(always)]
     pub fn delta(&self, a: DVec3, b: DVec3) -> DVec3 {
         let mut d = b - a;
         if self.periodic_xy {
             let l = self.hi - self.lo;
-            d.x -= l.x * (d.x / l.x).round();
-            d.y -= l.y * (d.y / l.y).round();
+            let (hx, hy) = (0.5 * l.x, 0.5 * l.y);
+            d.x -= if d.x > hx {
+                l.x
+            } else if d.x < -hx {
+                -l.x
+            } else {
+                0.0
+            };
+            d.y -= if d.y > hy {
+                l.y
+            } else if d.y < -hy {
+                -l.y
+            } else {
+                0.0
+            };
         }
         d
     }
 
-    /// Wraps a position into the periodic box.
+    /// Wraps a position into the periodic box (positions move less than a box length per step).
     #[inline(always)]
     pub fn wrap(&self, p: DVec3) -> DVec3 {
         if !self.periodic_xy {
@@ -40,8 +54,12 @@ impl SimBox {
         }
         let l = self.hi - self.lo;
         let mut q = p;
-        q.x = self.lo.x + (p.x - self.lo.x).rem_euclid(l.x);
-        q.y = self.lo.y + (p.y - self.lo.y).rem_euclid(l.y);
+        if q.x >= self.hi.x || q.x < self.lo.x {
+            q.x = self.lo.x + (p.x - self.lo.x).rem_euclid(l.x);
+        }
+        if q.y >= self.hi.y || q.y < self.lo.y {
+            q.y = self.lo.y + (p.y - self.lo.y).rem_euclid(l.y);
+        }
         q
     }
 }
@@ -56,6 +74,8 @@ pub struct NeighbourList {
     /// increasing j.
     pub rev_offsets: Vec<u32>,
     pub rev_pair: Vec<u32>,
+    /// The first particle of each pair (the owner i of `partner[k]`).
+    pub owner: Vec<u32>,
     /// Positions at the last build.
     pub(crate) built_at: Vec<DVec3>,
     pub skin: f64,
@@ -215,8 +235,15 @@ impl NeighbourList {
                 rev_fill[i] += 1;
             }
         }
+        let mut owner = vec![0u32; partner.len()];
+        for i in 0..n {
+            for k in offsets[i]..offsets[i + 1] {
+                owner[k as usize] = i as u32;
+            }
+        }
         NeighbourList {
             offsets,
+            owner,
             partner,
             rev_offsets: rev_count,
             rev_pair,

@@ -82,6 +82,12 @@ pub struct Params {
     pub allow_unstable_dt: bool,
     /// Largest overlap accepted, as a fraction of the smaller radius, before the run stops.
     pub max_overlap_fraction: f64,
+    /// Reuse a pair's composite modulus while its normal has moved less than this (rad) since the
+    /// modulus was looked up; 0 looks up every step. The modulus error this admits is at most the
+    /// angle times the table's largest relative gradient (`ModulusTable::max_log_gradient`, about
+    /// 1 per radian for zirconia). A cached value depends on the run's history, so restarts are
+    /// bit-identical only with 0.
+    pub modulus_refresh_angle: f64,
 }
 
 impl Default for Params {
@@ -94,6 +100,7 @@ impl Default for Params {
             rotations: false,
             allow_unstable_dt: false,
             max_overlap_fraction: 0.2,
+            modulus_refresh_angle: 0.0,
         }
     }
 }
@@ -109,14 +116,16 @@ pub struct World {
     pub step: u64,
     /// Net force on each particle at the last step (N), including gravity.
     pub force: Vec<DVec3>,
-    /// Normal force magnitude of each candidate pair at the last step (N).
-    pub pair_force: Vec<f64>,
     /// Force each wall received at the last step (N), per wall and particle-summed.
     pub wall_force: Vec<DVec3>,
     /// Σ_j |F_ij| over each particle's contacts (pairs and walls) at the last step (N).
     pub contact_force_sum: Vec<f64>,
     list: NeighbourList,
     wall_rt: Vec<DMat3>,
+    pair_buf: Vec<PairForce>,
+    wall_buf: Vec<DVec3>,
+    /// Largest overlap of each particle over its radius, at the last force computation.
+    overlap_ratio: Vec<f64>,
 }
 
 /// Per-pair work item.
@@ -125,6 +134,11 @@ struct PairForce {
     /// Force on the partner j (the force on i is its negative).
     f: DVec3,
     mag: f64,
+    /// Overlap (m), 0 when apart.
+    delta: f64,
+    /// The normal at which `e_cache` was looked up (zero: none yet).
+    n_cache: DVec3,
+    e_cache: f64,
 }
 
 impl World {
@@ -216,8 +230,10 @@ impl World {
         let mut w = World {
             force: vec![DVec3::ZERO; n],
             contact_force_sum: vec![0.0; n],
-            pair_force: vec![],
             wall_force: vec![DVec3::ZERO; walls.len()],
+            pair_buf: vec![],
+            wall_buf: vec![],
+            overlap_ratio: vec![],
             particles,
             materials,
             walls,
@@ -308,7 +324,7 @@ impl World {
 
     /// Number of pairs in contact at the last force computation (walls excluded).
     pub fn contact_pairs(&self) -> usize {
-        self.pair_force.iter().filter(|&&f| f > 0.0).count()
+        self.pair_buf.iter().filter(|p| p.mag > 0.0).count()
     }
 
     /// Number of Verlet-list builds so far.
@@ -316,7 +332,8 @@ impl World {
         self.list.builds
     }
 
-    /// Forces (eqs 56–59) into `force`, `pair_force`, `wall_force`, `contact_force_sum`.
+    /// Forces (eqs 56–59) into `force`, the pair forces, `wall_force`, `contact_force_sum`. No
+    /// allocation once the buffers have the list's size.
     pub fn compute_forces(&mut self) {
         let p = &self.particles;
         let list = &self.list;
@@ -324,67 +341,91 @@ impl World {
         let gamma = self.params.gamma_n;
         let mats = &self.materials;
         let n = p.len();
+        let nw = self.walls.len();
+        let refresh2 = self.params.modulus_refresh_angle.powi(2);
+        // After a list (re)build the buffer was cleared: pair indices changed, no cache survives.
+        self.pair_buf.resize(list.pairs(), PairForce::default());
+        // One slot per wall and particle (one unused slot when there are no walls).
+        let stride = nw.max(1);
+        self.wall_buf.resize(n * stride, DVec3::ZERO);
+        self.overlap_ratio.resize(n, 0.0);
         // Pass 1: each candidate pair once.
-        let owners: Vec<usize> = (0..n).collect();
-        let per_owner: Vec<Vec<PairForce>> = owners
-            .par_iter()
-            .with_min_len(256)
-            .map(|&i| {
-                let range = list.offsets[i] as usize..list.offsets[i + 1] as usize;
-                let mut out = Vec::with_capacity(range.len());
-                for k in range {
-                    let j = list.partner[k] as usize;
-                    let d = bx.delta(p.position[i], p.position[j]);
-                    let dist2 = d.length_squared();
-                    let rsum = p.radius[i] + p.radius[j];
-                    if dist2 >= rsum * rsum {
-                        out.push(PairForce::default());
-                        continue;
-                    }
-                    let dist = dist2.sqrt();
-                    let nrm = d / dist;
-                    let delta = rsum - dist;
+        self.pair_buf
+            .par_iter_mut()
+            .with_min_len(1024)
+            .enumerate()
+            .for_each(|(k, out)| {
+                let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
+                let d = bx.delta(p.position[i], p.position[j]);
+                let dist2 = d.length_squared();
+                let rsum = p.radius[i] + p.radius[j];
+                if dist2 >= rsum * rsum {
+                    *out = PairForce {
+                        n_cache: out.n_cache,
+                        e_cache: out.e_cache,
+                        ..PairForce::default()
+                    };
+                    return;
+                }
+                let dist = dist2.sqrt();
+                let nrm = d / dist;
+                let delta = rsum - dist;
+                let e = if (nrm - out.n_cache).length_squared() < refresh2 {
+                    out.e_cache
+                } else {
                     let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
                     let e2 = mats[p.material[j] as usize].modulus(&p.crystal_from_global[j], nrm);
-                    let e = e1 * e2 / (e1 + e2);
-                    let r_eff = p.radius[i] * p.radius[j] / rsum;
-                    let (fe, _) = sphere_force(e, r_eff, delta);
-                    let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
-                    let f = (fe + gamma * delta_dot).max(0.0);
-                    out.push(PairForce { f: nrm * f, mag: f });
-                }
-                out
-            })
-            .collect();
-        let pair: Vec<PairForce> = per_owner.into_iter().flatten().collect();
+                    out.n_cache = nrm;
+                    out.e_cache = e1 * e2 / (e1 + e2);
+                    out.e_cache
+                };
+                let r_eff = p.radius[i] * p.radius[j] / rsum;
+                let (fe, _) = sphere_force(e, r_eff, delta);
+                let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
+                let f = (fe + gamma * delta_dot).max(0.0);
+                *out = PairForce {
+                    f: nrm * f,
+                    mag: f,
+                    delta,
+                    ..*out
+                };
+            });
         // Pass 2: per particle, partners in increasing index order, then walls, then gravity.
+        let pair = &self.pair_buf;
         let walls = &self.walls;
         let wall_rt = &self.wall_rt;
         let g = self.params.gravity;
-        let results: Vec<(DVec3, f64, [DVec3; 8])> = (0..n)
-            .into_par_iter()
+        self.force
+            .par_iter_mut()
+            .zip(self.contact_force_sum.par_iter_mut())
+            .zip(self.wall_buf.par_chunks_mut(stride))
+            .zip(self.overlap_ratio.par_iter_mut())
             .with_min_len(256)
-            .map(|i| {
+            .enumerate()
+            .for_each(|(i, (((force, csum), on_walls), ratio))| {
                 let mut f = DVec3::ZERO;
                 let mut sum = 0.0;
+                let mut worst = 0.0_f64;
                 for &k in
                     &list.rev_pair[list.rev_offsets[i] as usize..list.rev_offsets[i + 1] as usize]
                 {
                     let pf = pair[k as usize];
                     f += pf.f;
                     sum += pf.mag;
+                    worst = worst.max(pf.delta);
                 }
-                for k in list.offsets[i] as usize..list.offsets[i + 1] as usize {
-                    let pf = pair[k];
+                for pf in &pair[list.offsets[i] as usize..list.offsets[i + 1] as usize] {
                     f -= pf.f;
                     sum += pf.mag;
+                    worst = worst.max(pf.delta);
                 }
-                let mut on_walls = [DVec3::ZERO; 8];
                 for (wi, w) in walls.iter().enumerate() {
                     let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
                     if delta <= 0.0 {
+                        on_walls[wi] = DVec3::ZERO;
                         continue;
                     }
+                    worst = worst.max(delta);
                     // Contact normal from the particle (body 1) to the wall (body 2).
                     let nrm = -w.normal;
                     let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
@@ -400,23 +441,27 @@ impl World {
                     let fw = (fe + gamma * delta_dot).max(0.0);
                     f += w.normal * fw;
                     sum += fw;
-                    if wi < 8 {
-                        on_walls[wi] = -w.normal * fw;
-                    }
+                    on_walls[wi] = -w.normal * fw;
                 }
-                (f + g * p.mass[i], sum, on_walls)
-            })
-            .collect();
-        let mut wall_force = vec![DVec3::ZERO; self.walls.len().min(8)];
-        for (i, (f, s, w)) in results.into_iter().enumerate() {
-            self.force[i] = f;
-            self.contact_force_sum[i] = s;
-            for (a, b) in wall_force.iter_mut().zip(w) {
-                *a += b;
-            }
+                *force = f + g * p.mass[i];
+                *csum = sum;
+                *ratio = worst / p.radius[i];
+            });
+        // Wall reactions, summed in particle order.
+        for wi in 0..nw {
+            self.wall_force[wi] = (0..n).map(|i| self.wall_buf[i * stride + wi]).sum();
         }
-        self.wall_force = wall_force;
-        self.pair_force = pair.iter().map(|p| p.mag).collect();
+    }
+
+    /// Normal force magnitude of each candidate pair at the last step (N).
+    pub fn pair_forces(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        (0..self.list.pairs()).map(|k| {
+            (
+                self.list.owner[k] as usize,
+                self.list.partner[k] as usize,
+                self.pair_buf[k].mag,
+            )
+        })
     }
 
     /// One semi-implicit Euler step (Appendix H): velocities from the forces, then positions (and
@@ -454,24 +499,25 @@ impl World {
 
     fn check_state(&self) -> Result<(), DemError> {
         let p = &self.particles;
-        if let Some(i) =
-            (0..p.len()).find(|&i| !(p.position[i].is_finite() && p.velocity[i].is_finite()))
-        {
+        let frac = self.params.max_overlap_fraction;
+        let bad = (0..p.len()).into_par_iter().find_first(|&i| {
+            !(p.position[i].is_finite() && p.velocity[i].is_finite())
+                || self.overlap_ratio[i] > frac
+        });
+        if let Some(i) = bad {
+            let what = if !(p.position[i].is_finite() && p.velocity[i].is_finite()) {
+                "position or velocity is not finite".to_string()
+            } else {
+                format!(
+                    "overlap {:e} m exceeds {frac} of the radius {} m",
+                    self.overlap_ratio[i] * p.radius[i],
+                    p.radius[i]
+                )
+            };
             return Err(DemError::Diverged {
                 step: self.step,
                 particle: i,
-                what: "position or velocity is not finite".into(),
-            });
-        }
-        let (d, i) = self.max_overlap();
-        if d > self.params.max_overlap_fraction * p.radius[i] {
-            return Err(DemError::Diverged {
-                step: self.step,
-                particle: i,
-                what: format!(
-                    "overlap {d:e} m exceeds {} of the radius {} m",
-                    self.params.max_overlap_fraction, p.radius[i]
-                ),
+                what,
             });
         }
         Ok(())

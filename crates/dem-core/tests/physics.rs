@@ -529,3 +529,70 @@ proptest! {
         prop_assert_eq!(rev, list.pairs());
     }
 }
+
+/// The per-pair modulus cache changes forces by no more than its stated bound (angle × the
+/// table's largest relative gradient) and is exact with a zero angle.
+#[test]
+fn modulus_cache_stays_within_its_bound() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = Arc::new(
+        ModulusTable::generate(
+            &zr,
+            Law::Truncated,
+            DEFAULT_GRID,
+            Quadrature::DEFAULT,
+            &|_, _| {},
+        )
+        .unwrap(),
+    );
+    let g = table.max_log_gradient();
+    assert!(g > 0.1 && g < 10.0, "gradient {g}");
+    let run = |angle: f64| {
+        let (mut p, bx) = random_packing(300, 5, true, true);
+        for (k, q) in p.orientation.iter_mut().enumerate() {
+            *q = DQuat::from_euler(
+                glam::EulerRot::ZYX,
+                k as f64,
+                0.5 * k as f64,
+                0.1 * k as f64,
+            );
+        }
+        p.refresh_orientations();
+        let params = Params {
+            dt: 1e-7,
+            gravity: DVec3::ZERO,
+            gamma_n: 1.0,
+            skin: 3e-4,
+            allow_unstable_dt: true,
+            max_overlap_fraction: 1.0,
+            modulus_refresh_angle: angle,
+            ..Params::default()
+        };
+        let mut w = World::new(
+            p,
+            vec![MaterialModel::Table(table.clone())],
+            vec![],
+            bx,
+            params,
+        )
+        .unwrap();
+        w.run(100).unwrap();
+        w.contact_force_sum.clone()
+    };
+    let exact = run(0.0);
+    let angle = 1e-5;
+    let cached = run(angle);
+    let worst = exact
+        .iter()
+        .zip(&cached)
+        .filter(|(a, _)| **a > 0.0)
+        .map(|(a, b)| ((a - b) / a).abs())
+        .fold(0.0, f64::max);
+    assert!(worst > 0.0, "the cache was used");
+    // Force errors also feed back through the dynamics over 100 steps: allow a factor 10.
+    assert!(
+        worst < 10.0 * angle * g,
+        "force difference {worst:e} vs bound {:e}",
+        angle * g
+    );
+}

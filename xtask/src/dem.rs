@@ -1,0 +1,282 @@
+//! DEM commands: `cargo xtask impact` (Chung & Ooi 2011 tests 1–2: two equal spheres head-on, or a
+//! sphere on a rigid wall) and `cargo xtask bench-dem` (the benchmark scene of ../shared/bench/ from
+//! a LAMMPS data file). Both print JSON.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use aniso_elastic::symmetry::Symmetry;
+use aniso_elastic::{Material, Quadrature};
+use anyhow::{bail, Context, Result};
+use contact_table::{format as table_format, Law, ModulusTable, DEFAULT_GRID};
+use dem_core::{MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
+use glam::{DQuat, DVec3};
+use serde_json::json;
+
+use crate::contact::parse_vec3;
+
+/// The contact model of a material: isotropic closed form, or its table (the committed one for a
+/// built-in material, else generated now).
+pub fn material_model(m: &Material) -> Result<MaterialModel> {
+    if m.symmetry == Symmetry::Isotropic {
+        let dir = DVec3::Z;
+        let e =
+            aniso_elastic::Body::new(&m.stiffness).truncated_modulus(dir, Quadrature::DEFAULT)?;
+        return Ok(MaterialModel::Isotropic { e_star: e });
+    }
+    let committed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tables")
+        .join(table_format::file_name(&m.name, Law::Truncated));
+    let table = match table_format::read(&committed) {
+        Ok(t) if t.check(m, Law::Truncated).is_ok() => t,
+        _ => ModulusTable::generate(
+            m,
+            Law::Truncated,
+            DEFAULT_GRID,
+            Quadrature::DEFAULT,
+            &|_, _| {},
+        )?,
+    };
+    Ok(MaterialModel::Table(Arc::new(table)))
+}
+
+#[derive(clap::Args)]
+pub struct ImpactArgs {
+    /// Built-in material name or material TOML file.
+    #[arg(long)]
+    material: String,
+    /// Sphere radius (m).
+    #[arg(long)]
+    radius: f64,
+    /// Speed of each sphere (m/s): they meet at ±V (Chung & Ooi 2011), or one sphere hits the wall at V.
+    #[arg(long)]
+    speed: f64,
+    /// One sphere against a rigid wall instead of two spheres.
+    #[arg(long)]
+    wall: bool,
+    /// Normal damping γ_n (N s/m).
+    #[arg(long, default_value_t = 0.0)]
+    gamma_n: f64,
+    /// Contact normal in the crystal frame, "x,y,z" (both spheres share the orientation).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,0,1")]
+    normal: [f64; 3],
+    /// Density (kg/m³) if the material file has none.
+    #[arg(long)]
+    density: Option<f64>,
+    /// Print JSON (the only output format).
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn impact(a: ImpactArgs) -> Result<std::process::ExitCode> {
+    let m = Material::resolve(&a.material)?;
+    let rho = a
+        .density
+        .or(m.density_kg_m3)
+        .context("the material has no density: give --density")?;
+    if !(a.radius > 0.0 && a.speed > 0.0 && a.gamma_n >= 0.0) {
+        bail!("--radius and --speed must be positive and --gamma-n non-negative");
+    }
+    let model = material_model(&m)?;
+    let n_crystal = aniso_elastic::green::unit(DVec3::from_array(a.normal))?;
+    // The global contact normal is +x between the spheres (from sphere 0 to 1), −z towards the
+    // wall; the orientation maps the crystal direction `normal` onto it.
+    let global = if a.wall { -DVec3::Z } else { DVec3::X };
+    let q = DQuat::from_rotation_arc(n_crystal, global);
+    let r = a.radius;
+    let gap = 1e-6 * r;
+    let mut p = Particles::default();
+    if a.wall {
+        let mut s = Sphere::new(DVec3::new(0.0, 0.0, r + gap), 2.0 * r, rho);
+        s.velocity = DVec3::new(0.0, 0.0, -a.speed);
+        s.orientation = q;
+        p.push(s);
+    } else {
+        for sign in [-1.0, 1.0] {
+            let mut s = Sphere::new(DVec3::new(sign * (r + 0.5 * gap), 0.0, 0.0), 2.0 * r, rho);
+            s.velocity = DVec3::new(-sign * a.speed, 0.0, 0.0);
+            s.orientation = q;
+            p.push(s);
+        }
+    }
+    let mass = p.mass[0];
+    // Step: 1/2000 of the Hertz duration estimate with the largest modulus.
+    let e_body = model.max_modulus();
+    let (m_eff, r_eff, e_eff, v) = if a.wall {
+        (mass, r, e_body, a.speed)
+    } else {
+        (0.5 * mass, 0.5 * r, 0.5 * e_body, 2.0 * a.speed)
+    };
+    let tc = 2.8683 * (m_eff * m_eff / (r_eff * e_eff * e_eff * v)).powf(0.2);
+    let dt = tc / 2000.0;
+    let bx = SimBox {
+        lo: DVec3::splat(-10.0 * r),
+        hi: DVec3::splat(10.0 * r),
+        periodic_xy: false,
+    };
+    let params = Params {
+        dt,
+        gravity: DVec3::ZERO,
+        gamma_n: a.gamma_n,
+        skin: 0.1 * r,
+        ..Params::default()
+    };
+    let walls = if a.wall {
+        vec![Wall::floor(0.0)]
+    } else {
+        vec![]
+    };
+    let mut w = World::new(p, vec![model], walls, bx, params)?;
+    let e0 = w.kinetic_energy();
+    let (mut start, mut end) = (None, None);
+    let (mut max_f, mut max_d, mut worst_e) = (0.0_f64, 0.0_f64, 0.0_f64);
+    while w.step < 1_000_000 {
+        w.advance()?;
+        let (d, _) = w.max_overlap();
+        if d > 0.0 {
+            start.get_or_insert(w.time);
+            max_d = max_d.max(d);
+            max_f = max_f.max(w.contact_force_sum[0]);
+            if a.gamma_n == 0.0 {
+                worst_e = worst_e.max(((w.kinetic_energy() + w.elastic_energy() - e0) / e0).abs());
+            }
+        } else if start.is_some() {
+            end = Some(w.time);
+            break;
+        }
+    }
+    let end = end.context("the spheres did not part within 10⁶ steps")?;
+    let v_after = if a.wall {
+        w.particles.velocity[0].z
+    } else {
+        w.particles.velocity[1].x - w.particles.velocity[0].x
+    };
+    let restitution = v_after / v;
+    let energy_error = if a.gamma_n == 0.0 {
+        ((w.kinetic_energy() - e0) / e0).abs()
+    } else {
+        f64::NAN
+    };
+    let out = json!({
+        "contact_duration_s": end - start.unwrap(),
+        "hertz_duration_estimate_s": tc,
+        "max_force_n": max_f,
+        "max_overlap_m": max_d,
+        "restitution": restitution,
+        "energy_error_rel": if energy_error.is_nan() { serde_json::Value::Null } else { json!(energy_error) },
+        "energy_error_during_contact_rel": if a.gamma_n == 0.0 { json!(worst_e) } else { serde_json::Value::Null },
+        "steps": w.step,
+        "dt_s": dt,
+    });
+    println!("{out}");
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// LAMMPS data file (atom_style sphere), optionally gzipped is NOT supported: gunzip first.
+    #[arg(long)]
+    data: std::path::PathBuf,
+    /// Timed steps (after 200 warm-up steps, as in in.bench).
+    #[arg(long)]
+    steps: u64,
+    /// Threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// isotropic (E = 200 GPa, ν = 0.3) or anisotropic (zirconia, random orientations).
+    #[arg(long, default_value = "isotropic")]
+    law: String,
+    /// Reuse a pair's modulus while its normal turns less than this (rad); 0 = look up every step.
+    #[arg(long, default_value_t = 0.0)]
+    refresh_angle: f64,
+    #[arg(long)]
+    json: bool,
+}
+
+fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
+    let text = std::fs::read_to_string(&a.data)
+        .with_context(|| format!("reading {}", a.data.display()))?;
+    let data = dem_core::lammps::parse(&text)?;
+    let (material, orient) = match a.law.as_str() {
+        "isotropic" => (
+            material_model(&Material::builtin("steel").expect("built-in"))?,
+            false,
+        ),
+        "anisotropic" => (
+            material_model(&Material::builtin("zirconia").expect("built-in"))?,
+            true,
+        ),
+        other => bail!("unknown --law {other:?} (isotropic or anisotropic)"),
+    };
+    let mut p = Particles::default();
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut u = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for i in 0..data.id.len() {
+        let mut s = Sphere::new(data.position[i], data.diameter[i], data.density[i]);
+        s.velocity = data.velocity[i];
+        if orient {
+            s.orientation = DQuat::from_xyzw(u(), u(), u(), u()).normalize();
+        }
+        p.push(s);
+    }
+    let bx = SimBox {
+        lo: data.lo,
+        hi: data.hi,
+        periodic_xy: true,
+    };
+    let params = Params {
+        dt: 1e-6,
+        gamma_n: 10.0,
+        skin: 1e-3,
+        modulus_refresh_angle: a.refresh_angle,
+        ..Params::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()?;
+    let n = p.len();
+    let result = pool.install(|| -> Result<serde_json::Value> {
+        let mut w = World::new(p, vec![material], vec![Wall::floor(0.0)], bx, params)?;
+        w.run(200)?;
+        let builds0 = w.list_builds();
+        // Contact pairs are sampled every 50 steps, outside the timed region.
+        let mut wall = 0.0;
+        let (mut pairs, mut samples) = (0usize, 0usize);
+        let mut done = 0;
+        while done < a.steps {
+            let chunk = (a.steps - done).min(50);
+            let start = Instant::now();
+            w.run(chunk)?;
+            wall += start.elapsed().as_secs_f64();
+            done += chunk;
+            pairs += w.contact_pairs();
+            samples += 1;
+        }
+        Ok(json!({
+            "particles": n,
+            "steps": a.steps,
+            "threads": rayon::current_num_threads(),
+            "law": a.law,
+            "modulus_refresh_angle_rad": a.refresh_angle,
+            "mean_contact_pairs": pairs as f64 / samples as f64,
+            "particle_steps_per_s": n as f64 * a.steps as f64 / wall,
+            "wall_s": wall,
+            "list_builds": w.list_builds() - builds0,
+            "peak_rss_bytes": peak_rss_bytes(),
+        }))
+    })?;
+    println!("{result}");
+    Ok(std::process::ExitCode::SUCCESS)
+}
