@@ -15,6 +15,12 @@ pub enum DemError {
         particle: usize,
         what: String,
     },
+    #[error("{source}; the last good state (step {step}) was written to {path}")]
+    Recovered {
+        source: Box<DemError>,
+        path: String,
+        step: u64,
+    },
     #[error("checkpoint: {0}")]
     Checkpoint(String),
     #[error("LAMMPS data file line {line}: {message}")]

@@ -8,7 +8,8 @@
 //! - [`world`]: the contact loop (eqs 56–59 with the table-based law of eq 58), walls, gravity,
 //!   energies, the time-step check, checkpoints;
 //! - [`integrator`]: semi-implicit Euler and the quaternion update of eqs 52–53;
-//! - [`lammps`]: LAMMPS `atom_style sphere` data files.
+//! - [`lammps`]: LAMMPS `atom_style sphere` data files;
+//! - [`observe`]: CSV time series, VTK snapshots, contact lists.
 //!
 //! dem-core never calls the exact solver nor the Green's function: it reads moduli from tables.
 
@@ -16,6 +17,7 @@ pub mod error;
 pub mod integrator;
 pub mod lammps;
 pub mod neighbours;
+pub mod observe;
 pub mod particles;
 pub mod world;
 

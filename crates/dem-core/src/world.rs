@@ -497,6 +497,33 @@ impl World {
         Ok(())
     }
 
+    /// Runs `steps` steps keeping the state of every `keep_every`-th step in memory; if the run
+    /// goes wrong, that last good state is written to `path` as a checkpoint and the error says
+    /// where (and at which step it was taken).
+    pub fn run_with_recovery(
+        &mut self,
+        steps: u64,
+        keep_every: u64,
+        path: &std::path::Path,
+    ) -> Result<(), DemError> {
+        let mut good = self.checkpoint();
+        for k in 0..steps {
+            if keep_every > 0 && k % keep_every == 0 {
+                good = self.checkpoint();
+            }
+            if let Err(e) = self.advance() {
+                std::fs::write(path, good.to_bytes())
+                    .map_err(|io| DemError::Checkpoint(format!("{}: {io}", path.display())))?;
+                return Err(DemError::Recovered {
+                    source: Box::new(e),
+                    path: path.display().to_string(),
+                    step: good.step,
+                });
+            }
+        }
+        Ok(())
+    }
+
     fn check_state(&self) -> Result<(), DemError> {
         let p = &self.particles;
         let frac = self.params.max_overlap_fraction;
