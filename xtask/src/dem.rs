@@ -186,6 +186,9 @@ pub struct BenchArgs {
     /// isotropic (E = 200 GPa, ν = 0.3) or anisotropic (zirconia, random orientations).
     #[arg(long, default_value = "isotropic")]
     law: String,
+    /// Keep the file's particle order instead of sorting particles spatially.
+    #[arg(long = "no-spatial-sort", action = clap::ArgAction::SetFalse)]
+    spatial_sort: bool,
     /// Reuse a pair's modulus while its normal turns less than this (rad); 0 = look up every step.
     #[arg(long, default_value_t = 0.0)]
     refresh_angle: f64,
@@ -215,6 +218,17 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
         ),
         other => bail!("unknown --law {other:?} (isotropic or anisotropic)"),
     };
+    // Spatial order (cells of one diameter, z slowest, x fastest) so that contact partners are
+    // near in memory; the file order is kept for the orientations' random draws.
+    let dmax = data.diameter.iter().cloned().fold(0.0, f64::max);
+    let key = |i: usize| {
+        let c = (data.position[i] - data.lo) / dmax;
+        ((c.z.max(0.0) as u64) << 40) | ((c.y.max(0.0) as u64) << 20) | (c.x.max(0.0) as u64)
+    };
+    let mut order: Vec<usize> = (0..data.id.len()).collect();
+    if a.spatial_sort {
+        order.sort_by_key(|&i| key(i));
+    }
     let mut p = Particles::default();
     let mut seed = 0x9e37_79b9_7f4a_7c15u64;
     let mut u = move || {
@@ -223,11 +237,14 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
         seed ^= seed << 17;
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
-    for i in 0..data.id.len() {
+    let orientations: Vec<DQuat> = (0..data.id.len())
+        .map(|_| DQuat::from_xyzw(u(), u(), u(), u()).normalize())
+        .collect();
+    for &i in &order {
         let mut s = Sphere::new(data.position[i], data.diameter[i], data.density[i]);
         s.velocity = data.velocity[i];
         if orient {
-            s.orientation = DQuat::from_xyzw(u(), u(), u(), u()).normalize();
+            s.orientation = orientations[i];
         }
         p.push(s);
     }
@@ -270,6 +287,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
             "threads": rayon::current_num_threads(),
             "law": a.law,
             "modulus_refresh_angle_rad": a.refresh_angle,
+            "spatial_sort": a.spatial_sort,
             "mean_contact_pairs": pairs as f64 / samples as f64,
             "particle_steps_per_s": n as f64 * a.steps as f64 / wall,
             "wall_s": wall,
