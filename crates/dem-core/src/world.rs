@@ -123,6 +123,7 @@ pub struct World {
     list: NeighbourList,
     wall_rt: Vec<DMat3>,
     pair_buf: Vec<PairForce>,
+    cache_buf: Vec<ModulusCache>,
     wall_buf: Vec<DVec3>,
     /// Largest overlap of each particle over its radius, at the last force computation.
     overlap_ratio: Vec<f64>,
@@ -136,9 +137,13 @@ struct PairForce {
     mag: f64,
     /// Overlap (m), 0 when apart.
     delta: f64,
-    /// The normal at which `e_cache` was looked up (zero: none yet).
-    n_cache: DVec3,
-    e_cache: f64,
+}
+
+/// A pair's cached composite modulus and the normal it was looked up at (zero: none yet).
+#[derive(Clone, Copy, Default)]
+struct ModulusCache {
+    n: DVec3,
+    e: f64,
 }
 
 impl World {
@@ -232,6 +237,7 @@ impl World {
             contact_force_sum: vec![0.0; n],
             wall_force: vec![DVec3::ZERO; walls.len()],
             pair_buf: vec![],
+            cache_buf: vec![],
             wall_buf: vec![],
             overlap_ratio: vec![],
             particles,
@@ -350,46 +356,58 @@ impl World {
         self.wall_buf.resize(n * stride, DVec3::ZERO);
         self.overlap_ratio.resize(n, 0.0);
         // Pass 1: each candidate pair once.
-        self.pair_buf
-            .par_iter_mut()
-            .with_min_len(1024)
-            .enumerate()
-            .for_each(|(k, out)| {
-                let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
-                let d = bx.delta(p.position[i], p.position[j]);
-                let dist2 = d.length_squared();
-                let rsum = p.radius[i] + p.radius[j];
-                if dist2 >= rsum * rsum {
-                    *out = PairForce {
-                        n_cache: out.n_cache,
-                        e_cache: out.e_cache,
-                        ..PairForce::default()
+        let pair_force = |k: usize, cache: Option<&mut ModulusCache>| -> PairForce {
+            let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
+            let d = bx.delta(p.position[i], p.position[j]);
+            let dist2 = d.length_squared();
+            let rsum = p.radius[i] + p.radius[j];
+            if dist2 >= rsum * rsum {
+                return PairForce::default();
+            }
+            let dist = dist2.sqrt();
+            let nrm = d / dist;
+            let delta = rsum - dist;
+            let lookup = || {
+                let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                let e2 = mats[p.material[j] as usize].modulus(&p.crystal_from_global[j], nrm);
+                e1 * e2 / (e1 + e2)
+            };
+            let e = match cache {
+                None => lookup(),
+                Some(c) if (nrm - c.n).length_squared() < refresh2 => c.e,
+                Some(c) => {
+                    *c = ModulusCache {
+                        n: nrm,
+                        e: lookup(),
                     };
-                    return;
+                    c.e
                 }
-                let dist = dist2.sqrt();
-                let nrm = d / dist;
-                let delta = rsum - dist;
-                let e = if (nrm - out.n_cache).length_squared() < refresh2 {
-                    out.e_cache
-                } else {
-                    let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                    let e2 = mats[p.material[j] as usize].modulus(&p.crystal_from_global[j], nrm);
-                    out.n_cache = nrm;
-                    out.e_cache = e1 * e2 / (e1 + e2);
-                    out.e_cache
-                };
-                let r_eff = p.radius[i] * p.radius[j] / rsum;
-                let (fe, _) = sphere_force(e, r_eff, delta);
-                let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
-                let f = (fe + gamma * delta_dot).max(0.0);
-                *out = PairForce {
-                    f: nrm * f,
-                    mag: f,
-                    delta,
-                    ..*out
-                };
-            });
+            };
+            let r_eff = p.radius[i] * p.radius[j] / rsum;
+            let (fe, _) = sphere_force(e, r_eff, delta);
+            let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
+            let f = (fe + gamma * delta_dot).max(0.0);
+            PairForce {
+                f: nrm * f,
+                mag: f,
+                delta,
+            }
+        };
+        if refresh2 > 0.0 {
+            self.cache_buf.resize(list.pairs(), ModulusCache::default());
+            self.pair_buf
+                .par_iter_mut()
+                .zip(self.cache_buf.par_iter_mut())
+                .with_min_len(4096)
+                .enumerate()
+                .for_each(|(k, (out, c))| *out = pair_force(k, Some(c)));
+        } else {
+            self.pair_buf
+                .par_iter_mut()
+                .with_min_len(4096)
+                .enumerate()
+                .for_each(|(k, out)| *out = pair_force(k, None));
+        }
         // Pass 2: per particle, partners in increasing index order, then walls, then gravity.
         let pair = &self.pair_buf;
         let walls = &self.walls;
@@ -400,7 +418,7 @@ impl World {
             .zip(self.contact_force_sum.par_iter_mut())
             .zip(self.wall_buf.par_chunks_mut(stride))
             .zip(self.overlap_ratio.par_iter_mut())
-            .with_min_len(256)
+            .with_min_len(1024)
             .enumerate()
             .for_each(|(i, (((force, csum), on_walls), ratio))| {
                 let mut f = DVec3::ZERO;
