@@ -5,24 +5,9 @@
 //!
 //! Run: `cargo run --release -p aniso-elastic --example convergence`
 use aniso_elastic::{Body, Material, Quadrature};
-use glam::DVec3;
-
-fn directions(k: usize) -> Vec<DVec3> {
-    // Deterministic quasi-random directions (Fibonacci sphere) with a small offset so that none
-    // falls on a crystal axis.
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    (0..k)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / k as f64;
-            let r = (1.0 - z * z).sqrt();
-            let phi = golden * i as f64 + 0.1;
-            DVec3::new(r * phi.cos(), r * phi.sin(), z)
-        })
-        .collect()
-}
 
 fn main() {
-    let dirs = directions(200);
+    let dirs = aniso_elastic::modulus::fibonacci_sphere(200, 0.1);
     let ns = [8, 12, 16, 20, 24, 28, 32, 48];
     println!(
         "| material | quantity | {} |",

@@ -29,6 +29,21 @@ pub fn polar_axes(alpha: f64, beta: f64) -> (DVec3, DVec3) {
     (DVec3::new(-sa, ca, 0.0), DVec3::new(ca * cb, sa * cb, -sb))
 }
 
+/// `count` quasi-uniform unit directions on the sphere (a Fibonacci lattice), with the azimuth
+/// shifted by `phase` (rad) so that none falls on a crystal axis: the sample of directions the
+/// convergence and interpolation studies use.
+pub fn fibonacci_sphere(count: usize, phase: f64) -> Vec<DVec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..count)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / count as f64;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64 + phase;
+            DVec3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .collect()
+}
+
 /// The composite modulus (eq 40) of two bodies; `None` is a rigid body (zero compliance).
 pub fn composite_modulus(e1: f64, e2: Option<f64>) -> f64 {
     match e2 {

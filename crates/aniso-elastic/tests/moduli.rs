@@ -6,22 +6,16 @@
 #![allow(clippy::approx_constant)]
 
 use aniso_elastic::green::{ContactBasis, HalfSpace};
-use aniso_elastic::modulus::{angles_from_normal, normal_from_angles, polar_axes};
+use aniso_elastic::modulus::{
+    angles_from_normal, fibonacci_sphere, normal_from_angles, polar_axes,
+};
+
+fn fibonacci_sphere_01(k: usize) -> Vec<DVec3> {
+    fibonacci_sphere(k, 0.1)
+}
 use aniso_elastic::{Body, ElasticError, Material, Quadrature, Stiffness};
 use glam::{DMat3, DQuat, DVec3};
 use proptest::prelude::*;
-
-fn fibonacci_directions(k: usize) -> Vec<DVec3> {
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    (0..k)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / k as f64;
-            let r = (1.0 - z * z).sqrt();
-            let phi = golden * i as f64 + 0.1;
-            DVec3::new(r * phi.cos(), r * phi.sin(), z)
-        })
-        .collect()
-}
 
 fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
@@ -33,7 +27,7 @@ fn isotropic_limit_is_plane_strain_modulus() {
     for (e, nu) in [(200e9, 0.3), (70e9, 0.0), (1e6, 0.49), (100e9, -0.5)] {
         let body = Body::new(&Stiffness::isotropic(e, nu).unwrap());
         let expect = e / (1.0 - nu * nu);
-        for n in fibonacci_directions(50) {
+        for n in fibonacci_sphere_01(50) {
             let t = body.truncated_modulus(n, Quadrature::DEFAULT).unwrap();
             let a = body.adhoc(n).unwrap();
             // The integrand is then a trigonometric polynomial: the rule is exact to round-off.
@@ -204,7 +198,7 @@ fn default_quadrature_converged_to_1e_10() {
     for name in ["iron", "quartz", "zirconia"] {
         let body = Body::new(&Material::builtin(name).unwrap().stiffness);
         let mut worst = 0.0_f64;
-        for n in fibonacci_directions(100) {
+        for n in fibonacci_sphere_01(100) {
             let d = body.truncated_modulus(n, Quadrature::DEFAULT).unwrap();
             let r = body.truncated_modulus(n, Quadrature::REFERENCE).unwrap();
             worst = worst.max(rel(d, r));
@@ -290,7 +284,7 @@ fn bad_tensors_are_rejected_with_the_right_error() {
 
 #[test]
 fn angle_helpers_round_trip() {
-    for n in fibonacci_directions(30) {
+    for n in fibonacci_sphere_01(30) {
         let (a, b) = angles_from_normal(n);
         assert!((normal_from_angles(a, b) - n).length() < 1e-14);
         let (ea, eb) = polar_axes(a, b);

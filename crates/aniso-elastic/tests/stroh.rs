@@ -101,15 +101,7 @@ fn stroh_modulus(c: &Tensor4, n: DVec3) -> Result<f64, String> {
 
 /// n deterministic, nearly uniform directions on the unit sphere (Fibonacci lattice).
 fn fibonacci_sphere(count: usize) -> Vec<DVec3> {
-    let golden = PI * (3.0 - 5.0_f64.sqrt());
-    (0..count)
-        .map(|k| {
-            let z = 1.0 - (2 * k + 1) as f64 / count as f64;
-            let (s, c) = (k as f64 * golden).sin_cos();
-            let r = (1.0 - z * z).sqrt();
-            DVec3::new(r * c, r * s, z)
-        })
-        .collect()
+    aniso_elastic::modulus::fibonacci_sphere(count, 0.0)
 }
 
 /// Deterministic pseudo-random numbers in [−1, 1) (Knuth's 64-bit LCG).

@@ -7,16 +7,7 @@ use contact_table::{Grid, Interp, Law, ModulusTable};
 use glam::DVec3;
 
 fn directions() -> Vec<DVec3> {
-    let k = 4000;
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    let mut v: Vec<DVec3> = (0..k)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / k as f64;
-            let r = (1.0 - z * z).sqrt();
-            let phi = golden * i as f64 + 0.1;
-            DVec3::new(r * phi.cos(), r * phi.sin(), z)
-        })
-        .collect();
+    let mut v = aniso_elastic::modulus::fibonacci_sphere(4000, 0.1);
     // Poles, near-poles, the seam α = 0 and cube edges/corners.
     for d in [
         DVec3::Z,

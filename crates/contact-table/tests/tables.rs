@@ -9,22 +9,15 @@ use contact_table::{Grid, Interp, Law, ModulusTable, TableError, DEFAULT_GRID};
 use glam::{DMat3, DQuat, DVec3};
 
 fn directions(k: usize) -> Vec<DVec3> {
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    (0..k)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / k as f64;
-            let r = (1.0 - z * z).sqrt();
-            let phi = golden * i as f64 + 0.37;
-            DVec3::new(r * phi.cos(), r * phi.sin(), z)
-        })
-        .chain([
-            DVec3::Z,
-            -DVec3::Z,
-            DVec3::X,
-            DVec3::ONE.normalize(),
-            DVec3::new(1.0, -1.0, 1e-9).normalize(),
-        ])
-        .collect()
+    let mut v = aniso_elastic::modulus::fibonacci_sphere(k, 0.37);
+    v.extend([
+        DVec3::Z,
+        -DVec3::Z,
+        DVec3::X,
+        DVec3::ONE.normalize(),
+        DVec3::new(1.0, -1.0, 1e-9).normalize(),
+    ]);
+    v
 }
 
 fn table(name: &str, law: Law, grid: Grid) -> ModulusTable {
