@@ -216,8 +216,8 @@ fn cube_cubic(values: &[f64], cells: usize, n: DVec3) -> f64 {
     let side = cells + 1 + 2 * GHOST;
     let (face, x, y) = face_coords(n, cells);
     // The cell [i, i+1] with i in GHOST..GHOST+cells−1: the stencil i−1 … i+2 stays in the ghosts.
-    let i = (x as i32 as usize).clamp(GHOST, GHOST + cells - 1);
-    let j = (y as i32 as usize).clamp(GHOST, GHOST + cells - 1);
+    let i = (x as i32 as usize).max(GHOST).min(GHOST + cells - 1);
+    let j = (y as i32 as usize).max(GHOST).min(GHOST + cells - 1);
     let wx = lagrange4(x - i as f64);
     let wy = lagrange4(y - j as f64);
     let base = face * side * side + (j - 1) * side + (i - 1);
