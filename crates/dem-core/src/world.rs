@@ -471,6 +471,14 @@ impl World {
         }
     }
 
+    /// The force wall `wall` exerts on each particle at the last step (N), by particle index.
+    pub fn wall_contact_forces(&self, wall: usize) -> Vec<DVec3> {
+        let stride = self.walls.len().max(1);
+        (0..self.particles.len())
+            .map(|i| -self.wall_buf[i * stride + wall])
+            .collect()
+    }
+
     /// Normal force magnitude of each candidate pair at the last step (N).
     pub fn pair_forces(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
         (0..self.list.pairs()).map(|k| {

@@ -1,0 +1,33 @@
+//! # scenarios
+//!
+//! The paper's DEM applications (§6.2–6.3): [`pyramid`], the static force distribution in a
+//! square-based pyramid of zirconia spheres, and [`orientation`], how the crystal orientations
+//! of the scenes are found from the contact-modulus map. Outputs: [`svg`] figures, CSV and JSON.
+
+pub mod orientation;
+pub mod pyramid;
+pub mod svg;
+
+use std::sync::Arc;
+
+use aniso_elastic::{Material, Quadrature};
+use contact_table::{format, Law, ModulusTable, DEFAULT_GRID};
+
+/// The truncated-law table of a material: the committed one if it matches, else generated.
+pub fn truncated_table(m: &Material) -> anyhow::Result<Arc<ModulusTable>> {
+    let committed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tables")
+        .join(format::file_name(&m.name, Law::Truncated));
+    if let Ok(t) = format::read(&committed) {
+        if t.check(m, Law::Truncated).is_ok() {
+            return Ok(Arc::new(t));
+        }
+    }
+    Ok(Arc::new(ModulusTable::generate(
+        m,
+        Law::Truncated,
+        DEFAULT_GRID,
+        Quadrature::DEFAULT,
+        &|_, _| {},
+    )?))
+}

@@ -1,0 +1,287 @@
+//! The static force distribution in a pyramid (§6.2, Figs 10–11): a square-based pyramid of
+//! close-packed zirconia spheres, ten along each side of the base (385 spheres), on a rigid
+//! floor, settling under gravity with damping γ_n = 200 N s/m (App. H).
+//!
+//! Geometry: layer k (k = 0 at the bottom) holds (10 − k)² spheres at
+//! x = (i + ½ + k/2) d, y = (j + ½ + k/2) d, z = (½ + k/√2) d, each resting in a hollow of the
+//! layer below (face-centred cubic packing, square layers); spheres start exactly touching.
+//!
+//! Holding the base sideways (the paper does not say how): four rigid frictionless side walls at
+//! x = 0, x = 10 d, y = 0, y = 10 d touching the outer base spheres. A frictionless pyramid
+//! spreads otherwise. Walls act only horizontally, so the floor reactions — the reported
+//! quantity — still carry the whole weight; the walls change how it is shared, symmetrically for
+//! a symmetric pyramid.
+//!
+//! Settled: every particle's net force (gravity included) below `force_tolerance` × its weight,
+//! checked every 500 steps; then the floor reactions balance the weight to N × tolerance.
+//!
+//! Arrangements (Fig 11): (a) all orientation 1; (b) all orientation 2; (c) orientation 2 in the
+//! base half y ≥ x (ix ≤ iy) and orientation 1 elsewhere; (d) orientation 2 on the base stripe
+//! |iy − ix| ≤ 2 around the strong diagonal. Upper particles copy the orientation of the base
+//! particle in the same y = x + c plane (c = (iy − ix) d, which is preserved up the pyramid).
+//! The exact patterns of the paper's (c) and (d) are not stated in its text; these two are this
+//! project's choices.
+
+use std::sync::Arc;
+
+use contact_table::ModulusTable;
+use dem_core::{DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
+use glam::{DQuat, DVec3};
+
+use crate::orientation;
+
+/// Scene parameters (SI), defaults from Appendix H.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PyramidConfig {
+    pub base: usize,
+    pub diameter: f64,
+    pub density: f64,
+    pub dt: f64,
+    pub gamma_n: f64,
+    pub force_tolerance: f64,
+    pub max_steps: u64,
+    /// Record Σ_j |F_ij| / mg every this many steps.
+    pub record_every: u64,
+}
+
+impl Default for PyramidConfig {
+    fn default() -> Self {
+        Self {
+            base: 10,
+            diameter: 0.01,
+            density: 5680.0,
+            dt: 1e-6,
+            gamma_n: 200.0,
+            force_tolerance: 1e-7,
+            max_steps: 2_000_000,
+            record_every: 20,
+        }
+    }
+}
+
+/// One of the four arrangements of Fig 11.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arrangement {
+    A,
+    B,
+    C,
+    D,
+}
+
+impl Arrangement {
+    pub fn key(self) -> &'static str {
+        match self {
+            Arrangement::A => "a",
+            Arrangement::B => "b",
+            Arrangement::C => "c",
+            Arrangement::D => "d",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "a" => Arrangement::A,
+            "b" => Arrangement::B,
+            "c" => Arrangement::C,
+            "d" => Arrangement::D,
+            _ => return None,
+        })
+    }
+
+    /// Does the y = x + c plane (c = iy − ix of its base spheres, in diameters) take
+    /// orientation 2?
+    pub fn strong(self, c: i64) -> bool {
+        match self {
+            Arrangement::A => false,
+            Arrangement::B => true,
+            Arrangement::C => c >= 0,
+            Arrangement::D => c.abs() <= 2,
+        }
+    }
+}
+
+/// A particle's place in the pyramid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Site {
+    pub layer: usize,
+    pub i: usize,
+    pub j: usize,
+    pub position: DVec3,
+}
+
+/// The sites of the pyramid, bottom layer first.
+pub fn sites(cfg: &PyramidConfig) -> Vec<Site> {
+    let d = cfg.diameter;
+    let mut v = vec![];
+    for k in 0..cfg.base {
+        let n = cfg.base - k;
+        for j in 0..n {
+            for i in 0..n {
+                let position = DVec3::new(
+                    (i as f64 + 0.5 + 0.5 * k as f64) * d,
+                    (j as f64 + 0.5 + 0.5 * k as f64) * d,
+                    (0.5 + k as f64 / 2f64.sqrt()) * d,
+                );
+                v.push(Site {
+                    layer: k,
+                    i,
+                    j,
+                    position,
+                });
+            }
+        }
+    }
+    v
+}
+
+/// The result of one settling run.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PyramidResult {
+    pub weight_n: f64,
+    pub floor_reaction_sum_n: f64,
+    pub side_wall_reaction_n: [f64; 4],
+    pub settled: bool,
+    pub steps: u64,
+    pub settle_time_s: f64,
+    /// Floor reaction F_z/mg under each base sphere: (ix, iy, value).
+    pub base: Vec<BaseReaction>,
+    /// Σ_j |F_ij| / mg of every particle over time: rows (time, values…).
+    #[serde(skip)]
+    pub force_history: Vec<(f64, Vec<f64>)>,
+}
+
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct BaseReaction {
+    pub ix: usize,
+    pub iy: usize,
+    pub fz_over_mg: f64,
+}
+
+/// The orientation of each site for an arrangement.
+pub fn orientations(sites: &[Site], arrangement: Arrangement, pole: DVec3) -> Vec<DQuat> {
+    let (q1, q2) = (
+        orientation::orientation_1(pole),
+        orientation::orientation_2(pole),
+    );
+    sites
+        .iter()
+        .map(|s| {
+            // y − x = (j − i) d in every layer: the plane of the site's base column.
+            if arrangement.strong(s.j as i64 - s.i as i64) {
+                q2
+            } else {
+                q1
+            }
+        })
+        .collect()
+}
+
+/// Builds the world of one arrangement.
+pub fn build(
+    cfg: &PyramidConfig,
+    table: Arc<ModulusTable>,
+    arrangement: Arrangement,
+    pole: DVec3,
+) -> Result<World, DemError> {
+    let sites = sites(cfg);
+    let qs = orientations(&sites, arrangement, pole);
+    let mut p = Particles::default();
+    for (s, q) in sites.iter().zip(qs) {
+        let mut sp = Sphere::new(s.position, cfg.diameter, cfg.density);
+        sp.orientation = q;
+        p.push(sp);
+    }
+    let l = cfg.base as f64 * cfg.diameter;
+    let walls = vec![
+        Wall::floor(0.0),
+        Wall {
+            point: DVec3::ZERO,
+            normal: DVec3::X,
+            material: None,
+        },
+        Wall {
+            point: DVec3::new(l, 0.0, 0.0),
+            normal: -DVec3::X,
+            material: None,
+        },
+        Wall {
+            point: DVec3::ZERO,
+            normal: DVec3::Y,
+            material: None,
+        },
+        Wall {
+            point: DVec3::new(0.0, l, 0.0),
+            normal: -DVec3::Y,
+            material: None,
+        },
+    ];
+    let bx = SimBox {
+        lo: DVec3::splat(-l),
+        hi: DVec3::splat(2.0 * l),
+        periodic_xy: false,
+    };
+    let params = Params {
+        dt: cfg.dt,
+        gamma_n: cfg.gamma_n,
+        skin: 0.02 * cfg.diameter,
+        ..Params::default()
+    };
+    World::new(p, vec![MaterialModel::Table(table)], walls, bx, params)
+}
+
+/// Settles one arrangement; `progress(step)` is called every 500 steps.
+pub fn run(
+    cfg: &PyramidConfig,
+    table: Arc<ModulusTable>,
+    arrangement: Arrangement,
+    pole: DVec3,
+    progress: &dyn Fn(u64),
+) -> Result<(PyramidResult, World), DemError> {
+    let mut w = build(cfg, table, arrangement, pole)?;
+    let g = w.params.gravity.length();
+    let mg = w.particles.mass[0] * g;
+    let weight: f64 = w.particles.mass.iter().sum::<f64>() * g;
+    let mut history = vec![];
+    let mut settled = false;
+    while w.step < cfg.max_steps {
+        for _ in 0..500 {
+            w.advance()?;
+            if w.step % cfg.record_every == 0 {
+                history.push((w.time, w.contact_force_sum.iter().map(|f| f / mg).collect()));
+            }
+        }
+        progress(w.step);
+        let worst = (0..w.particles.len())
+            .map(|i| w.force[i].length() / (w.particles.mass[i] * g))
+            .fold(0.0, f64::max);
+        if worst < cfg.force_tolerance {
+            settled = true;
+            break;
+        }
+    }
+    let floor = w.wall_contact_forces(0);
+    let base_sites: Vec<Site> = sites(cfg).into_iter().filter(|s| s.layer == 0).collect();
+    let base = base_sites
+        .iter()
+        .enumerate()
+        .map(|(k, s)| BaseReaction {
+            ix: s.i,
+            iy: s.j,
+            fz_over_mg: floor[k].z / mg,
+        })
+        .collect();
+    let side = [1, 2, 3, 4].map(|wi| w.wall_force[wi].length());
+    Ok((
+        PyramidResult {
+            weight_n: weight,
+            floor_reaction_sum_n: -w.wall_force[0].z,
+            side_wall_reaction_n: side,
+            settled,
+            steps: w.step,
+            settle_time_s: w.time,
+            base,
+            force_history: history,
+        },
+        w,
+    ))
+}

@@ -1,0 +1,115 @@
+//! Minimal SVG figures written by hand (no font or system library needed): a heat map of the base
+//! reactions (Fig 11) and line plots of time series (Fig 10b).
+
+use std::fmt::Write;
+
+/// Blue–white–red colour for t ∈ [0, 1].
+fn colour(t: f64) -> String {
+    let t = t.clamp(0.0, 1.0);
+    let (r, g, b) = if t < 0.5 {
+        let s = t / 0.5;
+        (40.0 + 215.0 * s, 90.0 + 165.0 * s, 200.0 + 55.0 * s)
+    } else {
+        let s = (t - 0.5) / 0.5;
+        (255.0, 255.0 - 175.0 * s, 255.0 - 195.0 * s)
+    };
+    format!("rgb({:.0},{:.0},{:.0})", r, g, b)
+}
+
+/// A grid of `values[iy][ix]` as coloured squares labelled with their values, iy upwards.
+pub fn heat_map(title: &str, values: &[Vec<f64>], lo: f64, hi: f64) -> String {
+    let n = values.len();
+    let cell = 48.0;
+    let (w, h) = (n as f64 * cell + 40.0, n as f64 * cell + 70.0);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<text x="20" y="22" font-size="15">{title}</text>"#);
+    for (iy, row) in values.iter().enumerate() {
+        for (ix, &v) in row.iter().enumerate() {
+            let x = 20.0 + ix as f64 * cell;
+            let y = 40.0 + (n - 1 - iy) as f64 * cell;
+            let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+            let _ = writeln!(
+                s,
+                r#"<rect x="{x}" y="{y}" width="{cell}" height="{cell}" fill="{}" stroke="white"/>"#,
+                colour(t)
+            );
+            let _ = writeln!(
+                s,
+                r#"<text x="{}" y="{}" font-size="11" text-anchor="middle">{v:.2}</text>"#,
+                x + cell / 2.0,
+                y + cell / 2.0 + 4.0
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="20" y="{}" font-size="11">x →, y ↑; colour from {lo:.2} (blue) to {hi:.2} (red)</text>"#,
+        h - 10.0
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Line plot of several series sharing x (`x`, `series[k][i]`), with axis labels.
+pub fn line_plot(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    x: &[f64],
+    series: &[Vec<f64>],
+) -> String {
+    let (w, h, m) = (720.0, 420.0, 60.0);
+    let (x0, x1) = (
+        x.first().copied().unwrap_or(0.0),
+        x.last().copied().unwrap_or(1.0),
+    );
+    let ymax = series
+        .iter()
+        .flatten()
+        .cloned()
+        .fold(0.0_f64, f64::max)
+        .max(1e-300);
+    let px = |v: f64| m + (v - x0) / (x1 - x0).max(1e-300) * (w - 2.0 * m);
+    let py = |v: f64| h - m - v / ymax * (h - 2.0 * m);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<text x="{m}" y="24" font-size="15">{title}</text>"#);
+    let _ = writeln!(
+        s,
+        r#"<rect x="{m}" y="{m}" width="{}" height="{}" fill="none" stroke="black"/>"#,
+        w - 2.0 * m,
+        h - 2.0 * m
+    );
+    for (k, ys) in series.iter().enumerate() {
+        let mut pts = String::new();
+        for (xi, yi) in x.iter().zip(ys) {
+            let _ = write!(pts, "{:.1},{:.1} ", px(*xi), py(*yi));
+        }
+        let hue = (k * 47) % 360;
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{pts}" fill="none" stroke="hsl({hue},60%,45%)" stroke-width="0.6" opacity="0.6"/>"#
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" font-size="12" text-anchor="middle">{x_label}: {x0:.3e} … {x1:.3e}</text>"#,
+        w / 2.0,
+        h - 20.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="14" y="{}" font-size="12" transform="rotate(-90 14 {})" text-anchor="middle">{y_label} (0 … {ymax:.2})</text>"#,
+        h / 2.0,
+        h / 2.0
+    );
+    s.push_str("</svg>\n");
+    s
+}
