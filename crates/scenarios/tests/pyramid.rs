@@ -8,6 +8,9 @@ use std::collections::HashMap;
 
 use scenarios::pyramid::{self, Arrangement, PyramidConfig};
 
+/// A symmetry of the 10 × 10 base grid.
+type GridMap = fn(usize, usize) -> (usize, usize);
+
 fn settle(arr: Arrangement) -> HashMap<(usize, usize), f64> {
     let zr = aniso_elastic::Material::builtin("zirconia").unwrap();
     let table = scenarios::truncated_table(&zr).unwrap();
@@ -41,7 +44,7 @@ fn settle(arr: Arrangement) -> HashMap<(usize, usize), f64> {
 fn arrangement_a_is_symmetric_and_b_favours_the_strong_diagonal() {
     let a = settle(Arrangement::A);
     let max = a.values().cloned().fold(0.0, f64::max);
-    let syms: [fn(usize, usize) -> (usize, usize); 7] = [
+    let syms: [GridMap; 7] = [
         |x, y| (y, x),
         |x, y| (9 - x, y),
         |x, y| (x, 9 - y),
