@@ -1,9 +1,11 @@
 //! # scenarios
 //!
 //! The paper's DEM applications (§6.2–6.3): [`pyramid`], the static force distribution in a
-//! square-based pyramid of zirconia spheres, and [`orientation`], how the crystal orientations
+//! square-based pyramid of zirconia spheres, [`chain`], the tunable granular chain, and
+//! [`orientation`], how the crystal orientations
 //! of the scenes are found from the contact-modulus map. Outputs: [`svg`] figures, CSV and JSON.
 
+pub mod chain;
 pub mod orientation;
 pub mod pyramid;
 pub mod svg;

@@ -113,3 +113,88 @@ pub fn line_plot(
     s.push_str("</svg>\n");
     s
 }
+
+/// A plot with optional log-y, shaded x-intervals (pass bands) and several polylines.
+pub fn xy_plot(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[(&[f64], &[f64])],
+    shaded: &[[f64; 2]],
+    log_y: bool,
+) -> String {
+    let (w, h, m) = (760.0, 440.0, 64.0);
+    let tr = |v: f64| if log_y { v.max(1e-300).log10() } else { v };
+    let xs = lines.iter().flat_map(|l| l.0.iter().cloned());
+    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let ys: Vec<f64> = lines
+        .iter()
+        .flat_map(|l| l.1.iter().map(|v| tr(*v)))
+        .filter(|v| v.is_finite())
+        .collect();
+    let (mut y0, y1) = ys
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    if log_y {
+        y0 = y0.max(y1 - 12.0);
+    }
+    let px = |v: f64| m + (v - x0) / (x1 - x0).max(1e-300) * (w - 2.0 * m);
+    let py = |v: f64| h - m - (tr(v).max(y0) - y0) / (y1 - y0).max(1e-300) * (h - 2.0 * m);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<text x="{m}" y="24" font-size="15">{title}</text>"#);
+    for b in shaded {
+        let (a, z) = (px(b[0].max(x0)), px(b[1].min(x1)));
+        let _ = writeln!(
+            s,
+            r#"<rect x="{a:.1}" y="{m}" width="{:.1}" height="{}" fill="rgb(200,225,250)"/>"#,
+            (z - a).max(0.5),
+            h - 2.0 * m
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<rect x="{m}" y="{m}" width="{}" height="{}" fill="none" stroke="black"/>"#,
+        w - 2.0 * m,
+        h - 2.0 * m
+    );
+    for (k, (x, y)) in lines.iter().enumerate() {
+        let mut pts = String::new();
+        for (xi, yi) in x.iter().zip(y.iter()) {
+            if yi.is_finite() {
+                let _ = write!(pts, "{:.1},{:.1} ", px(*xi), py(*yi));
+            }
+        }
+        let hue = (k * 67 + 10) % 360;
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{pts}" fill="none" stroke="hsl({hue},70%,40%)" stroke-width="1.2"/>"#
+        );
+    }
+    let ylab = if log_y {
+        format!("log10 {y_label}: {y0:.1} … {y1:.1}")
+    } else {
+        format!("{y_label}: {y0:.3e} … {y1:.3e}")
+    };
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" font-size="12" text-anchor="middle">{x_label}: {x0:.3e} … {x1:.3e}</text>"#,
+        w / 2.0,
+        h - 22.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="16" y="{}" font-size="12" transform="rotate(-90 16 {})" text-anchor="middle">{ylab}</text>"#,
+        h / 2.0,
+        h / 2.0
+    );
+    s.push_str("</svg>\n");
+    s
+}
