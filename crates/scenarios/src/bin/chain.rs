@@ -3,7 +3,8 @@
 //! F0, mass, κ1–3, analytic and measured pass bands, gap energy fraction), `sweep.json` (the same
 //! for ψ/π = 0, 0.05, …, 0.5, run in parallel), `fig12b.svg` (κ against ψ), `fig13.svg`
 //! (dispersion), `fig14a.svg`/`psd.csv` (power spectrum with the analytic pass bands shaded) and
-//! `band_edges.svg` (analytic against measured band edges over ψ).
+//! `band_edges.svg` (analytic against measured band edges over ψ), `fig14b.svg` (the sweep's
+//! spectra in log scale with the analytic cut-off frequencies over them).
 
 use std::path::PathBuf;
 
@@ -131,7 +132,7 @@ fn run(a: Args) -> Result<()> {
     // The sweep, in parallel.
     let t1 = std::time::Instant::now();
     let psis: Vec<f64> = (0..=10).map(|i| 0.05 * i as f64).collect();
-    let sweep: Vec<serde_json::Value> = psis
+    let runs: Vec<(serde_json::Value, Vec<f64>, Vec<f64>)> = psis
         .par_iter()
         .map(|&s| {
             record(
@@ -142,9 +143,45 @@ fn run(a: Args) -> Result<()> {
                 &table,
                 pole,
             )
-            .map(|r| r.0)
         })
         .collect::<Result<_>>()?;
+    let sweep: Vec<serde_json::Value> = runs.iter().map(|r| r.0.clone()).collect();
+    // Fig 14b: the spectra of the sweep, frequency bins merged by 4, with the analytic edges.
+    let cols: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| {
+            r.2[..n_show]
+                .chunks(4)
+                .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+                .collect()
+        })
+        .collect();
+    let fr: Vec<f64> = runs[0].1[..n_show].chunks(4).map(|c| c[0]).collect();
+    let mut overlay = vec![];
+    for b in 0..4 {
+        for e in 0..2 {
+            overlay.push(
+                sweep
+                    .iter()
+                    .map(|r| {
+                        r["analytic_pass_bands_hz"][b][e]
+                            .as_f64()
+                            .unwrap_or(f64::NAN)
+                    })
+                    .collect::<Vec<f64>>(),
+            );
+        }
+    }
+    std::fs::write(
+        a.out.join("fig14b.svg"),
+        scenarios::svg::colour_map(
+            "Fig 14b: PSD of the force on the last sphere against ψ",
+            &psis,
+            &fr,
+            &cols,
+            &overlay,
+        ),
+    )?;
     std::fs::write(
         a.out.join("sweep.json"),
         serde_json::to_string_pretty(&sweep)?,
