@@ -3,13 +3,15 @@
 //! - `contact`: the contact calculator (one query from flags, or JSON Lines on stdin with
 //!   `--batch`);
 //! - `gen-tables`: the binary modulus tables of `tables/`;
-//! - `impact`, `bench-dem`: DEM verification and benchmark runs.
+//! - `impact`, `bench-dem`: DEM verification and benchmark runs;
+//! - `validate`: the accuracy study and speed against accuracy.
 
 use clap::{Parser, Subcommand};
 
 mod contact;
 mod dem;
 mod gen_tables;
+mod validate;
 
 #[derive(Parser)]
 #[command(name = "cargo xtask", about = "aniso-dem tasks")]
@@ -28,6 +30,8 @@ enum Task {
     Impact(dem::ImpactArgs),
     /// The DEM benchmark scene from a LAMMPS data file (JSON).
     BenchDem(dem::BenchArgs),
+    /// The accuracy study and speed against accuracy (docs/validation/).
+    Validate(validate::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -37,6 +41,7 @@ fn main() -> std::process::ExitCode {
         Task::GenTables(args) => gen_tables::run(args),
         Task::Impact(args) => dem::impact(args),
         Task::BenchDem(args) => dem::bench(args),
+        Task::Validate(args) => validate::run(args),
     };
     match result {
         Ok(code) => code,

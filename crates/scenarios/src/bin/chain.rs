@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Parser;
+use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 use scenarios::chain::{self, ChainConfig};
 use serde_json::json;
@@ -132,8 +133,17 @@ fn run(a: Args) -> Result<()> {
     // The sweep, in parallel.
     let t1 = std::time::Instant::now();
     let psis: Vec<f64> = (0..=10).map(|i| 0.05 * i as f64).collect();
+    let bar = indicatif::ProgressBar::new(psis.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "ψ sweep [{bar:30}] {pos}/{len} orientations {elapsed}",
+        )
+        .expect("template")
+        .progress_chars("=> "),
+    );
     let runs: Vec<(serde_json::Value, Vec<f64>, Vec<f64>)> = psis
         .par_iter()
+        .progress_with(bar.clone())
         .map(|&s| {
             record(
                 &ChainConfig {
@@ -145,6 +155,7 @@ fn run(a: Args) -> Result<()> {
             )
         })
         .collect::<Result<_>>()?;
+    bar.finish_and_clear();
     let sweep: Vec<serde_json::Value> = runs.iter().map(|r| r.0.clone()).collect();
     // Fig 14b: the spectra of the sweep, frequency bins merged by 4, with the analytic edges.
     let cols: Vec<Vec<f64>> = runs
