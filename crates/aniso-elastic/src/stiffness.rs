@@ -262,19 +262,20 @@ pub fn check_rotation(r: DMat3) -> Result<(), ElasticError> {
     Ok(())
 }
 
-/// Eigenvalues of a symmetric 6 × 6 matrix by cyclic Jacobi rotations (converged to round-off).
-pub fn symmetric_eigenvalues(mut a: [[f64; 6]; 6]) -> [f64; 6] {
+/// Eigenvalues of a symmetric N × N matrix by cyclic Jacobi rotations (converged to round-off),
+/// in the order of the diagonal they converge to (not sorted).
+pub fn symmetric_eigenvalues<const N: usize>(mut a: [[f64; N]; N]) -> [f64; N] {
     for _sweep in 0..100 {
-        let off: f64 = (0..6)
-            .flat_map(|p| ((p + 1)..6).map(move |q| (p, q)))
+        let off: f64 = (0..N)
+            .flat_map(|p| ((p + 1)..N).map(move |q| (p, q)))
             .map(|(p, q)| a[p][q] * a[p][q])
             .sum();
-        let diag: f64 = (0..6).map(|p| a[p][p] * a[p][p]).sum();
+        let diag: f64 = (0..N).map(|p| a[p][p] * a[p][p]).sum();
         if off <= 1e-32 * diag || off == 0.0 {
             break;
         }
-        for p in 0..6 {
-            for q in (p + 1)..6 {
+        for p in 0..N {
+            for q in (p + 1)..N {
                 if a[p][q] == 0.0 {
                     continue;
                 }
@@ -283,13 +284,13 @@ pub fn symmetric_eigenvalues(mut a: [[f64; 6]; 6]) -> [f64; 6] {
                 let t = if theta == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
-                for k in 0..6 {
+                for k in 0..N {
                     let akp = a[k][p];
                     let akq = a[k][q];
                     a[k][p] = c * akp - s * akq;
                     a[k][q] = s * akp + c * akq;
                 }
-                for k in 0..6 {
+                for k in 0..N {
                     let apk = a[p][k];
                     let aqk = a[q][k];
                     a[p][k] = c * apk - s * aqk;
@@ -298,11 +299,7 @@ pub fn symmetric_eigenvalues(mut a: [[f64; 6]; 6]) -> [f64; 6] {
             }
         }
     }
-    let mut e = [0.0; 6];
-    for (p, v) in e.iter_mut().enumerate() {
-        *v = a[p][p];
-    }
-    e
+    std::array::from_fn(|p| a[p][p])
 }
 
 /// Inverse of a 6 × 6 matrix by Gauss–Jordan elimination with partial pivoting. The matrix is

@@ -144,7 +144,8 @@ pub fn quartic_roots(c: [f64; 4]) -> [f64; 4] {
 }
 
 /// mω² of the 4 × 4 Bloch matrix D(k) of eqs 68–69 by a direct eigen-solve (the Hermitian matrix
-/// as a real symmetric 8 × 8 one, cyclic Jacobi; each eigenvalue appears twice).
+/// as a real symmetric 8 × 8 one, [`aniso_elastic::stiffness::symmetric_eigenvalues`]; each
+/// eigenvalue appears twice).
 pub fn bloch_eigenvalues(kappa: [f64; 3], ka: f64) -> [f64; 4] {
     let [k1, k2, k3] = kappa;
     let (s, c) = ka.sin_cos();
@@ -158,7 +159,7 @@ pub fn bloch_eigenvalues(kappa: [f64; 3], ka: f64) -> [f64; 4] {
     let mut im = [[0.0; 4]; 4];
     im[0][3] = k3 * s;
     im[3][0] = -k3 * s;
-    let mut a = [[0.0; 8]; 8];
+    let mut a = [[0.0_f64; 8]; 8];
     for i in 0..4 {
         for j in 0..4 {
             a[i][j] = re[i][j];
@@ -167,41 +168,7 @@ pub fn bloch_eigenvalues(kappa: [f64; 3], ka: f64) -> [f64; 4] {
             a[i + 4][j] = im[i][j];
         }
     }
-    for _ in 0..100 {
-        let off: f64 = (0..8)
-            .flat_map(|p| (p + 1..8).map(move |q| (p, q)))
-            .map(|(p, q)| a[p][q] * a[p][q])
-            .sum();
-        if off < 1e-30 * (k1 + k2 + k3).powi(2) {
-            break;
-        }
-        for p in 0..8 {
-            for q in p + 1..8 {
-                if a[p][q] == 0.0 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = if theta == 0.0 {
-                    1.0
-                } else {
-                    theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
-                };
-                let cs = 1.0 / (t * t + 1.0).sqrt();
-                let sn = t * cs;
-                for k in 0..8 {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = cs * akp - sn * akq;
-                    a[k][q] = sn * akp + cs * akq;
-                }
-                for k in 0..8 {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = cs * apk - sn * aqk;
-                    a[q][k] = sn * apk + cs * aqk;
-                }
-            }
-        }
-    }
-    let mut ev: Vec<f64> = (0..8).map(|i| a[i][i]).collect();
+    let mut ev = aniso_elastic::stiffness::symmetric_eigenvalues(a);
     ev.sort_by(f64::total_cmp);
     [ev[0], ev[2], ev[4], ev[6]]
 }
