@@ -75,7 +75,7 @@ pub fn run(args: Args) -> Result<std::process::ExitCode> {
             eprintln!(
                 "{}: {} nodes, {} KiB, {:.2} s",
                 path.display(),
-                table.values.len(),
+                table.data().values.len(),
                 table.memory_bytes() / 1024,
                 start.elapsed().as_secs_f64()
             );

@@ -9,16 +9,20 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use glam::{DMat3, DQuat, DVec3};
 use std::hint::black_box;
 
-const BATCH: usize = 1024;
+/// A DEM-like working set: orientations of `PARTICLES` bodies and `CONTACTS` contacts between
+/// random pairs — more contacts than a branch predictor can memorise across repetitions (with a
+/// few hundred repeated contacts it learns their face sequence and flatters branchy code).
+const PARTICLES: usize = 4096;
+const CONTACTS: usize = 16384;
 
 struct Contact {
-    r1t: DMat3,
-    r2t: DMat3,
+    i: usize,
+    j: usize,
     n: DVec3,
     delta: f64,
 }
 
-fn contacts() -> Vec<Contact> {
+fn scene() -> (Vec<DMat3>, Vec<Contact>) {
     let mut s = 0x2545_f491_4f6c_dd1du64;
     let mut u = move || {
         s ^= s << 13;
@@ -26,26 +30,27 @@ fn contacts() -> Vec<Contact> {
         s ^= s << 17;
         (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
-    (0..BATCH)
-        .map(|_| {
-            let q1 = DQuat::from_xyzw(u(), u(), u(), u()).normalize();
-            let q2 = DQuat::from_xyzw(u(), u(), u(), u()).normalize();
-            Contact {
-                r1t: DMat3::from_quat(q1).transpose(),
-                r2t: DMat3::from_quat(q2).transpose(),
-                n: DVec3::new(u(), u(), u()).normalize(),
-                delta: 1e-6 * (1.0 + u()),
-            }
+    let rt = (0..PARTICLES)
+        .map(|_| DMat3::from_quat(DQuat::from_xyzw(u(), u(), u(), u()).normalize()).transpose())
+        .collect();
+    let index = |x: f64| ((x + 1.0) * 0.5 * PARTICLES as f64) as usize % PARTICLES;
+    let cs = (0..CONTACTS)
+        .map(|_| Contact {
+            i: index(u()),
+            j: index(u()),
+            n: DVec3::new(u(), u(), u()).normalize(),
+            delta: 1e-6 * (1.0 + u()),
         })
-        .collect()
+        .collect();
+    (rt, cs)
 }
 
 fn bench(c: &mut Criterion) {
     let zr = Material::builtin("zirconia").unwrap();
-    let cs = contacts();
+    let (rt, cs) = scene();
     let r_eff = 2.5e-3;
     let mut g = c.benchmark_group("per_contact");
-    g.throughput(Throughput::Elements(BATCH as u64));
+    g.throughput(Throughput::Elements(CONTACTS as u64));
     g.bench_function("isotropic_hertz", |b| {
         let e_star = 0.5 * 200e9 / 0.91;
         b.iter(|| {
@@ -58,8 +63,57 @@ fn bench(c: &mut Criterion) {
             sum
         })
     });
+    let default = ModulusTable::generate(
+        &zr,
+        Law::Truncated,
+        DEFAULT_GRID,
+        Quadrature::DEFAULT,
+        &|_, _| {},
+    )
+    .unwrap();
+    // The DEM's path: both crystal-frame normals into buffers, batched lookups, eq 40, eq 41.
+    let (mut n1, mut n2) = (vec![DVec3::ZERO; CONTACTS], vec![DVec3::ZERO; CONTACTS]);
+    let (mut e1, mut e2) = (vec![0.0; CONTACTS], vec![0.0; CONTACTS]);
+    g.bench_function("anisotropic_cube_cubic_64_default_batched", |b| {
+        b.iter(|| {
+            for (k, c) in black_box(&cs).iter().enumerate() {
+                n1[k] = rt[c.i] * c.n;
+                n2[k] = rt[c.j] * c.n;
+            }
+            default.lookup_many(&n1, &mut e1);
+            default.lookup_many(&n2, &mut e2);
+            let mut sum = 0.0;
+            for (k, c) in cs.iter().enumerate() {
+                let e = e1[k] * e2[k] / (e1[k] + e2[k]);
+                sum += sphere_force(e, r_eff, c.delta).0;
+            }
+            sum
+        })
+    });
+    g.bench_function("anisotropic_cube_cubic_64_default", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for k in black_box(&cs) {
+                let e = composite_modulus(&default, &rt[k.i], Some((&default, &rt[k.j])), k.n);
+                sum += sphere_force(e, r_eff, k.delta).0;
+            }
+            sum
+        })
+    });
+    // The same interpolant from the node values (the form before per-cell polynomials).
+    g.bench_function("anisotropic_cube_cubic_64_node_form", |b| {
+        let (grid, values) = (default.grid(), &default.data().values);
+        b.iter(|| {
+            let mut sum = 0.0;
+            for k in black_box(&cs) {
+                let a = grid.interpolate(values, rt[k.i] * k.n);
+                let b = grid.interpolate(values, rt[k.j] * k.n);
+                sum += sphere_force(a * b / (a + b), r_eff, k.delta).0;
+            }
+            sum
+        })
+    });
     for (label, grid) in [
-        ("cube_cubic_64_default", DEFAULT_GRID),
         (
             "cube_bilinear_64",
             Grid::CubeMap {
@@ -81,7 +135,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let mut sum = 0.0;
                 for k in black_box(&cs) {
-                    let e = composite_modulus(&t, &k.r1t, Some((&t, &k.r2t)), k.n);
+                    let e = composite_modulus(&t, &rt[k.i], Some((&t, &rt[k.j])), k.n);
                     sum += sphere_force(e, r_eff, k.delta).0;
                 }
                 sum

@@ -16,7 +16,7 @@
 use std::path::Path;
 
 use crate::error::TableError;
-use crate::table::ModulusTable;
+use crate::table::{ModulusTable, TableData};
 
 pub const MAGIC: &[u8; 8] = b"ANISOTBL";
 /// Bumped whenever the payload layout or the meaning of a field changes.
@@ -34,7 +34,13 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 }
 
 pub fn to_bytes(table: &ModulusTable) -> Vec<u8> {
-    let payload = bincode::serde::encode_to_vec(table, bincode::config::standard())
+    data_to_bytes(table.data())
+}
+
+/// The file bytes of stored table content, valid or not (so tests can write a well-formed file
+/// holding inconsistent data).
+pub fn data_to_bytes(data: &TableData) -> Vec<u8> {
+    let payload = bincode::serde::encode_to_vec(data, bincode::config::standard())
         .expect("a table always encodes");
     let mut out = Vec::with_capacity(HEADER + payload.len() + 8);
     out.extend_from_slice(MAGIC);
@@ -91,7 +97,7 @@ pub fn from_bytes(bytes: &[u8]) -> Result<ModulusTable, TableError> {
             have - len - 8
         )));
     }
-    let (table, used): (ModulusTable, usize) =
+    let (data, used): (TableData, usize) =
         bincode::serde::decode_from_slice(payload, bincode::config::standard())
             .map_err(|e| TableError::Decode(e.to_string()))?;
     if used != payload.len() {
@@ -100,8 +106,7 @@ pub fn from_bytes(bytes: &[u8]) -> Result<ModulusTable, TableError> {
             payload.len() - used
         )));
     }
-    table.validate()?;
-    Ok(table)
+    ModulusTable::from_data(data)
 }
 
 pub fn write(table: &ModulusTable, path: &Path) -> Result<(), TableError> {

@@ -6,7 +6,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::error::TableError;
-use crate::grid::{Grid, Interp};
+use crate::grid::{CubicCells, Grid, Interp};
 
 /// Which modulus a table holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -52,14 +52,26 @@ pub const DEFAULT_GRID: Grid = Grid::CubeMap {
     interp: Interp::Cubic,
 };
 
-/// A modulus table (Pa) over directions in the crystal frame of one material.
+/// The stored content of a modulus table (Pa) over directions in the crystal frame of one
+/// material: what the file format serialises. A [`ModulusTable`] is made from it once validated.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ModulusTable {
+pub struct TableData {
     pub law: Law,
     pub material: MaterialStamp,
     pub quadrature: Quadrature,
     pub grid: Grid,
+    /// Ẽ*_B at the nodes of `grid`, in [`Grid::nodes`] order (Pa).
     pub values: Vec<f64>,
+}
+
+/// A validated modulus table, ready for lookups: the [`TableData`] and, for the cubic cube map,
+/// its per-cell polynomial form ([`CubicCells`]), built once here so that the two can never
+/// disagree (the fields are private; a table is only made by [`ModulusTable::generate`] or
+/// [`ModulusTable::from_data`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModulusTable {
+    data: TableData,
+    cubic: Option<CubicCells>,
 }
 
 impl ModulusTable {
@@ -92,7 +104,7 @@ impl ModulusTable {
                 v
             })
             .collect::<Result<Vec<f64>, _>>()?;
-        Ok(Self {
+        Self::from_data(TableData {
             law,
             material: MaterialStamp::of(material),
             quadrature,
@@ -101,19 +113,69 @@ impl ModulusTable {
         })
     }
 
+    /// Validates stored data (grid, value count, positive finite values, a valid stiffness) and
+    /// prepares it for lookups.
+    pub fn from_data(data: TableData) -> Result<Self, TableError> {
+        data.validate()?;
+        let cubic = match data.grid {
+            Grid::CubeMap {
+                cells,
+                interp: Interp::Cubic,
+            } => Some(CubicCells::new(&data.values, cells)),
+            _ => None,
+        };
+        Ok(Self { data, cubic })
+    }
+
+    /// The stored content.
+    pub fn data(&self) -> &TableData {
+        &self.data
+    }
+
+    pub fn law(&self) -> Law {
+        self.data.law
+    }
+
+    pub fn grid(&self) -> Grid {
+        self.data.grid
+    }
+
+    /// Largest node value (Pa): the stiffest direction, for time-step estimates.
+    pub fn max_value(&self) -> f64 {
+        self.data.values.iter().cloned().fold(0.0, f64::max)
+    }
+
     /// Ẽ*_B at the direction `n` of the crystal frame (unit length; not checked here — the hot path
     /// receives normals it built itself).
     #[inline]
     pub fn lookup(&self, n: DVec3) -> f64 {
-        self.grid.interpolate(&self.values, n)
+        match &self.cubic {
+            Some(c) => c.eval(n),
+            None => self.data.grid.interpolate(&self.data.values, n),
+        }
+    }
+
+    /// [`ModulusTable::lookup`] for many directions at once (`out[k]` at `n[k]`; equal lengths),
+    /// identical results; for the cubic cube map several times faster per direction (see
+    /// [`CubicCells::eval_many`]).
+    pub fn lookup_many(&self, n: &[DVec3], out: &mut [f64]) {
+        match &self.cubic {
+            Some(c) => c.eval_many(n, out),
+            None => {
+                assert_eq!(n.len(), out.len(), "one output per direction");
+                for (o, &nk) in out.iter_mut().zip(n) {
+                    *o = self.data.grid.interpolate(&self.data.values, nk);
+                }
+            }
+        }
     }
 
     /// Checks the table against the material and law that want to use it.
     pub fn check(&self, material: &Material, law: Law) -> Result<(), TableError> {
-        if self.law != law {
+        if self.data.law != law {
             return Err(TableError::LawMismatch {
                 expected: law.name(),
-                found: self.law.name(),
+                found: self.data.law.name(),
             });
         }
         let want = material.stiffness.voigt();
@@ -121,7 +183,7 @@ impl ModulusTable {
         let scale = want.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
         for a in 0..6 {
             for b in 0..6 {
-                let d = (self.material.voigt_pa[a][b] - want[a][b]).abs();
+                let d = (self.data.material.voigt_pa[a][b] - want[a][b]).abs();
                 if d > worst.0 {
                     worst = (d, format!("{}{}", a + 1, b + 1));
                 }
@@ -129,7 +191,7 @@ impl ModulusTable {
         }
         if worst.0 > 1e-12 * scale {
             return Err(TableError::MaterialMismatch {
-                table_material: self.material.name.clone(),
+                table_material: self.data.material.name.clone(),
                 material: material.name.clone(),
                 max_diff_pa: worst.0,
                 entry: worst.1,
@@ -141,8 +203,8 @@ impl ModulusTable {
     /// An estimate of max |∇ ln Ẽ*| over the sphere (per radian): the largest relative change
     /// between neighbouring nodes divided by the angle between them.
     pub fn max_log_gradient(&self) -> f64 {
-        let nodes = self.grid.nodes();
-        let row = match self.grid {
+        let nodes = self.data.grid.nodes();
+        let row = match self.data.grid {
             crate::grid::Grid::LatLong { n_alpha, .. } => n_alpha + 1,
             crate::grid::Grid::CubeMap { cells, .. } => cells + 1 + 2 * crate::grid::GHOST,
         };
@@ -152,7 +214,7 @@ impl ModulusTable {
                 if other < nodes.len() && (other != k + 1 || (k + 1) % row != 0) {
                     let ang = nodes[k].angle_between(nodes[other]);
                     if ang > 1e-9 && ang < 0.2 {
-                        g = g.max((self.values[other] / self.values[k]).ln().abs() / ang);
+                        g = g.max((self.data.values[other] / self.data.values[k]).ln().abs() / ang);
                     }
                 }
             }
@@ -160,13 +222,23 @@ impl ModulusTable {
         g
     }
 
-    /// Memory held by the values (bytes).
+    /// Memory of the stored node values (bytes): the file's payload.
     pub fn memory_bytes(&self) -> usize {
-        self.values.len() * std::mem::size_of::<f64>()
+        self.data.values.len() * std::mem::size_of::<f64>()
     }
 
-    /// Validates internal consistency after decoding.
-    pub(crate) fn validate(&self) -> Result<(), TableError> {
+    /// Memory a lookup touches (bytes): the node values, or for the cubic cube map the per-cell
+    /// polynomials that replace them in the hot path.
+    pub fn lookup_memory_bytes(&self) -> usize {
+        self.cubic
+            .as_ref()
+            .map_or(self.memory_bytes(), CubicCells::memory_bytes)
+    }
+}
+
+impl TableData {
+    /// Internal consistency: grid, value count, positive finite values, a valid stiffness.
+    fn validate(&self) -> Result<(), TableError> {
         self.grid.validate().map_err(TableError::Inconsistent)?;
         if self.values.len() != self.grid.len() {
             return Err(TableError::Inconsistent(format!(

@@ -190,14 +190,14 @@ fn file_round_trip_and_every_kind_of_bad_file() {
         Err(TableError::LawMismatch { .. })
     ));
     // A payload that decodes but is inconsistent (a NaN value), with a valid checksum.
-    let mut broken = t.clone();
+    let mut broken = t.data().clone();
     broken.values[3] = f64::NAN;
-    let e = format::from_bytes(&format::to_bytes(&broken)).unwrap_err();
+    let e = format::from_bytes(&format::data_to_bytes(&broken)).unwrap_err();
     assert!(matches!(e, TableError::Inconsistent(_)), "{e}");
-    let mut short = t.clone();
+    let mut short = t.data().clone();
     short.values.pop();
     assert!(matches!(
-        format::from_bytes(&format::to_bytes(&short)),
+        format::from_bytes(&format::data_to_bytes(&short)),
         Err(TableError::Inconsistent(_))
     ));
 }
@@ -270,4 +270,66 @@ fn eccentricity_table_matches_newton() {
         );
     }
     assert!(worst < 1e-10, "{worst:e}");
+}
+
+/// The per-cell polynomial form used by lookups (`CubicCells`) is the same interpolant as the node
+/// form (cubic Lagrange weights on the 4 × 4 stencil), to the single-precision rounding of its
+/// coefficients, everywhere including cube edges, corners and cell boundaries.
+#[test]
+fn cell_polynomials_equal_the_node_interpolant() {
+    for cells in [2, 7, 64] {
+        let grid = Grid::CubeMap {
+            cells,
+            interp: Interp::Cubic,
+        };
+        let t = table("zirconia", Law::Truncated, grid);
+        let mut worst = 0.0_f64;
+        let mut dirs = directions(3000);
+        // Nodes and cell boundaries of face 0 (u = y/x, v = z/x on a grid of spacing 2/cells).
+        for a in 0..=cells {
+            let u = -1.0 + 2.0 * a as f64 / cells as f64;
+            dirs.push(DVec3::new(1.0, u, 0.3).normalize());
+            dirs.push(DVec3::new(-1.0, u, u).normalize());
+        }
+        for n in dirs {
+            let node_form = grid.interpolate(&t.data().values, n);
+            worst = worst.max((t.lookup(n) / node_form - 1.0).abs());
+        }
+        // The coefficients are stored in single precision (one cache line per cell): each is
+        // rounded by ≤ 2⁻²⁴ ≈ 6e-8 of itself, and their sum is within a few times the value.
+        assert!(worst < 2e-7, "{cells} cells: {worst:e}");
+    }
+}
+
+/// The batched lookup (fused multiply–adds on CPUs with FMA) agrees with the one-at-a-time lookup
+/// to rounding, for every grid; a NaN direction gives NaN, not a panic or a number.
+#[test]
+fn batched_lookup_equals_single_lookups() {
+    let cubic = Grid::CubeMap {
+        cells: 16,
+        interp: Interp::Cubic,
+    };
+    let latlong = Grid::LatLong {
+        n_alpha: 40,
+        n_beta: 20,
+    };
+    for grid in [cubic, latlong] {
+        let t = table("quartz", Law::Truncated, grid);
+        let dirs = directions(999);
+        let mut out = vec![0.0; dirs.len()];
+        t.lookup_many(&dirs, &mut out);
+        for (n, b) in dirs.iter().zip(&out) {
+            let single = t.lookup(*n);
+            assert!(
+                (b / single - 1.0).abs() < 1e-15,
+                "{grid:?} at {n}: {b} vs {single}"
+            );
+        }
+    }
+    let t = table("quartz", Law::Truncated, cubic);
+    let nan = DVec3::new(f64::NAN, 0.0, 1.0);
+    assert!(t.lookup(nan).is_nan());
+    let mut out = [0.0; 2];
+    t.lookup_many(&[DVec3::Z, nan], &mut out);
+    assert!(out[0].is_finite() && out[1].is_nan(), "{out:?}");
 }

@@ -33,7 +33,7 @@ impl MaterialModel {
     pub fn max_modulus(&self) -> f64 {
         match self {
             MaterialModel::Isotropic { e_star } => *e_star,
-            MaterialModel::Table(t) => t.values.iter().cloned().fold(0.0, f64::max),
+            MaterialModel::Table(t) => t.max_value(),
         }
     }
 
