@@ -129,6 +129,9 @@ pub struct World {
     overlap_ratio: Vec<f64>,
 }
 
+/// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count).
+const PAIR_CHUNK: usize = 64;
+
 /// Per-pair work item.
 #[derive(Clone, Copy, Default)]
 struct PairForce {
@@ -356,17 +359,36 @@ impl World {
         self.wall_buf.resize(n * stride, DVec3::ZERO);
         self.overlap_ratio.resize(n, 0.0);
         // Pass 1: each candidate pair once.
-        let pair_force = |k: usize, cache: Option<&mut ModulusCache>| -> PairForce {
+        // Overlap and unit normal (from i to j) of pair k, or None when apart.
+        let geometry = |k: usize| -> Option<(DVec3, f64)> {
             let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
             let d = bx.delta(p.position[i], p.position[j]);
             let dist2 = d.length_squared();
             let rsum = p.radius[i] + p.radius[j];
             if dist2 >= rsum * rsum {
-                return PairForce::default();
+                return None;
             }
             let dist = dist2.sqrt();
-            let nrm = d / dist;
-            let delta = rsum - dist;
+            Some((d / dist, rsum - dist))
+        };
+        // Eq 58 with damping (eq 59) for pair k at normal `nrm`, overlap `delta`, modulus `e`.
+        let finish = |k: usize, nrm: DVec3, delta: f64, e: f64| -> PairForce {
+            let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
+            let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+            let (fe, _) = sphere_force(e, r_eff, delta);
+            let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
+            let f = (fe + gamma * delta_dot).max(0.0);
+            PairForce {
+                f: nrm * f,
+                mag: f,
+                delta,
+            }
+        };
+        let pair_force = |k: usize, cache: Option<&mut ModulusCache>| -> PairForce {
+            let Some((nrm, delta)) = geometry(k) else {
+                return PairForce::default();
+            };
+            let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
             let lookup = || {
                 let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
                 let e2 = mats[p.material[j] as usize].modulus(&p.crystal_from_global[j], nrm);
@@ -383,17 +405,49 @@ impl World {
                     c.e
                 }
             };
-            let r_eff = p.radius[i] * p.radius[j] / rsum;
-            let (fe, _) = sphere_force(e, r_eff, delta);
-            let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
-            let f = (fe + gamma * delta_dot).max(0.0);
-            PairForce {
-                f: nrm * f,
-                mag: f,
-                delta,
-            }
+            finish(k, nrm, delta, e)
         };
-        if refresh2 > 0.0 {
+        // One table for every particle (the common case): pairs in chunks, contacts' crystal-frame
+        // normals gathered and looked up together (`ModulusTable::lookup_many`, about twice the
+        // throughput of one lookup at a time). Chunks are fixed by index, not by thread, so the
+        // result does not depend on the thread count.
+        let shared_table = match p.material.first() {
+            Some(&m0) if p.material.iter().all(|&m| m == m0) => match &mats[m0 as usize] {
+                MaterialModel::Table(t) => Some(t.as_ref()),
+                MaterialModel::Isotropic { .. } => None,
+            },
+            _ => None,
+        };
+        if let (Some(table), true) = (shared_table, refresh2 == 0.0) {
+            self.pair_buf
+                .par_chunks_mut(PAIR_CHUNK)
+                .with_min_len(4096 / PAIR_CHUNK)
+                .enumerate()
+                .for_each(|(c, out)| {
+                    let k0 = c * PAIR_CHUNK;
+                    let mut touching = [(0usize, DVec3::ZERO, 0.0); PAIR_CHUNK];
+                    let (mut n1, mut n2) = ([DVec3::ZERO; PAIR_CHUNK], [DVec3::ZERO; PAIR_CHUNK]);
+                    let mut m = 0;
+                    for (l, o) in out.iter_mut().enumerate() {
+                        *o = PairForce::default();
+                        if let Some((nrm, delta)) = geometry(k0 + l) {
+                            let (i, j) =
+                                (list.owner[k0 + l] as usize, list.partner[k0 + l] as usize);
+                            touching[m] = (l, nrm, delta);
+                            n1[m] = p.crystal_from_global[i] * nrm;
+                            n2[m] = p.crystal_from_global[j] * nrm;
+                            m += 1;
+                        }
+                    }
+                    let (mut e1, mut e2) = ([0.0; PAIR_CHUNK], [0.0; PAIR_CHUNK]);
+                    table.lookup_many(&n1[..m], &mut e1[..m]);
+                    table.lookup_many(&n2[..m], &mut e2[..m]);
+                    for (q, &(l, nrm, delta)) in touching[..m].iter().enumerate() {
+                        let e = e1[q] * e2[q] / (e1[q] + e2[q]);
+                        out[l] = finish(k0 + l, nrm, delta, e);
+                    }
+                });
+        } else if refresh2 > 0.0 {
             self.cache_buf.resize(list.pairs(), ModulusCache::default());
             self.pair_buf
                 .par_iter_mut()

@@ -596,3 +596,70 @@ fn modulus_cache_stays_within_its_bound() {
         angle * g
     );
 }
+
+/// With one table for every particle the pair loop looks the moduli up in batches
+/// (`ModulusTable::lookup_many`); the same packing with the particles split between two material
+/// ids holding the same table takes the one-pair-at-a-time path. Both give the same forces to
+/// rounding (the batched path may fuse multiply–adds), and the batched path does not depend on the
+/// thread count.
+#[test]
+fn batched_table_path_equals_per_pair_path_and_ignores_threads() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = Arc::new(
+        ModulusTable::generate(
+            &zr,
+            Law::Truncated,
+            DEFAULT_GRID,
+            Quadrature::DEFAULT,
+            &|_, _| {},
+        )
+        .unwrap(),
+    );
+    let forces = |threads: usize, split_materials: bool| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let (mut p, bx) = random_packing(500, 9, true, true);
+            for k in 0..p.len() {
+                p.orientation[k] = DQuat::from_euler(
+                    glam::EulerRot::ZYX,
+                    0.7 * k as f64,
+                    1.3 * k as f64,
+                    0.2 * k as f64,
+                );
+                if split_materials {
+                    p.material[k] = (k % 2) as u16;
+                }
+            }
+            p.refresh_orientations();
+            let params = Params {
+                dt: 1e-7,
+                gamma_n: 1.0,
+                skin: 3e-4,
+                allow_unstable_dt: true,
+                max_overlap_fraction: 1.0,
+                ..Params::default()
+            };
+            let mats = vec![
+                MaterialModel::Table(table.clone()),
+                MaterialModel::Table(table.clone()),
+            ];
+            let mut w = World::new(p, mats, vec![], bx, params).unwrap();
+            w.run(20).unwrap();
+            w.force.clone()
+        })
+    };
+    let batched = forces(1, false);
+    assert_eq!(batched, forces(2, false), "1 vs 2 threads");
+    let per_pair = forces(2, true);
+    let scale = batched.iter().map(|f| f.length()).fold(0.0, f64::max);
+    assert!(scale > 0.0, "the packing has contacts");
+    let worst = batched
+        .iter()
+        .zip(&per_pair)
+        .map(|(a, b)| (*a - *b).length() / scale)
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "batched vs per-pair: {worst:e}");
+}
