@@ -124,13 +124,20 @@ fn run(a: Args) -> Result<()> {
             .collect();
         std::fs::write(
             a.out.join(format!("fig10b_{k}.svg")),
-            scenarios::svg::line_plot(
-                &format!("Fig 10b({k}): Σ|F_ij|/mg of each particle"),
-                "time (s)",
-                "Σ|F_ij|/mg",
-                &times,
-                &series,
-            ),
+            scenarios::svg::Plot {
+                title: format!("Fig 10b({k}): Σ|F_ij|/mg of each particle"),
+                x_label: "time (s)".into(),
+                y_label: "Σ|F_ij|/mg".into(),
+                series: series
+                    .iter()
+                    .map(|y| {
+                        scenarios::svg::Series::new("", &times, y, scenarios::svg::Mark::Faint)
+                    })
+                    .collect(),
+                y_from_zero: true,
+                ..Default::default()
+            }
+            .render(),
         )?;
         let mut f = std::io::BufWriter::new(std::fs::File::create(
             a.out.join(format!("fig10b_{k}.csv")),
