@@ -118,6 +118,8 @@ pub struct Plot<'a> {
     pub log_y: bool,
     /// Start a linear y axis at 0.
     pub y_from_zero: bool,
+    /// Lowest y shown (data units); smaller values are drawn at the bottom edge.
+    pub y_min: Option<f64>,
     /// Lines of text under the plot (notes).
     pub notes: Vec<String>,
 }
@@ -169,6 +171,7 @@ fn axis(
     values: impl Iterator<Item = f64>,
     log: bool,
     from_zero: bool,
+    floor: Option<f64>,
 ) -> (f64, f64, Vec<(f64, String)>) {
     let vs: Vec<f64> = values
         .filter(|v| v.is_finite() && (!log || *v > 0.0))
@@ -184,6 +187,11 @@ fn axis(
     }
     if from_zero && !log {
         lo = lo.min(0.0);
+    }
+    if let Some(f) = floor.filter(|f| !log || *f > 0.0) {
+        let f = if log { f.log10() } else { f };
+        lo = lo.max(f);
+        hi = hi.max(lo);
     }
     if log {
         lo = lo.max(hi - 14.0);
@@ -256,6 +264,7 @@ impl Plot<'_> {
             self.series.iter().flat_map(|s| s.x.iter().cloned()),
             self.log_x,
             false,
+            None,
         );
         let (y0, y1, yt) = axis(
             self.series
@@ -264,6 +273,7 @@ impl Plot<'_> {
                 .chain(self.hlines.iter().map(|l| l.0)),
             self.log_y,
             self.y_from_zero,
+            self.y_min,
         );
         let tx = |v: f64| if self.log_x { v.log10() } else { v };
         let ty = |v: f64| if self.log_y { v.log10() } else { v };
@@ -338,6 +348,7 @@ impl Plot<'_> {
             );
         }
         let _ = writeln!(s, r#"<g clip-path="url(#plotarea)">"#);
+        let mut placed: Vec<(f64, f64, f64)> = vec![];
         for (k, ser) in self.series.iter().enumerate() {
             let colour = ser.colour.clone().unwrap_or_else(|| {
                 if ser.mark == Mark::Faint {
@@ -379,11 +390,19 @@ impl Plot<'_> {
             }
             for (x, y, i) in &pts {
                 if let Some(l) = ser.point_labels.get(*i).filter(|l| !l.is_empty()) {
+                    // Greedy placement: move down past labels already written where they overlap.
+                    let (lx, lw) = (x + 6.0, 5.6 * l.chars().count() as f64);
+                    let mut ly = y - 5.0;
+                    while placed
+                        .iter()
+                        .any(|(px, py, pw)| (ly - py).abs() < 11.0 && lx < px + pw && *px < lx + lw)
+                    {
+                        ly += 11.0;
+                    }
+                    placed.push((lx, ly, lw));
                     let _ = writeln!(
                         s,
-                        r#"<text x="{:.1}" y="{:.1}" font-size="10" fill="{colour}">{}</text>"#,
-                        x + 6.0,
-                        y - 5.0,
+                        r#"<text x="{lx:.1}" y="{ly:.1}" font-size="10" fill="{colour}">{}</text>"#,
                         esc(l)
                     );
                 }
@@ -576,6 +595,9 @@ pub struct PolarPanel<'a> {
     pub scale: usize,
 }
 
+/// The colour of a cell without a value.
+pub const FAILED: &str = "#a0a0a0";
+
 /// A sequential colour map (viridis, piecewise linear through 6 of its colours) for t ∈ [0, 1].
 pub fn viridis(t: f64) -> String {
     const C: [[f64; 3]; 6] = [
@@ -597,7 +619,12 @@ pub fn viridis(t: f64) -> String {
     let c: Vec<f64> = (0..3)
         .map(|i| C[k][i] + f * (C[k + 1][i] - C[k][i]))
         .collect();
-    format!("rgb({:.0},{:.0},{:.0})", c[0], c[1], c[2])
+    format!(
+        "#{:02x}{:02x}{:02x}",
+        c[0].round() as u8,
+        c[1].round() as u8,
+        c[2].round() as u8
+    )
 }
 
 /// Polar (stereographic) maps of the hemisphere of contact normals (§5.2.1, Figs 4–5, 15–16):
@@ -624,6 +651,10 @@ pub fn polar_map(title: &str, panels: &[PolarPanel], scales: &[ColourScale], n: 
         r#"<text x="20" y="24" font-size="15">{}</text>"#,
         esc(title)
     );
+    let _ = writeln!(
+        s,
+        r#"<defs><rect id="px" width="1.03" height="1.03"/></defs>"#
+    );
     let t_of = |sc: &ColourScale, v: f64| {
         if sc.hi > sc.lo {
             (v - sc.lo) / (sc.hi - sc.lo)
@@ -642,26 +673,25 @@ pub fn polar_map(title: &str, panels: &[PolarPanel], scales: &[ColourScale], n: 
         );
         let _ = writeln!(
             s,
-            r#"<clipPath id="disk{k}"><circle cx="{cx}" cy="{cy}" r="{}"/></clipPath><g clip-path="url(#disk{k})">"#,
+            r#"<clipPath id="disk{k}"><circle cx="{cx}" cy="{cy}" r="{}"/></clipPath><g clip-path="url(#disk{k})"><g transform="translate({ox} {top}) scale({cell:.4})">"#,
             d / 2.0
         );
         let sc = &scales[p.scale.min(scales.len() - 1)];
+        // Squares in raster units, one shared (slightly oversized, seamless) square reused.
         for (c, v) in p.raster.iter().zip(&p.values) {
             let fill = if v.is_finite() {
                 viridis(t_of(sc, *v))
             } else {
-                "rgb(160,160,160)".into()
+                FAILED.into()
             };
             let _ = writeln!(
                 s,
-                r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="{fill}"/>"#,
-                ox + c.ix as f64 * cell,
-                top + (n - 1 - c.iy) as f64 * cell,
-                cell + 0.3,
-                cell + 0.3
+                r##"<use href="#px" x="{}" y="{}" fill="{fill}"/>"##,
+                c.ix,
+                n - 1 - c.iy
             );
         }
-        s.push_str("</g>\n");
+        s.push_str("</g></g>\n");
         let _ = writeln!(
             s,
             r#"<circle cx="{cx}" cy="{cy}" r="{}" fill="none" stroke="black"/>"#,
@@ -985,9 +1015,10 @@ mod tests {
         let svg = polar_map("test & check", &panels, &one, 9);
         well_formed(&svg).unwrap();
         assert_eq!(svg.matches("<svg").count(), 1);
-        // One square per raster cell and panel, plus the 64 bar steps and the background.
-        assert!(svg.matches("<rect").count() >= 2 * raster.len() + 64);
-        assert!(svg.contains("rgb(160,160,160)"), "the failed cell is grey");
+        // One square per raster cell and panel, and the 64 steps of the colour bar.
+        assert_eq!(svg.matches("<use ").count(), 2 * raster.len());
+        assert!(svg.matches("<rect").count() >= 64);
+        assert!(svg.contains(FAILED), "the failed cell is grey");
         let two = [
             one[0].clone(),
             ColourScale {
