@@ -549,7 +549,7 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
     let blow: Vec<blowup::BlowUpRun> = multiples
         .iter()
         .map(|&m| {
-            let r = blowup::run(table.clone(), m, duration, 400);
+            let r = blowup::run(table.clone(), m, duration, 200);
             b.inc(1);
             r
         })
