@@ -323,10 +323,22 @@ impl CubicCells {
         Self { cells, polys }
     }
 
-    /// The interpolated value at the unit direction `n` (NaN for a NaN direction).
-    #[inline(always)]
+    /// The interpolated value at the unit direction `n` (NaN for a NaN direction); compiled for
+    /// AVX2 + FMA when the CPU has them, like [`CubicCells::eval_many`], whose results it equals.
+    #[inline]
     pub fn eval(&self, n: DVec3) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the target features were detected on this CPU just above.
+            return unsafe { self.eval_fma(n) };
+        }
         self.eval_with::<false>(n)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn eval_fma(&self, n: DVec3) -> f64 {
+        self.eval_with::<true>(n)
     }
 
     /// Cell and local coordinates (t, s) ∈ [0, 1]² of `n`, then the cell's polynomial. `FAST`:

@@ -144,7 +144,7 @@ pub fn run(quick: bool, progress: &dyn Fn(&str)) -> Result<(Vec<DemRun>, DemRun)
     let one = |g: Grid, table: Arc<ModulusTable>| -> Result<DemRun> {
         let (max_t, mean_t) = table_error(&table, &body)?;
         progress(&format!("pyramid, {}", grid_name(g)));
-        let nodes = table.values.len();
+        let nodes = table.data().values.len();
         let (base, steps, seconds, settled, particles) =
             pool.install(|| settle(&cfg, table, pole))?;
         Ok(DemRun {
