@@ -53,7 +53,13 @@ fn default_grid_accuracy_below_1e_5() {
                 worst > 1e-9,
                 "the interpolation is not trivially exact ({worst:e})"
             );
-            assert!(t.memory_bytes() < 256 * 1024, "fits in L2");
+            assert!(t.memory_bytes() < 256 * 1024, "the stored table is small");
+            // What lookups touch (the per-cell polynomials) fits a 1 MiB L2 cache.
+            assert!(
+                t.lookup_memory_bytes() <= 768 * 1024,
+                "{}",
+                t.lookup_memory_bytes()
+            );
         }
     }
 }
