@@ -245,16 +245,43 @@ fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 /// Σ c[4p + q] tᵖ sᑫ: Horner in t for the four powers of s at once, then in s.
 #[inline(always)]
 fn horner<const FMA: bool>(c: &[f32; 16], t: f64, s: f64) -> f64 {
-    let c = c.map(f64::from);
+    // Each coefficient is widened where it is used (one load-and-convert instruction); widening
+    // the whole array first (`c.map(f64::from)`) compiled to a copy and doubled the lookup.
+    let c = |i: usize| f64::from(c[i]);
     let mut p = [0.0; 4];
     for (q, pq) in p.iter_mut().enumerate() {
         *pq = madd::<FMA>(
-            madd::<FMA>(madd::<FMA>(c[12 + q], t, c[8 + q]), t, c[4 + q]),
+            madd::<FMA>(madd::<FMA>(c(12 + q), t, c(8 + q)), t, c(4 + q)),
             t,
-            c[q],
+            c(q),
         );
     }
     madd::<FMA>(madd::<FMA>(madd::<FMA>(p[3], s, p[2]), s, p[1]), s, p[0])
+}
+
+/// [`horner`] with FMA, four lanes at once: the rows of t-powers are widened four coefficients at
+/// a time and the Horner steps in t run on all four s-powers together. The same operations in the
+/// same order as `horner::<true>`, so the same result to the bit (IEEE lanes are independent).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn horner_avx2(c: &CellPolynomial, t: f64, s: f64) -> f64 {
+    use std::arch::x86_64::*;
+    // `CellPolynomial` is 64-byte aligned, so each row of four f32 is 16-byte aligned.
+    let p = c.0.as_ptr();
+    let row = |k: usize| _mm256_cvtps_pd(_mm_load_ps(p.add(4 * k)));
+    let tv = _mm256_set1_pd(t);
+    let pv = _mm256_fmadd_pd(
+        _mm256_fmadd_pd(_mm256_fmadd_pd(row(3), tv, row(2)), tv, row(1)),
+        tv,
+        row(0),
+    );
+    let mut q = [0.0; 4];
+    _mm256_storeu_pd(q.as_mut_ptr(), pv);
+    q[3].mul_add(s, q[2]).mul_add(s, q[1]).mul_add(s, q[0])
 }
 
 /// Power-basis coefficients of the cubic Lagrange weights for nodes −1, 0, 1, 2:
@@ -386,13 +413,18 @@ impl CubicCells {
     #[inline(always)]
     fn poly_at<const FAST: bool>(&self, (cell, t, s): (usize, f64, f64)) -> f64 {
         match self.polys.get(cell) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: FAST is only instantiated inside `#[target_feature(enable = "avx2,fma")]`
+            // functions, which are only called after detecting those features.
+            Some(c) if FAST => unsafe { horner_avx2(c, t, s) },
             Some(c) => horner::<FAST>(&c.0, t, s),
             None => f64::NAN,
         }
     }
 
-    /// [`CubicCells::eval`] for many directions (`out[k]` at `n[k]`; equal lengths), eight at a
-    /// time side by side (the face, division, floor and index of the eight vectorise). On x86-64
+    /// [`CubicCells::eval`] for many directions (`out[k]` at `n[k]`; equal lengths), four at a
+    /// time side by side (the face, division, floor and index of the four vectorise; the last
+    /// group is padded, so a short batch — a DEM chunk holds a dozen contacts — wastes little). On x86-64
     /// CPUs with AVX2 and FMA (detected at run time) this is compiled for them, with the Horner
     /// steps fused (one rounding instead of two: results differ from `eval` by a few ulp, and are
     /// the same on every run on the same machine); elsewhere it equals `eval`. About 2× the
@@ -418,7 +450,7 @@ impl CubicCells {
     fn eval_many_with<const FAST: bool>(&self, n: &[DVec3], out: &mut [f64]) {
         // Lanes of independent lookups side by side: one lookup is a long dependency chain
         // (division, floor, index, load, Horner), so interleaving several keeps the pipeline full.
-        const LANES: usize = 8;
+        const LANES: usize = 4;
         let mut nc = n.chunks_exact(LANES);
         let mut oc = out.chunks_exact_mut(LANES);
         for (n4, o4) in (&mut nc).zip(&mut oc) {
@@ -427,8 +459,15 @@ impl CubicCells {
                 *o = self.poly_at::<FAST>(at);
             }
         }
-        for (o, &nk) in oc.into_remainder().iter_mut().zip(nc.remainder()) {
-            *o = self.eval_with::<FAST>(nk);
+        // The remainder as one more (padded) group of lanes rather than scalar lookups.
+        let (rest_n, rest_o) = (nc.remainder(), oc.into_remainder());
+        if !rest_n.is_empty() {
+            let mut n4 = [DVec3::Z; LANES];
+            n4[..rest_n.len()].copy_from_slice(rest_n);
+            let loc: [_; LANES] = std::array::from_fn(|l| self.locate::<FAST>(n4[l]));
+            for (o, &at) in rest_o.iter_mut().zip(&loc) {
+                *o = self.poly_at::<FAST>(at);
+            }
         }
     }
 

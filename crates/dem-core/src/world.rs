@@ -129,7 +129,8 @@ pub struct World {
     overlap_ratio: Vec<f64>,
 }
 
-/// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count).
+/// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count;
+/// at most 256, the range of the u8 slot index).
 const PAIR_CHUNK: usize = 64;
 
 /// Per-pair work item.
@@ -425,7 +426,9 @@ impl World {
                 .enumerate()
                 .for_each(|(c, out)| {
                     let k0 = c * PAIR_CHUNK;
-                    let mut touching = [(0usize, DVec3::ZERO, 0.0); PAIR_CHUNK];
+                    // Pairs in contact: their slot in the chunk, and both crystal-frame normals.
+                    // The normal and overlap wait in the output record until the force is known.
+                    let mut touching = [0u8; PAIR_CHUNK];
                     let (mut n1, mut n2) = ([DVec3::ZERO; PAIR_CHUNK], [DVec3::ZERO; PAIR_CHUNK]);
                     let mut m = 0;
                     for (l, o) in out.iter_mut().enumerate() {
@@ -433,18 +436,21 @@ impl World {
                         if let Some((nrm, delta)) = geometry(k0 + l) {
                             let (i, j) =
                                 (list.owner[k0 + l] as usize, list.partner[k0 + l] as usize);
-                            touching[m] = (l, nrm, delta);
+                            touching[m] = l as u8;
                             n1[m] = p.crystal_from_global[i] * nrm;
                             n2[m] = p.crystal_from_global[j] * nrm;
+                            o.f = nrm;
+                            o.delta = delta;
                             m += 1;
                         }
                     }
                     let (mut e1, mut e2) = ([0.0; PAIR_CHUNK], [0.0; PAIR_CHUNK]);
                     table.lookup_many(&n1[..m], &mut e1[..m]);
                     table.lookup_many(&n2[..m], &mut e2[..m]);
-                    for (q, &(l, nrm, delta)) in touching[..m].iter().enumerate() {
+                    for (q, &l) in touching[..m].iter().enumerate() {
+                        let l = l as usize;
                         let e = e1[q] * e2[q] / (e1[q] + e2[q]);
-                        out[l] = finish(k0 + l, nrm, delta, e);
+                        out[l] = finish(k0 + l, out[l].f, out[l].delta, e);
                     }
                 });
         } else if refresh2 > 0.0 {
