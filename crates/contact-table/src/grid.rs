@@ -476,3 +476,45 @@ impl CubicCells {
         self.polys.len() * std::mem::size_of::<CellPolynomial>()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both compiled forms of the cell-polynomial lookup — the portable one (used on CPUs without
+    /// AVX2/FMA, so never taken by the public API on this machine) and the AVX2 + FMA one when the
+    /// CPU has it — equal the node-form cubic interpolant of the same values, here a smooth
+    /// synthetic field (even in n, like a modulus) on a coarse grid.
+    #[test]
+    fn portable_and_fma_forms_equal_the_node_form() {
+        let cells = 5;
+        let grid = Grid::CubeMap {
+            cells,
+            interp: Interp::Cubic,
+        };
+        let field = |n: DVec3| 2.0 + n.x * n.y + 0.5 * n.z.powi(4) - 0.3 * (n.x * n.z).powi(2);
+        let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
+        let cubic = CubicCells::new(&values, cells);
+        let dirs = aniso_elastic::modulus::fibonacci_sphere(2000, 0.11);
+        for n in dirs {
+            let node = grid.interpolate(&values, n);
+            let portable = cubic.eval_with::<false>(n);
+            assert!(
+                (portable / node - 1.0).abs() < 2e-7,
+                "{n}: {portable} vs {node}"
+            );
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the features were detected just above.
+                let fast = unsafe { cubic.eval_fma(n) };
+                assert!(
+                    (fast / portable - 1.0).abs() < 1e-15,
+                    "{n}: {fast} vs {portable}"
+                );
+            }
+        }
+        assert!(cubic
+            .eval_with::<false>(DVec3::new(f64::NAN, 1.0, 0.0))
+            .is_nan());
+    }
+}
