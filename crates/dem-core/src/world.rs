@@ -125,22 +125,27 @@ pub struct World {
     pair_buf: Vec<PairForce>,
     cache_buf: Vec<ModulusCache>,
     wall_buf: Vec<DVec3>,
-    /// Largest overlap of each particle over its radius, at the last force computation.
+    /// Largest wall overlap of each particle over its radius, at the last force computation (and,
+    /// after a pair exceeded the sane overlap, the pairs' too; see `check_state`).
     overlap_ratio: Vec<f64>,
+    /// Some pair overlapped beyond `max_overlap_fraction` of one of its radii at the last force
+    /// computation.
+    pair_overlap_excess: bool,
 }
 
 /// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count;
 /// at most 256, the range of the u8 slot index).
 const PAIR_CHUNK: usize = 64;
 
-/// Per-pair work item.
+/// Per-pair work item: 32 bytes, aligned so a record never straddles two cache lines (pass 2
+/// gathers them through the reverse list; the overlap, which it used to carry too, is checked in
+/// pass 1 instead).
 #[derive(Clone, Copy, Default)]
+#[repr(C, align(32))]
 struct PairForce {
     /// Force on the partner j (the force on i is its negative).
     f: DVec3,
     mag: f64,
-    /// Overlap (m), 0 when apart.
-    delta: f64,
 }
 
 /// A pair's cached composite modulus and the normal it was looked up at (zero: none yet).
@@ -244,6 +249,7 @@ impl World {
             cache_buf: vec![],
             wall_buf: vec![],
             overlap_ratio: vec![],
+            pair_overlap_excess: false,
             particles,
             materials,
             walls,
@@ -359,6 +365,8 @@ impl World {
         let stride = nw.max(1);
         self.wall_buf.resize(n * stride, DVec3::ZERO);
         self.overlap_ratio.resize(n, 0.0);
+        let frac = self.params.max_overlap_fraction;
+        let excess = std::sync::atomic::AtomicBool::new(false);
         // Pass 1: each candidate pair once.
         // Overlap and unit normal (from i to j) of pair k, or None when apart.
         let geometry = |k: usize| -> Option<(DVec3, f64)> {
@@ -370,7 +378,11 @@ impl World {
                 return None;
             }
             let dist = dist2.sqrt();
-            Some((d / dist, rsum - dist))
+            let delta = rsum - dist;
+            if delta > frac * p.radius[i].min(p.radius[j]) {
+                excess.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+            Some((d / dist, delta))
         };
         // Eq 58 with damping (eq 59) for pair k at normal `nrm`, overlap `delta`, modulus `e`.
         let finish = |k: usize, nrm: DVec3, delta: f64, e: f64| -> PairForce {
@@ -379,11 +391,7 @@ impl World {
             let (fe, _) = sphere_force(e, r_eff, delta);
             let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
             let f = (fe + gamma * delta_dot).max(0.0);
-            PairForce {
-                f: nrm * f,
-                mag: f,
-                delta,
-            }
+            PairForce { f: nrm * f, mag: f }
         };
         let pair_force = |k: usize, cache: Option<&mut ModulusCache>| -> PairForce {
             let Some((nrm, delta)) = geometry(k) else {
@@ -440,7 +448,7 @@ impl World {
                             n1[m] = p.crystal_from_global[i] * nrm;
                             n2[m] = p.crystal_from_global[j] * nrm;
                             o.f = nrm;
-                            o.delta = delta;
+                            o.mag = delta;
                             m += 1;
                         }
                     }
@@ -450,7 +458,7 @@ impl World {
                     for (q, &l) in touching[..m].iter().enumerate() {
                         let l = l as usize;
                         let e = e1[q] * e2[q] / (e1[q] + e2[q]);
-                        out[l] = finish(k0 + l, out[l].f, out[l].delta, e);
+                        out[l] = finish(k0 + l, out[l].f, out[l].mag, e);
                     }
                 });
         } else if refresh2 > 0.0 {
@@ -490,12 +498,10 @@ impl World {
                     let pf = pair[k as usize];
                     f += pf.f;
                     sum += pf.mag;
-                    worst = worst.max(pf.delta);
                 }
                 for pf in &pair[list.offsets[i] as usize..list.offsets[i + 1] as usize] {
                     f -= pf.f;
                     sum += pf.mag;
-                    worst = worst.max(pf.delta);
                 }
                 for (wi, w) in walls.iter().enumerate() {
                     let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
@@ -525,6 +531,7 @@ impl World {
                 *csum = sum;
                 *ratio = worst / p.radius[i];
             });
+        self.pair_overlap_excess = excess.into_inner();
         // Wall reactions, summed in particle order.
         for wi in 0..nw {
             self.wall_force[wi] = (0..n).map(|i| self.wall_buf[i * stride + wi]).sum();
@@ -610,7 +617,23 @@ impl World {
         Ok(())
     }
 
-    fn check_state(&self) -> Result<(), DemError> {
+    fn check_state(&mut self) -> Result<(), DemError> {
+        if self.pair_overlap_excess {
+            // Rare: some pair overlaps too much. Fold the pairs' overlaps into the per-particle
+            // ratios so the first offending particle is named as before.
+            let p = &self.particles;
+            for i in 0..p.len() {
+                for k in self.list.offsets[i]..self.list.offsets[i + 1] {
+                    let j = self.list.partner[k as usize] as usize;
+                    let delta = p.radius[i] + p.radius[j]
+                        - self.bx.delta(p.position[i], p.position[j]).length();
+                    if delta > 0.0 {
+                        self.overlap_ratio[i] = self.overlap_ratio[i].max(delta / p.radius[i]);
+                        self.overlap_ratio[j] = self.overlap_ratio[j].max(delta / p.radius[j]);
+                    }
+                }
+            }
+        }
         let p = &self.particles;
         let frac = self.params.max_overlap_fraction;
         let bad = (0..p.len()).into_par_iter().find_first(|&i| {

@@ -663,3 +663,38 @@ fn batched_table_path_equals_per_pair_path_and_ignores_threads() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-9, "batched vs per-pair: {worst:e}");
 }
+
+/// Two spheres driven deep into each other: the pair overlap (checked in the pair pass, not per
+/// particle) stops the run, naming the smaller sphere (whose radius the overlap exceeds first) and
+/// the overlap.
+#[test]
+fn excessive_pair_overlap_is_diagnosed_with_the_particle() {
+    let mut p = Particles::default();
+    let mut big = Sphere::new(DVec3::new(0.0, 0.0, 0.0), 0.02, RHO);
+    big.velocity = DVec3::new(50.0, 0.0, 0.0);
+    let mut small = Sphere::new(DVec3::new(0.0151, 0.0, 0.0), 0.01, RHO);
+    small.velocity = DVec3::new(-50.0, 0.0, 0.0);
+    p.push(big);
+    p.push(small);
+    let mut w = World::new(
+        p,
+        vec![MaterialModel::Isotropic { e_star: 1e3 }],
+        vec![],
+        open_box(),
+        Params {
+            dt: 1e-5,
+            allow_unstable_dt: true,
+            max_overlap_fraction: 0.2,
+            ..no_gravity(1e-5, 0.0)
+        },
+    )
+    .unwrap();
+    let err = w.run(100).unwrap_err();
+    match &err {
+        DemError::Diverged { particle, what, .. } => {
+            assert_eq!(*particle, 1, "{err}");
+            assert!(what.contains("overlap"), "{err}");
+        }
+        e => panic!("expected a divergence, got {e}"),
+    }
+}
