@@ -294,9 +294,10 @@ const LAGRANGE_POWER: [[f64; 4]; 4] = [
 ];
 
 /// The 16 coefficients of one cell's bicubic, `c[4p + q]` multiplying tᵖ sᑫ: single precision,
-/// so that a cell is one 64-byte cache line and the default table's cells (768 KiB) stay in L2
-/// (with f64 they took 1.5 MiB and random lookups missed L2: 66 against 30 ns per contact). The
-/// rounding (≤ 6e-8 relative per coefficient) is below the interpolation error (5e-7).
+/// so that a cell is one 64-byte cache line and the default table's cells take 768 KiB, which fits
+/// common L2 caches (f64 would take 1.5 MiB; on this machine's 2 MiB L2 the two measured the same
+/// within noise). The rounding (≤ 6e-8 relative per coefficient) is below the interpolation error
+/// (5e-7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 pub struct CellPolynomial([f32; 16]);
