@@ -182,20 +182,25 @@ fn damping_lowers_restitution_monotonically() {
     }
 }
 
-/// With anisotropic zirconia the duration follows the composite modulus: t_c ∝ Ẽ*^{−2/5}.
-#[test]
-fn anisotropic_duration_follows_the_composite_modulus() {
-    let zr = Material::builtin("zirconia").unwrap();
-    let table = Arc::new(
+/// The default truncated-law table of `m`.
+fn truncated_table(m: &Material) -> Arc<ModulusTable> {
+    Arc::new(
         ModulusTable::generate(
-            &zr,
+            m,
             Law::Truncated,
             DEFAULT_GRID,
             Quadrature::DEFAULT,
             &|_, _| {},
         )
         .unwrap(),
-    );
+    )
+}
+
+/// With anisotropic zirconia the duration follows the composite modulus: t_c ∝ Ẽ*^{−2/5}.
+#[test]
+fn anisotropic_duration_follows_the_composite_modulus() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
     let body = aniso_elastic::Body::new(&zr.stiffness);
     // Contact normal along x in the global frame: crystal direction q⁻¹ x.
     let orientations = [
@@ -535,16 +540,7 @@ proptest! {
 #[test]
 fn modulus_cache_stays_within_its_bound() {
     let zr = Material::builtin("zirconia").unwrap();
-    let table = Arc::new(
-        ModulusTable::generate(
-            &zr,
-            Law::Truncated,
-            DEFAULT_GRID,
-            Quadrature::DEFAULT,
-            &|_, _| {},
-        )
-        .unwrap(),
-    );
+    let table = truncated_table(&zr);
     let g = table.max_log_gradient();
     assert!(g > 0.1 && g < 10.0, "gradient {g}");
     let run = |angle: f64| {
@@ -605,16 +601,7 @@ fn modulus_cache_stays_within_its_bound() {
 #[test]
 fn batched_table_path_equals_per_pair_path_and_ignores_threads() {
     let zr = Material::builtin("zirconia").unwrap();
-    let table = Arc::new(
-        ModulusTable::generate(
-            &zr,
-            Law::Truncated,
-            DEFAULT_GRID,
-            Quadrature::DEFAULT,
-            &|_, _| {},
-        )
-        .unwrap(),
-    );
+    let table = truncated_table(&zr);
     let forces = |threads: usize, split_materials: bool| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
