@@ -423,13 +423,11 @@ impl CubicCells {
         }
     }
 
-    /// [`CubicCells::eval`] for many directions (`out[k]` at `n[k]`; equal lengths), four at a
-    /// time side by side (the face, division, floor and index of the four vectorise; the last
-    /// group is padded, so a short batch — a DEM chunk holds a dozen contacts — wastes little). On x86-64
-    /// CPUs with AVX2 and FMA (detected at run time) this is compiled for them, with the Horner
-    /// steps fused (one rounding instead of two: results differ from `eval` by a few ulp, and are
-    /// the same on every run on the same machine); elsewhere it equals `eval`. About 2× the
-    /// throughput of `eval` in a loop (docs/tables.md).
+    /// [`CubicCells::eval`] for many directions (`out[k]` at `n[k]`; equal lengths), with the same
+    /// results to the bit. On x86-64 CPUs with AVX2 and FMA (detected at run time) four directions
+    /// share the lanes of one register throughout ([`CubicCells::eval4_avx2`]; the last group is
+    /// padded, so a short batch — a DEM chunk holds a few dozen contacts — wastes little); elsewhere
+    /// four portable lookups are interleaved. Throughput: docs/tables.md.
     #[inline]
     pub fn eval_many(&self, n: &[DVec3], out: &mut [f64]) {
         assert_eq!(n.len(), out.len(), "one output per direction");
@@ -438,36 +436,132 @@ impl CubicCells {
             // SAFETY: the target features were detected on this CPU just above.
             return unsafe { self.eval_many_fma(n, out) };
         }
-        self.eval_many_with::<false>(n, out)
+        self.eval_many_portable(n, out)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn eval_many_fma(&self, n: &[DVec3], out: &mut [f64]) {
-        self.eval_many_with::<true>(n, out)
+        let mut nc = n.chunks_exact(4);
+        let mut oc = out.chunks_exact_mut(4);
+        for (n4, o4) in (&mut nc).zip(&mut oc) {
+            let r = self.eval4_avx2(n4.try_into().expect("four directions"));
+            o4.copy_from_slice(&r);
+        }
+        // The remainder as one more group padded with +z, rather than scalar lookups.
+        let (rest_n, rest_o) = (nc.remainder(), oc.into_remainder());
+        if !rest_n.is_empty() {
+            let mut n4 = [DVec3::Z; 4];
+            n4[..rest_n.len()].copy_from_slice(rest_n);
+            let r = self.eval4_avx2(&n4);
+            rest_o.copy_from_slice(&r[..rest_n.len()]);
+        }
     }
 
-    #[inline(always)]
-    fn eval_many_with<const FAST: bool>(&self, n: &[DVec3], out: &mut [f64]) {
+    /// Four lookups in the lanes of AVX2 registers, every step of [`CubicCells::locate`] and of
+    /// [`horner_avx2`] done for the four at once with the same IEEE operations in the same order,
+    /// so each result equals [`CubicCells::eval`] (FMA form) to the bit. Per group: the 3 × 4
+    /// components are transposed to x, y, z registers (9 shuffles); face, division, floors and
+    /// cell index are one instruction each for all four; each lane's cell is Horner-evaluated in
+    /// t over its four rows (4 widening loads, 3 FMAs); a 4 × 4 transpose then lines the four
+    /// lanes' s-polynomials up so the Horner step in s is 3 FMAs for all four.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn eval4_avx2(&self, n: &[DVec3; 4]) -> [f64; 4] {
+        use std::arch::x86_64::*;
+        // a = [x0 y0 z0 x1], b = [y1 z1 x2 y2], c = [z2 x3 y3 z3] (DVec3 is three packed f64).
+        let base = n.as_ptr() as *const f64;
+        let (a, b, c) = (
+            _mm256_loadu_pd(base),
+            _mm256_loadu_pd(base.add(4)),
+            _mm256_loadu_pd(base.add(8)),
+        );
+        let p = _mm256_permute2f128_pd::<0x30>(a, b); // x0 y0 x2 y2
+        let q = _mm256_permute2f128_pd::<0x21>(a, c); // z0 x1 z2 x3
+        let r = _mm256_permute2f128_pd::<0x30>(b, c); // y1 z1 y3 z3
+        let nx = _mm256_blend_pd::<0b1010>(p, q);
+        let ny = _mm256_shuffle_pd::<0b0101>(p, r);
+        let nz = _mm256_blend_pd::<0b1010>(q, r);
+        // Face: x wins on ties with y and z, then y on ties with z (as in `locate`).
+        let sign = _mm256_set1_pd(-0.0);
+        let (ax, ay, az) = (
+            _mm256_andnot_pd(sign, nx),
+            _mm256_andnot_pd(sign, ny),
+            _mm256_andnot_pd(sign, nz),
+        );
+        let x_wins = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_GE_OQ>(ax, ay),
+            _mm256_cmp_pd::<_CMP_GE_OQ>(ax, az),
+        );
+        let z_wins = _mm256_andnot_pd(x_wins, _mm256_cmp_pd::<_CMP_LT_OQ>(ay, az));
+        // (k, u, v) = (x, y, z), (y, z, x) or (z, x, y).
+        let k = _mm256_blendv_pd(_mm256_blendv_pd(ny, nz, z_wins), nx, x_wins);
+        let u = _mm256_blendv_pd(_mm256_blendv_pd(nz, nx, z_wins), ny, x_wins);
+        let v = _mm256_blendv_pd(_mm256_blendv_pd(nx, ny, z_wins), nz, x_wins);
+        let cells = self.cells as f64;
+        let half = _mm256_set1_pd(0.5 * cells);
+        let scale = _mm256_div_pd(half, k);
+        // Unfused, as in `locate`.
+        let x = _mm256_add_pd(_mm256_mul_pd(u, scale), half);
+        let y = _mm256_add_pd(_mm256_mul_pd(v, scale), half);
+        // max(NaN, 0) is 0 here (the second operand), so the index is in range for any input; a
+        // NaN direction still gives NaN through t or s (every face reads all three components
+        // unless x wins, which no comparison with NaN allows).
+        let (zero, last) = (_mm256_setzero_pd(), _mm256_set1_pd(cells - 1.0));
+        let xf = _mm256_min_pd(_mm256_max_pd(_mm256_floor_pd(x), zero), last);
+        let yf = _mm256_min_pd(_mm256_max_pd(_mm256_floor_pd(y), zero), last);
+        let (t, s) = (_mm256_sub_pd(x, xf), _mm256_sub_pd(y, yf));
+        let one = _mm256_set1_pd(1.0);
+        let face = _mm256_add_pd(_mm256_andnot_pd(x_wins, one), _mm256_and_pd(z_wins, one));
+        let cv = _mm256_set1_pd(cells);
+        // (face · cells + j) · cells + i: small integers, exact in f64.
+        let cell = _mm256_fmadd_pd(_mm256_fmadd_pd(face, cv, yf), cv, xf);
+        let mut idx = [0i32; 4];
+        _mm_storeu_si128(idx.as_mut_ptr() as *mut __m128i, _mm256_cvtpd_epi32(cell));
+        debug_assert!(idx.iter().all(|&i| (i as usize) < self.polys.len()));
+        // Horner in t over the rows of one lane's cell: the four s-coefficients Σ_p c[4p+q] tᵖ.
+        let rows = |lane: usize, tl: __m256d| {
+            // SAFETY: the index is clamped into [0, polys.len()) above.
+            let c = self.polys.get_unchecked(idx[lane] as usize).0.as_ptr();
+            let row = |k: usize| _mm256_cvtps_pd(_mm_load_ps(c.add(4 * k)));
+            _mm256_fmadd_pd(
+                _mm256_fmadd_pd(_mm256_fmadd_pd(row(3), tl, row(2)), tl, row(1)),
+                tl,
+                row(0),
+            )
+        };
+        let r0 = rows(0, _mm256_permute4x64_pd::<0x00>(t));
+        let r1 = rows(1, _mm256_permute4x64_pd::<0x55>(t));
+        let r2 = rows(2, _mm256_permute4x64_pd::<0xAA>(t));
+        let r3 = rows(3, _mm256_permute4x64_pd::<0xFF>(t));
+        // Transpose: sq[q] holds the four lanes' coefficient of s^q.
+        let (t0, t1) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
+        let (t2, t3) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
+        let s0 = _mm256_permute2f128_pd::<0x20>(t0, t2);
+        let s1 = _mm256_permute2f128_pd::<0x20>(t1, t3);
+        let s2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
+        let s3 = _mm256_permute2f128_pd::<0x31>(t1, t3);
+        let val = _mm256_fmadd_pd(_mm256_fmadd_pd(_mm256_fmadd_pd(s3, s, s2), s, s1), s, s0);
+        let mut out = [0.0; 4];
+        _mm256_storeu_pd(out.as_mut_ptr(), val);
+        out
+    }
+
+    /// The portable batched form (CPUs without AVX2 + FMA): four lookups interleaved.
+    fn eval_many_portable(&self, n: &[DVec3], out: &mut [f64]) {
         // Lanes of independent lookups side by side: one lookup is a long dependency chain
         // (division, floor, index, load, Horner), so interleaving several keeps the pipeline full.
         const LANES: usize = 4;
-        let mut nc = n.chunks_exact(LANES);
-        let mut oc = out.chunks_exact_mut(LANES);
-        for (n4, o4) in (&mut nc).zip(&mut oc) {
-            let loc: [_; LANES] = std::array::from_fn(|l| self.locate::<FAST>(n4[l]));
+        for (n4, o4) in n.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            let loc: [_; LANES] = std::array::from_fn(|l| {
+                self.locate::<false>(n4.get(l).copied().unwrap_or(DVec3::Z))
+            });
             for (o, &at) in o4.iter_mut().zip(&loc) {
-                *o = self.poly_at::<FAST>(at);
-            }
-        }
-        // The remainder as one more (padded) group of lanes rather than scalar lookups.
-        let (rest_n, rest_o) = (nc.remainder(), oc.into_remainder());
-        if !rest_n.is_empty() {
-            let mut n4 = [DVec3::Z; LANES];
-            n4[..rest_n.len()].copy_from_slice(rest_n);
-            let loc: [_; LANES] = std::array::from_fn(|l| self.locate::<FAST>(n4[l]));
-            for (o, &at) in rest_o.iter_mut().zip(&loc) {
-                *o = self.poly_at::<FAST>(at);
+                *o = self.poly_at::<false>(at);
             }
         }
     }
@@ -517,5 +611,84 @@ mod tests {
         assert!(cubic
             .eval_with::<false>(DVec3::new(f64::NAN, 1.0, 0.0))
             .is_nan());
+    }
+
+    /// The batched forms equal the single lookups to the bit — the AVX2 lanes against the FMA
+    /// scalar form, the portable batch against the portable scalar form — on random directions,
+    /// on the ties where the face changes (|x| = |y|, |y| = |z|, |x| = |y| = |z|), on cell
+    /// boundaries and the axes, with batch lengths that leave every possible remainder.
+    #[test]
+    fn batched_forms_equal_single_lookups_to_the_bit() {
+        let cells = 6;
+        let grid = Grid::CubeMap {
+            cells,
+            interp: Interp::Cubic,
+        };
+        let field = |n: DVec3| 3.0 + n.x * n.y * n.z + n.y.powi(2) - 0.2 * n.z.powi(6);
+        let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
+        let cubic = CubicCells::new(&values, cells);
+        let mut dirs = aniso_elastic::modulus::fibonacci_sphere(1001, 0.37);
+        for (a, b, c) in [
+            (1.0, 1.0, 0.3),
+            (0.2, 1.0, 1.0),
+            (1.0, 1.0, 1.0),
+            (1.0, 0.0, 0.0),
+        ] {
+            for sx in [-1.0, 1.0] {
+                for sy in [-1.0, 1.0] {
+                    for sz in [-1.0, 1.0] {
+                        for perm in 0..3 {
+                            let v = [sx * a, sy * b, sz * c];
+                            let v = DVec3::new(v[perm], v[(perm + 1) % 3], v[(perm + 2) % 3]);
+                            dirs.push(v.normalize());
+                        }
+                    }
+                }
+            }
+        }
+        for i in 0..=cells {
+            let u = -1.0 + 2.0 * i as f64 / cells as f64;
+            dirs.push(DVec3::new(u, -1.0, 0.5 * u).normalize());
+        }
+        for len in [dirs.len(), dirs.len() - 1, dirs.len() - 2, dirs.len() - 3] {
+            let d = &dirs[..len];
+            let mut out = vec![0.0; len];
+            cubic.eval_many_portable(d, &mut out);
+            for (n, o) in d.iter().zip(&out) {
+                assert_eq!(o.to_bits(), cubic.eval_with::<false>(*n).to_bits(), "{n}");
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the features were detected just above.
+                unsafe { cubic.eval_many_fma(d, &mut out) };
+                for (n, o) in d.iter().zip(&out) {
+                    let single = unsafe { cubic.eval_fma(*n) };
+                    assert_eq!(o.to_bits(), single.to_bits(), "{n}: {o} vs {single}");
+                }
+            }
+        }
+        // Non-finite and degenerate directions give NaN in every form, never a wild index.
+        for bad in [
+            DVec3::new(f64::NAN, 0.0, 1.0),
+            DVec3::new(1.0, f64::NAN, 0.0),
+            DVec3::new(0.5, 0.1, f64::NAN),
+            DVec3::ZERO,
+        ] {
+            let mut out = [0.0; 3];
+            cubic.eval_many_portable(&[DVec3::X, bad, DVec3::Y], &mut out);
+            assert!(
+                out[0].is_finite() && out[1].is_nan() && out[2].is_finite(),
+                "{bad}"
+            );
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the features were detected just above.
+                unsafe { cubic.eval_many_fma(&[DVec3::X, bad, DVec3::Y], &mut out) };
+                assert!(
+                    out[0].is_finite() && out[1].is_nan() && out[2].is_finite(),
+                    "{bad}"
+                );
+            }
+        }
     }
 }

@@ -307,8 +307,8 @@ fn cell_polynomials_equal_the_node_interpolant() {
     }
 }
 
-/// The batched lookup (fused multiply–adds on CPUs with FMA) agrees with the one-at-a-time lookup
-/// to rounding, for every grid; a NaN direction gives NaN, not a panic or a number.
+/// The batched lookup (AVX2 lanes on CPUs with AVX2 + FMA) equals the one-at-a-time lookup to the
+/// bit, for every grid; a NaN direction gives NaN, not a panic or a number.
 #[test]
 fn batched_lookup_equals_single_lookups() {
     let cubic = Grid::CubeMap {
@@ -326,8 +326,9 @@ fn batched_lookup_equals_single_lookups() {
         t.lookup_many(&dirs, &mut out);
         for (n, b) in dirs.iter().zip(&out) {
             let single = t.lookup(*n);
-            assert!(
-                (b / single - 1.0).abs() < 1e-15,
+            assert_eq!(
+                b.to_bits(),
+                single.to_bits(),
                 "{grid:?} at {n}: {b} vs {single}"
             );
         }
