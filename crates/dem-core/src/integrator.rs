@@ -6,12 +6,38 @@
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 
-use crate::neighbours::SimBox;
+use crate::neighbours::{MinimumImage, SimBox};
 use crate::particles::Particles;
 
-/// v ← v + dt F/m, x ← x + dt v (then wrapped into the periodic box).
-pub fn semi_implicit_euler(p: &mut Particles, force: &[DVec3], dt: f64, bx: &SimBox) {
-    p.velocity
+/// What a translation step reports to the checks after it, gathered in the same pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepReport {
+    /// Largest squared minimum-image displacement from the reference positions (m²).
+    pub max_displacement2: f64,
+    /// Some position or velocity is NaN or infinite (or so large that their sum overflows; the
+    /// caller's exact per-particle check then finds nothing).
+    pub non_finite: bool,
+}
+
+/// v ← v + dt F/m, x ← x + dt v (then wrapped into the periodic box); reports the largest
+/// displacement from `reference` (the Verlet list's build positions, one per particle) and whether
+/// the state stayed finite, so that neither needs another pass over the particles.
+pub fn semi_implicit_euler(
+    p: &mut Particles,
+    force: &[DVec3],
+    dt: f64,
+    bx: &SimBox,
+    reference: &[DVec3],
+) -> StepReport {
+    assert_eq!(
+        reference.len(),
+        p.len(),
+        "one reference position per particle"
+    );
+    assert_eq!(force.len(), p.len(), "one force per particle");
+    let image = MinimumImage::of(bx);
+    let (max_displacement2, poison) = p
+        .velocity
         .par_iter_mut()
         .zip(p.position.par_iter_mut())
         .zip(
@@ -19,13 +45,28 @@ pub fn semi_implicit_euler(p: &mut Particles, force: &[DVec3], dt: f64, bx: &Sim
                 .par_iter()
                 .zip(p.mass.par_iter().zip(p.fixed.par_iter())),
         )
+        .zip(reference.par_iter())
         .with_min_len(1024)
-        .for_each(|((v, x), (f, (m, fixed)))| {
-            if !*fixed {
-                *v += *f * (dt / m);
-                *x = bx.wrap(*x + *v * dt);
-            }
-        });
+        .fold(
+            || (0.0_f64, 0.0_f64),
+            |(d2, poison), (((v, x), (f, (m, fixed))), r)| {
+                if !*fixed {
+                    *v += *f * (dt / m);
+                    *x = bx.wrap(*x + *v * dt);
+                }
+                // 0 · (sum of the components) is 0 when all are finite, NaN otherwise.
+                let s = (x.x + x.y + x.z) + (v.x + v.y + v.z);
+                (
+                    d2.max(image.delta(*r, *x).length_squared()),
+                    poison + 0.0 * s,
+                )
+            },
+        )
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1 + b.1));
+    StepReport {
+        max_displacement2,
+        non_finite: poison != 0.0,
+    }
 }
 
 /// One orientation step: q ← normalise(q + dt · ½ (0, ω) ⊗ q), eq 52 with the global-frame ω.
@@ -49,6 +90,46 @@ pub fn integrate_orientations(p: &mut Particles, dt: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The report of a step: the largest displacement from the reference positions across the
+    /// periodic seam (minimum image), fixed particles unmoved, and a non-finite state flagged.
+    #[test]
+    fn translation_step_reports_displacement_and_non_finite_state() {
+        use crate::particles::Sphere;
+        let bx = SimBox {
+            lo: DVec3::ZERO,
+            hi: DVec3::splat(1.0),
+            periodic_xy: true,
+        };
+        let mut p = Particles::default();
+        for (x, v, fixed) in [
+            (DVec3::new(0.99, 0.5, 0.5), DVec3::new(3.0, 0.0, 0.0), false),
+            (DVec3::new(0.5, 0.5, 0.5), DVec3::new(0.0, -1.0, 0.0), false),
+            (DVec3::new(0.2, 0.2, 0.2), DVec3::new(9.0, 9.0, 9.0), true),
+        ] {
+            let mut s = Sphere::new(x, 0.01, 1000.0);
+            s.velocity = v;
+            s.fixed = fixed;
+            p.push(s);
+        }
+        let reference = p.position.clone();
+        let force = vec![DVec3::ZERO; 3];
+        let dt = 0.01;
+        let r = semi_implicit_euler(&mut p, &force, dt, &bx, &reference);
+        // Particle 0 crossed x = 1 and was wrapped to 0.02; it moved 0.03, not 0.97.
+        assert!((p.position[0].x - 0.02).abs() < 1e-12, "{}", p.position[0]);
+        assert!(
+            (r.max_displacement2 - 0.03f64.powi(2)).abs() < 1e-12,
+            "{r:?}"
+        );
+        assert_eq!(p.position[2], reference[2]);
+        assert!(!r.non_finite);
+        p.velocity[1].z = f64::NAN;
+        assert!(semi_implicit_euler(&mut p, &force, dt, &bx, &reference).non_finite);
+        p.velocity[1].z = 0.0;
+        p.position[1].y = f64::INFINITY;
+        assert!(semi_implicit_euler(&mut p, &force, dt, &bx, &reference).non_finite);
+    }
 
     #[test]
     fn constant_spin_follows_the_exact_rotation() {

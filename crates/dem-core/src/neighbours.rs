@@ -20,30 +20,10 @@ pub struct SimBox {
 }
 
 impl SimBox {
-    /// The minimum-image separation b − a. Positions are kept wrapped into the box, so one
-    /// conditional shift per periodic axis suffices (no division, no rounding call).
+    /// The minimum-image separation b − a (see [`MinimumImage`], which hot loops build once).
     #[inline(always)]
     pub fn delta(&self, a: DVec3, b: DVec3) -> DVec3 {
-        let mut d = b - a;
-        if self.periodic_xy {
-            let l = self.hi - self.lo;
-            let (hx, hy) = (0.5 * l.x, 0.5 * l.y);
-            d.x -= if d.x > hx {
-                l.x
-            } else if d.x < -hx {
-                -l.x
-            } else {
-                0.0
-            };
-            d.y -= if d.y > hy {
-                l.y
-            } else if d.y < -hy {
-                -l.y
-            } else {
-                0.0
-            };
-        }
-        d
+        MinimumImage::of(self).delta(a, b)
     }
 
     /// Wraps a position into the periodic box (positions move less than a box length per step).
@@ -62,6 +42,190 @@ impl SimBox {
         }
         q
     }
+}
+
+/// The minimum-image convention of a box, precomputed for hot loops: positions are kept wrapped
+/// into the box, so one conditional shift per periodic axis suffices (no division, no rounding
+/// call, and no test of whether the box is periodic: an open axis has shift 0 and threshold ∞).
+#[derive(Clone, Copy, Debug)]
+pub struct MinimumImage {
+    len: [f64; 2],
+    half: [f64; 2],
+}
+
+impl MinimumImage {
+    pub fn of(bx: &SimBox) -> Self {
+        let l = bx.hi - bx.lo;
+        if bx.periodic_xy {
+            Self {
+                len: [l.x, l.y],
+                half: [0.5 * l.x, 0.5 * l.y],
+            }
+        } else {
+            Self {
+                len: [0.0; 2],
+                half: [f64::INFINITY; 2],
+            }
+        }
+    }
+
+    /// b − a, shifted by a box length along x and y where that is shorter.
+    #[inline(always)]
+    pub fn delta(&self, a: DVec3, b: DVec3) -> DVec3 {
+        let shift = |d: f64, l: f64, h: f64| {
+            if d > h {
+                d - l
+            } else if d < -h {
+                d + l
+            } else {
+                d
+            }
+        };
+        let d = b - a;
+        DVec3::new(
+            shift(d.x, self.len[0], self.half[0]),
+            shift(d.y, self.len[1], self.half[1]),
+            d.z,
+        )
+    }
+}
+
+/// The candidate pairs that touch (centre distance below the sum of radii): writes their positions
+/// in the chunk (`owners[l]`, `partners[l]`) to `slots` in increasing order and returns their
+/// count. The test is `|Δ|² < (r_i + r_j)²` with `|Δ|² = (Δx² + Δy²) + Δz²` unfused, exactly as
+/// `DVec3::length_squared` computes it, so every form finds the same contacts. On x86-64 CPUs with
+/// AVX2 (detected at run time) four candidates share the lanes of one register; elsewhere one at a
+/// time. Both append without branching (about half the candidates touch, so a branch would be
+/// mispredicted often).
+///
+/// # Panics
+/// If the slices' lengths differ, a chunk has more than 256 pairs, or an index is out of range.
+pub fn touching(
+    image: &MinimumImage,
+    position: &[DVec3],
+    radius: &[f64],
+    owners: &[u32],
+    partners: &[u32],
+    slots: &mut [u8],
+) -> usize {
+    let len = owners.len();
+    assert!(partners.len() == len && slots.len() >= len && len <= 256);
+    assert_eq!(position.len(), radius.len());
+    // The gathers below read position[i] and radius[i] unchecked: check the indices once.
+    let n = position.len() as u32;
+    assert!(
+        owners.iter().chain(partners).all(|&i| i < n),
+        "pair index out of range"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && position.len() < (i32::MAX / 3) as usize {
+        // SAFETY: AVX2 was detected; every index is below position.len() (checked above), and
+        // 3 · index fits an i32.
+        return unsafe { touching_avx2(image, position, radius, owners, partners, slots) };
+    }
+    touching_portable(image, position, radius, owners, partners, slots, 0, 0)
+}
+
+/// [`touching`] one pair at a time, from pair `from` on with `m` contacts already found.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn touching_portable(
+    image: &MinimumImage,
+    position: &[DVec3],
+    radius: &[f64],
+    owners: &[u32],
+    partners: &[u32],
+    slots: &mut [u8],
+    from: usize,
+    mut m: usize,
+) -> usize {
+    for l in from..owners.len() {
+        let (i, j) = (owners[l] as usize, partners[l] as usize);
+        let d2 = image.delta(position[i], position[j]).length_squared();
+        let rsum = radius[i] + radius[j];
+        slots[m] = l as u8;
+        m += (d2 < rsum * rsum) as usize;
+    }
+    m
+}
+
+/// [`touching`] four pairs at a time in AVX2 lanes (positions and radii gathered).
+///
+/// # Safety
+/// The CPU must support AVX2; every index must be below `position.len() = radius.len()` and
+/// `3 · position.len()` must fit an i32.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn touching_avx2(
+    image: &MinimumImage,
+    position: &[DVec3],
+    radius: &[f64],
+    owners: &[u32],
+    partners: &[u32],
+    slots: &mut [u8],
+) -> usize {
+    use std::arch::x86_64::*;
+    let xyz = position.as_ptr() as *const f64; // DVec3 is three packed f64
+    let r = radius.as_ptr();
+    let (lx, ly) = (_mm256_set1_pd(image.len[0]), _mm256_set1_pd(image.len[1]));
+    let (hx, hy) = (_mm256_set1_pd(image.half[0]), _mm256_set1_pd(image.half[1]));
+    let (nhx, nhy) = (
+        _mm256_set1_pd(-image.half[0]),
+        _mm256_set1_pd(-image.half[1]),
+    );
+    // The scalar shift: d − l where d > h, d + l where d < −h (one of the two at most).
+    let shift = |d: __m256d, l: __m256d, h: __m256d, nh: __m256d| {
+        let up = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(d, h), l);
+        let down = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d, nh), l);
+        _mm256_add_pd(_mm256_sub_pd(d, up), down)
+    };
+    let mut m = 0;
+    let groups = owners.len() / 4;
+    for g in 0..groups {
+        let l0 = 4 * g;
+        let oi = _mm_loadu_si128(owners.as_ptr().add(l0) as *const __m128i);
+        let pj = _mm_loadu_si128(partners.as_ptr().add(l0) as *const __m128i);
+        let (o3, p3) = (
+            _mm_add_epi32(_mm_slli_epi32::<1>(oi), oi),
+            _mm_add_epi32(_mm_slli_epi32::<1>(pj), pj),
+        );
+        let dx = _mm256_sub_pd(
+            _mm256_i32gather_pd::<8>(xyz, p3),
+            _mm256_i32gather_pd::<8>(xyz, o3),
+        );
+        let dy = _mm256_sub_pd(
+            _mm256_i32gather_pd::<8>(xyz.add(1), p3),
+            _mm256_i32gather_pd::<8>(xyz.add(1), o3),
+        );
+        let dz = _mm256_sub_pd(
+            _mm256_i32gather_pd::<8>(xyz.add(2), p3),
+            _mm256_i32gather_pd::<8>(xyz.add(2), o3),
+        );
+        let (dx, dy) = (shift(dx, lx, hx, nhx), shift(dy, ly, hy, nhy));
+        let d2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+            _mm256_mul_pd(dz, dz),
+        );
+        let rsum = _mm256_add_pd(
+            _mm256_i32gather_pd::<8>(r, oi),
+            _mm256_i32gather_pd::<8>(r, pj),
+        );
+        let hit = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, _mm256_mul_pd(rsum, rsum)));
+        for lane in 0..4 {
+            *slots.get_unchecked_mut(m) = (l0 + lane) as u8;
+            m += ((hit >> lane) & 1) as usize;
+        }
+    }
+    touching_portable(
+        image,
+        position,
+        radius,
+        owners,
+        partners,
+        slots,
+        4 * groups,
+        m,
+    )
 }
 
 /// A Verlet list.
@@ -93,11 +257,19 @@ impl NeighbourList {
         if self.built_at.len() != position.len() {
             return true;
         }
-        let lim = 0.25 * self.skin * self.skin;
-        position
+        let image = MinimumImage::of(bx);
+        let d2 = position
             .par_iter()
             .zip(&self.built_at)
-            .any(|(p, q)| bx.delta(*q, *p).length_squared() > lim)
+            .map(|(p, q)| image.delta(*q, *p).length_squared())
+            .reduce(|| 0.0, f64::max);
+        self.moved_too_far(d2)
+    }
+
+    /// True when the largest squared displacement since the last build (m², as reported by
+    /// [`crate::integrator::semi_implicit_euler`]) exceeds (skin/2)².
+    pub fn moved_too_far(&self, max_displacement2: f64) -> bool {
+        max_displacement2 > 0.25 * self.skin * self.skin
     }
 
     /// Builds the list with cells of edge ≥ 2 r_max + skin.
@@ -250,6 +422,80 @@ impl NeighbourList {
             built_at: position.to_vec(),
             skin,
             builds: 1,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lane form and the portable form of `touching` find exactly the contacts a direct
+    /// minimum-image distance test finds, in order, for every chunk length (all remainders), with
+    /// pairs across the periodic seams, exactly touching pairs, and an open box.
+    #[test]
+    fn touching_forms_agree_with_the_direct_test() {
+        let mut seed = 0x1234_5678_9abc_def1u64;
+        let mut u = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 300;
+        let mut position: Vec<DVec3> = (0..n).map(|_| DVec3::new(u(), u(), 0.2 * u())).collect();
+        let mut radius: Vec<f64> = (0..n).map(|_| 0.02 + 0.06 * u()).collect();
+        // An exactly touching pair (distance = sum of radii, all exact in binary: not in contact)
+        // and a pair that touches only across the seam x = 0 ≡ 1.
+        (radius[0], radius[1]) = (0.031_25, 0.062_5);
+        position[0] = DVec3::new(0.5, 0.5, 0.1);
+        position[1] = DVec3::new(0.593_75, 0.5, 0.1);
+        position[2] = DVec3::new(0.001, 0.5, 0.1);
+        position[3] = DVec3::new(0.999, 0.5, 0.1);
+        for periodic_xy in [true, false] {
+            let bx = SimBox {
+                lo: DVec3::ZERO,
+                hi: DVec3::new(1.0, 1.0, 0.2),
+                periodic_xy,
+            };
+            let image = MinimumImage::of(&bx);
+            let pairs: Vec<(u32, u32)> = (0..n as u32)
+                .flat_map(|i| (i + 1..n as u32).map(move |j| (i, j)))
+                .filter(|&(i, j)| (i + 7 * j) % 5 != 0 || i < 4)
+                .take(4000)
+                .collect();
+            let mut found_any = 0;
+            for chunk in pairs
+                .chunks(61)
+                .chain(pairs.chunks(64))
+                .chain(pairs.chunks(3))
+            {
+                let owners: Vec<u32> = chunk.iter().map(|p| p.0).collect();
+                let partners: Vec<u32> = chunk.iter().map(|p| p.1).collect();
+                let direct: Vec<u8> = (0..chunk.len())
+                    .filter(|&l| {
+                        let (i, j) = (owners[l] as usize, partners[l] as usize);
+                        let d = image.delta(position[i], position[j]).length_squared();
+                        d < (radius[i] + radius[j]).powi(2)
+                    })
+                    .map(|l| l as u8)
+                    .collect();
+                let mut slots = vec![0u8; chunk.len()];
+                let m = touching(&image, &position, &radius, &owners, &partners, &mut slots);
+                assert_eq!(&slots[..m], &direct[..]);
+                let m = touching_portable(
+                    &image, &position, &radius, &owners, &partners, &mut slots, 0, 0,
+                );
+                assert_eq!(&slots[..m], &direct[..]);
+                found_any += m;
+            }
+            assert!(found_any > 100, "the test scene has contacts: {found_any}");
+            // The seam pair touches only through the periodic image.
+            let mut slots = [0u8; 1];
+            let m = touching(&image, &position, &radius, &[2], &[3], &mut slots);
+            assert_eq!(m, periodic_xy as usize);
+            let m = touching(&image, &position, &radius, &[0], &[1], &mut slots);
+            assert_eq!(m, 0, "exactly touching is not a contact");
         }
     }
 }

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use crate::error::DemError;
 use crate::integrator;
-use crate::neighbours::{NeighbourList, SimBox};
+use crate::neighbours::{touching, MinimumImage, NeighbourList, SimBox};
 use crate::particles::Particles;
 
 /// How a material answers "what is your contact modulus along n".
@@ -125,12 +125,9 @@ pub struct World {
     pair_buf: Vec<PairForce>,
     cache_buf: Vec<ModulusCache>,
     wall_buf: Vec<DVec3>,
-    /// Largest wall overlap of each particle over its radius, at the last force computation (and,
-    /// after a pair exceeded the sane overlap, the pairs' too; see `check_state`).
-    overlap_ratio: Vec<f64>,
-    /// Some pair overlapped beyond `max_overlap_fraction` of one of its radii at the last force
-    /// computation.
-    pair_overlap_excess: bool,
+    /// Some pair or wall contact overlapped beyond `max_overlap_fraction` of a radius at the last
+    /// force computation (`check_state` then finds and names the particle).
+    overlap_excess: bool,
 }
 
 /// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count;
@@ -146,6 +143,32 @@ struct PairForce {
     /// Force on the partner j (the force on i is its negative).
     f: DVec3,
     mag: f64,
+}
+
+/// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
+/// zeroing per chunk). Slot q < m describes the q-th contact of the chunk.
+struct Batch {
+    /// Position of the contact in the chunk.
+    slot: [u8; PAIR_CHUNK],
+    /// Unit normal.
+    sep: [DVec3; PAIR_CHUNK],
+    /// Overlap.
+    len: [f64; PAIR_CHUNK],
+    /// Crystal-frame normals: body 1 of contact q at q, body 2 at m + q.
+    dir: [DVec3; 2 * PAIR_CHUNK],
+    modulus: [f64; 2 * PAIR_CHUNK],
+}
+
+impl Default for Batch {
+    fn default() -> Self {
+        Self {
+            slot: [0; PAIR_CHUNK],
+            sep: [DVec3::ZERO; PAIR_CHUNK],
+            len: [0.0; PAIR_CHUNK],
+            dir: [DVec3::ZERO; 2 * PAIR_CHUNK],
+            modulus: [0.0; 2 * PAIR_CHUNK],
+        }
+    }
 }
 
 /// A pair's cached composite modulus and the normal it was looked up at (zero: none yet).
@@ -248,8 +271,7 @@ impl World {
             pair_buf: vec![],
             cache_buf: vec![],
             wall_buf: vec![],
-            overlap_ratio: vec![],
-            pair_overlap_excess: false,
+            overlap_excess: false,
             particles,
             materials,
             walls,
@@ -364,14 +386,14 @@ impl World {
         // One slot per wall and particle (one unused slot when there are no walls).
         let stride = nw.max(1);
         self.wall_buf.resize(n * stride, DVec3::ZERO);
-        self.overlap_ratio.resize(n, 0.0);
         let frac = self.params.max_overlap_fraction;
         let excess = std::sync::atomic::AtomicBool::new(false);
         // Pass 1: each candidate pair once.
         // Overlap and unit normal (from i to j) of pair k, or None when apart.
+        let image = MinimumImage::of(&bx);
         let geometry = |k: usize| -> Option<(DVec3, f64)> {
             let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
-            let d = bx.delta(p.position[i], p.position[j]);
+            let d = image.delta(p.position[i], p.position[j]);
             let dist2 = d.length_squared();
             let rsum = p.radius[i] + p.radius[j];
             if dist2 >= rsum * rsum {
@@ -428,37 +450,51 @@ impl World {
             _ => None,
         };
         if let (Some(table), true) = (shared_table, refresh2 == 0.0) {
+            let (pos, rad, vel, rot) = (
+                &p.position[..],
+                &p.radius[..],
+                &p.velocity[..],
+                &p.crystal_from_global[..],
+            );
             self.pair_buf
                 .par_chunks_mut(PAIR_CHUNK)
                 .with_min_len(4096 / PAIR_CHUNK)
                 .enumerate()
-                .for_each(|(c, out)| {
-                    let k0 = c * PAIR_CHUNK;
-                    // Pairs in contact: their slot in the chunk, and both crystal-frame normals.
-                    // The normal and overlap wait in the output record until the force is known.
-                    let mut touching = [0u8; PAIR_CHUNK];
-                    let (mut n1, mut n2) = ([DVec3::ZERO; PAIR_CHUNK], [DVec3::ZERO; PAIR_CHUNK]);
-                    let mut m = 0;
-                    for (l, o) in out.iter_mut().enumerate() {
-                        *o = PairForce::default();
-                        if let Some((nrm, delta)) = geometry(k0 + l) {
-                            let (i, j) =
-                                (list.owner[k0 + l] as usize, list.partner[k0 + l] as usize);
-                            touching[m] = l as u8;
-                            n1[m] = p.crystal_from_global[i] * nrm;
-                            n2[m] = p.crystal_from_global[j] * nrm;
-                            o.f = nrm;
-                            o.mag = delta;
-                            m += 1;
+                .for_each_init(Batch::default, |b, (c, out)| {
+                    let ks = c * PAIR_CHUNK..c * PAIR_CHUNK + out.len();
+                    let (owners, partners) = (&list.owner[ks.clone()], &list.partner[ks]);
+                    out.fill(PairForce::default());
+                    let m = touching(&image, pos, rad, owners, partners, &mut b.slot);
+                    // Contacts: unit normal (i to j), overlap, and both crystal-frame normals,
+                    // looked up together (`ModulusTable::lookup_many`).
+                    for q in 0..m {
+                        let l = b.slot[q] as usize;
+                        let (i, j) = (owners[l] as usize, partners[l] as usize);
+                        let d = image.delta(pos[i], pos[j]);
+                        let dist = d.length_squared().sqrt();
+                        let nrm = d / dist;
+                        let delta = rad[i] + rad[j] - dist;
+                        if delta > frac * rad[i].min(rad[j]) {
+                            excess.store(true, std::sync::atomic::Ordering::Relaxed);
                         }
+                        b.sep[q] = nrm;
+                        b.len[q] = delta;
+                        b.dir[q] = rot[i] * nrm;
+                        b.dir[m + q] = rot[j] * nrm;
                     }
-                    let (mut e1, mut e2) = ([0.0; PAIR_CHUNK], [0.0; PAIR_CHUNK]);
-                    table.lookup_many(&n1[..m], &mut e1[..m]);
-                    table.lookup_many(&n2[..m], &mut e2[..m]);
-                    for (q, &l) in touching[..m].iter().enumerate() {
-                        let l = l as usize;
-                        let e = e1[q] * e2[q] / (e1[q] + e2[q]);
-                        out[l] = finish(k0 + l, out[l].f, out[l].mag, e);
+                    table.lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]);
+                    // Eq 40 (the two bodies' compliances add), eq 58 with damping (eq 59).
+                    for q in 0..m {
+                        let l = b.slot[q] as usize;
+                        let (i, j) = (owners[l] as usize, partners[l] as usize);
+                        let (e1, e2) = (b.modulus[q], b.modulus[m + q]);
+                        let e = e1 * e2 / (e1 + e2);
+                        let (nrm, delta) = (b.sep[q], b.len[q]);
+                        let r_eff = rad[i] * rad[j] / (rad[i] + rad[j]);
+                        let (fe, _) = sphere_force(e, r_eff, delta);
+                        let delta_dot = -(vel[j] - vel[i]).dot(nrm);
+                        let f = (fe + gamma * delta_dot).max(0.0);
+                        out[l] = PairForce { f: nrm * f, mag: f };
                     }
                 });
         } else if refresh2 > 0.0 {
@@ -485,10 +521,9 @@ impl World {
             .par_iter_mut()
             .zip(self.contact_force_sum.par_iter_mut())
             .zip(self.wall_buf.par_chunks_mut(stride))
-            .zip(self.overlap_ratio.par_iter_mut())
             .with_min_len(1024)
             .enumerate()
-            .for_each(|(i, (((force, csum), on_walls), ratio))| {
+            .for_each(|(i, ((force, csum), on_walls))| {
                 let mut f = DVec3::ZERO;
                 let mut sum = 0.0;
                 let mut worst = 0.0_f64;
@@ -529,9 +564,11 @@ impl World {
                 }
                 *force = f + g * p.mass[i];
                 *csum = sum;
-                *ratio = worst / p.radius[i];
+                if worst > frac * p.radius[i] {
+                    excess.store(true, std::sync::atomic::Ordering::Relaxed);
+                }
             });
-        self.pair_overlap_excess = excess.into_inner();
+        self.overlap_excess = excess.into_inner();
         // Wall reactions, summed in particle order.
         for wi in 0..nw {
             self.wall_force[wi] = (0..n).map(|i| self.wall_buf[i * stride + wi]).sum();
@@ -562,13 +599,19 @@ impl World {
     /// (with the particle and step) on a non-finite state or an overlap beyond the sane fraction.
     pub fn advance(&mut self) -> Result<(), DemError> {
         let dt = self.params.dt;
-        integrator::semi_implicit_euler(&mut self.particles, &self.force, dt, &self.bx);
+        let report = integrator::semi_implicit_euler(
+            &mut self.particles,
+            &self.force,
+            dt,
+            &self.bx,
+            &self.list.built_at,
+        );
         if self.params.rotations {
             integrator::integrate_orientations(&mut self.particles, dt);
         }
         self.time += dt;
         self.step += 1;
-        if self.list.needs_rebuild(&self.bx, &self.particles.position) {
+        if self.list.moved_too_far(report.max_displacement2) {
             let builds = self.list.builds;
             self.list = NeighbourList::build(
                 &self.bx,
@@ -579,7 +622,10 @@ impl World {
             self.list.builds = builds + 1;
         }
         self.compute_forces();
-        self.check_state()
+        if report.non_finite || self.overlap_excess {
+            return self.diagnose();
+        }
+        Ok(())
     }
 
     /// Runs `steps` steps.
@@ -617,28 +663,31 @@ impl World {
         Ok(())
     }
 
-    fn check_state(&mut self) -> Result<(), DemError> {
-        if self.pair_overlap_excess {
-            // Rare: some pair overlaps too much. Fold the pairs' overlaps into the per-particle
-            // ratios so the first offending particle is named as before.
-            let p = &self.particles;
-            for i in 0..p.len() {
-                for k in self.list.offsets[i]..self.list.offsets[i + 1] {
-                    let j = self.list.partner[k as usize] as usize;
-                    let delta = p.radius[i] + p.radius[j]
-                        - self.bx.delta(p.position[i], p.position[j]).length();
-                    if delta > 0.0 {
-                        self.overlap_ratio[i] = self.overlap_ratio[i].max(delta / p.radius[i]);
-                        self.overlap_ratio[j] = self.overlap_ratio[j].max(delta / p.radius[j]);
-                    }
+    /// The rare path after a step flagged a non-finite state or an excessive overlap: the first
+    /// offending particle (by index), named in the error.
+    fn diagnose(&self) -> Result<(), DemError> {
+        // Largest overlap of each particle over its radius, pairs and walls.
+        let p = &self.particles;
+        let mut overlap_ratio = vec![0.0_f64; p.len()];
+        for i in 0..p.len() {
+            for k in self.list.offsets[i]..self.list.offsets[i + 1] {
+                let j = self.list.partner[k as usize] as usize;
+                let delta = p.radius[i] + p.radius[j]
+                    - self.bx.delta(p.position[i], p.position[j]).length();
+                if delta > 0.0 {
+                    overlap_ratio[i] = overlap_ratio[i].max(delta / p.radius[i]);
+                    overlap_ratio[j] = overlap_ratio[j].max(delta / p.radius[j]);
                 }
+            }
+            for w in &self.walls {
+                let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                overlap_ratio[i] = overlap_ratio[i].max(delta / p.radius[i]);
             }
         }
         let p = &self.particles;
         let frac = self.params.max_overlap_fraction;
         let bad = (0..p.len()).into_par_iter().find_first(|&i| {
-            !(p.position[i].is_finite() && p.velocity[i].is_finite())
-                || self.overlap_ratio[i] > frac
+            !(p.position[i].is_finite() && p.velocity[i].is_finite()) || overlap_ratio[i] > frac
         });
         if let Some(i) = bad {
             let what = if !(p.position[i].is_finite() && p.velocity[i].is_finite()) {
@@ -646,7 +695,7 @@ impl World {
             } else {
                 format!(
                     "overlap {:e} m exceeds {frac} of the radius {} m",
-                    self.overlap_ratio[i] * p.radius[i],
+                    overlap_ratio[i] * p.radius[i],
                     p.radius[i]
                 )
             };
