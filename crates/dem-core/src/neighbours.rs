@@ -90,26 +90,55 @@ impl MinimumImage {
     }
 }
 
-/// The candidate pairs that touch (centre distance below the sum of radii): writes their positions
-/// in the chunk (`owners[l]`, `partners[l]`) to `slots` in increasing order and returns their
-/// count. The test is `|Δ|² < (r_i + r_j)²` with `|Δ|² = (Δx² + Δy²) + Δz²` unfused, exactly as
-/// `DVec3::length_squared` computes it, so every form finds the same contacts. On x86-64 CPUs with
-/// AVX2 (detected at run time) four candidates share the lanes of one register; elsewhere one at a
-/// time. Both append without branching (about half the candidates touch, so a branch would be
-/// mispredicted often).
+/// The contacts among a chunk of at most `N` candidate pairs, as [`touching`] finds them.
+#[derive(Clone, Debug)]
+pub struct Touching<const N: usize> {
+    /// Positions in the chunk of the pairs in contact, increasing (the first `m` are valid).
+    pub slot: [u8; N],
+    /// Minimum-image separation x_j − x_i of every candidate, by position in the chunk (m).
+    pub sep: [[f64; N]; 3],
+    /// Its squared length (m²), `(Δx² + Δy²) + Δz²` unfused as `DVec3::length_squared`.
+    pub len2: [f64; N],
+}
+
+impl<const N: usize> Default for Touching<N> {
+    fn default() -> Self {
+        Self {
+            slot: [0; N],
+            sep: [[0.0; N]; 3],
+            len2: [0.0; N],
+        }
+    }
+}
+
+impl<const N: usize> Touching<N> {
+    /// The separation of the candidate at position `l` of the chunk.
+    #[inline(always)]
+    pub fn separation(&self, l: usize) -> DVec3 {
+        DVec3::new(self.sep[0][l], self.sep[1][l], self.sep[2][l])
+    }
+}
+
+/// The candidate pairs (`owners[l]`, `partners[l]`) of a chunk that touch — centre distance below
+/// the sum of radii, `|Δ|² < (r_i + r_j)²` — into `out` (their positions in the chunk, and every
+/// candidate's separation); returns their number m. Every form computes the same IEEE operations,
+/// so they find the same contacts. On x86-64 CPUs with AVX2 (detected at run time) four candidates
+/// share the lanes of one register; elsewhere one at a time. Both append without branching (about
+/// half the candidates touch, so a branch would be mispredicted often).
 ///
 /// # Panics
-/// If the slices' lengths differ, a chunk has more than 256 pairs, or an index is out of range.
-pub fn touching(
+/// If the slices' lengths differ, the chunk has more than `N` (≤ 256) pairs, or an index is out of
+/// range. After it returns, every index of the chunk is known to be below `position.len()`.
+pub fn touching<const N: usize>(
     image: &MinimumImage,
     position: &[DVec3],
     radius: &[f64],
     owners: &[u32],
     partners: &[u32],
-    slots: &mut [u8],
+    out: &mut Touching<N>,
 ) -> usize {
     let len = owners.len();
-    assert!(partners.len() == len && slots.len() >= len && len <= 256);
+    assert!(partners.len() == len && len <= N && N <= 256);
     assert_eq!(position.len(), radius.len());
     // The gathers below read position[i] and radius[i] unchecked: check the indices once.
     let n = position.len() as u32;
@@ -121,29 +150,29 @@ pub fn touching(
     if std::is_x86_feature_detected!("avx2") && position.len() < (i32::MAX / 3) as usize {
         // SAFETY: AVX2 was detected; every index is below position.len() (checked above), and
         // 3 · index fits an i32.
-        return unsafe { touching_avx2(image, position, radius, owners, partners, slots) };
+        return unsafe { touching_avx2(image, position, radius, owners, partners, out) };
     }
-    touching_portable(image, position, radius, owners, partners, slots, 0, 0)
+    touching_portable(image, position, radius, (owners, partners), out, 0, 0)
 }
 
 /// [`touching`] one pair at a time, from pair `from` on with `m` contacts already found.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn touching_portable(
+fn touching_portable<const N: usize>(
     image: &MinimumImage,
     position: &[DVec3],
     radius: &[f64],
-    owners: &[u32],
-    partners: &[u32],
-    slots: &mut [u8],
+    (owners, partners): (&[u32], &[u32]),
+    out: &mut Touching<N>,
     from: usize,
     mut m: usize,
 ) -> usize {
     for l in from..owners.len() {
         let (i, j) = (owners[l] as usize, partners[l] as usize);
-        let d2 = image.delta(position[i], position[j]).length_squared();
+        let d = image.delta(position[i], position[j]);
+        let d2 = d.length_squared();
         let rsum = radius[i] + radius[j];
-        slots[m] = l as u8;
+        (out.sep[0][l], out.sep[1][l], out.sep[2][l], out.len2[l]) = (d.x, d.y, d.z, d2);
+        out.slot[m] = l as u8;
         m += (d2 < rsum * rsum) as usize;
     }
     m
@@ -153,16 +182,16 @@ fn touching_portable(
 ///
 /// # Safety
 /// The CPU must support AVX2; every index must be below `position.len() = radius.len()` and
-/// `3 · position.len()` must fit an i32.
+/// `3 · position.len()` must fit an i32; `owners.len() = partners.len() ≤ N`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn touching_avx2(
+unsafe fn touching_avx2<const N: usize>(
     image: &MinimumImage,
     position: &[DVec3],
     radius: &[f64],
     owners: &[u32],
     partners: &[u32],
-    slots: &mut [u8],
+    out: &mut Touching<N>,
 ) -> usize {
     use std::arch::x86_64::*;
     let xyz = position.as_ptr() as *const f64; // DVec3 is three packed f64
@@ -206,13 +235,17 @@ unsafe fn touching_avx2(
             _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
             _mm256_mul_pd(dz, dz),
         );
+        _mm256_storeu_pd(out.sep[0].as_mut_ptr().add(l0), dx);
+        _mm256_storeu_pd(out.sep[1].as_mut_ptr().add(l0), dy);
+        _mm256_storeu_pd(out.sep[2].as_mut_ptr().add(l0), dz);
+        _mm256_storeu_pd(out.len2.as_mut_ptr().add(l0), d2);
         let rsum = _mm256_add_pd(
             _mm256_i32gather_pd::<8>(r, oi),
             _mm256_i32gather_pd::<8>(r, pj),
         );
         let hit = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, _mm256_mul_pd(rsum, rsum)));
         for lane in 0..4 {
-            *slots.get_unchecked_mut(m) = (l0 + lane) as u8;
+            *out.slot.get_unchecked_mut(m) = (l0 + lane) as u8;
             m += ((hit >> lane) & 1) as usize;
         }
     }
@@ -220,9 +253,8 @@ unsafe fn touching_avx2(
         image,
         position,
         radius,
-        owners,
-        partners,
-        slots,
+        (owners, partners),
+        out,
         4 * groups,
         m,
     )
@@ -480,21 +512,34 @@ mod tests {
                     })
                     .map(|l| l as u8)
                     .collect();
-                let mut slots = vec![0u8; chunk.len()];
-                let m = touching(&image, &position, &radius, &owners, &partners, &mut slots);
-                assert_eq!(&slots[..m], &direct[..]);
+                let mut out = Touching::<64>::default();
+                let m = touching(&image, &position, &radius, &owners, &partners, &mut out);
+                assert_eq!(&out.slot[..m], &direct[..]);
+                for l in 0..chunk.len() {
+                    let (i, j) = (owners[l] as usize, partners[l] as usize);
+                    let d = image.delta(position[i], position[j]);
+                    assert_eq!(out.separation(l), d);
+                    assert_eq!(out.len2[l], d.length_squared());
+                }
+                let mut portable = Touching::<64>::default();
                 let m = touching_portable(
-                    &image, &position, &radius, &owners, &partners, &mut slots, 0, 0,
+                    &image,
+                    &position,
+                    &radius,
+                    (&owners, &partners),
+                    &mut portable,
+                    0,
+                    0,
                 );
-                assert_eq!(&slots[..m], &direct[..]);
+                assert_eq!(&portable.slot[..m], &direct[..]);
                 found_any += m;
             }
             assert!(found_any > 100, "the test scene has contacts: {found_any}");
             // The seam pair touches only through the periodic image.
-            let mut slots = [0u8; 1];
-            let m = touching(&image, &position, &radius, &[2], &[3], &mut slots);
+            let mut out = Touching::<4>::default();
+            let m = touching(&image, &position, &radius, &[2], &[3], &mut out);
             assert_eq!(m, periodic_xy as usize);
-            let m = touching(&image, &position, &radius, &[0], &[1], &mut slots);
+            let m = touching(&image, &position, &radius, &[0], &[1], &mut out);
             assert_eq!(m, 0, "exactly touching is not a contact");
         }
     }

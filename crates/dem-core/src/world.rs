@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use crate::error::DemError;
 use crate::integrator;
-use crate::neighbours::{touching, MinimumImage, NeighbourList, SimBox};
+use crate::neighbours::{touching, MinimumImage, NeighbourList, SimBox, Touching};
 use crate::particles::Particles;
 
 /// How a material answers "what is your contact modulus along n".
@@ -148,12 +148,11 @@ struct PairForce {
 /// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
 /// zeroing per chunk). Slot q < m describes the q-th contact of the chunk.
 struct Batch {
-    /// Position of the contact in the chunk.
-    slot: [u8; PAIR_CHUNK],
-    /// Unit normal.
-    sep: [DVec3; PAIR_CHUNK],
-    /// Overlap.
-    len: [f64; PAIR_CHUNK],
+    found: Touching<PAIR_CHUNK>,
+    /// Unit normal (i to j).
+    normal: [[f64; 3]; PAIR_CHUNK],
+    /// Overlap (m).
+    overlap: [f64; PAIR_CHUNK],
     /// Crystal-frame normals: body 1 of contact q at q, body 2 at m + q.
     dir: [DVec3; 2 * PAIR_CHUNK],
     modulus: [f64; 2 * PAIR_CHUNK],
@@ -162,11 +161,93 @@ struct Batch {
 impl Default for Batch {
     fn default() -> Self {
         Self {
-            slot: [0; PAIR_CHUNK],
-            sep: [DVec3::ZERO; PAIR_CHUNK],
-            len: [0.0; PAIR_CHUNK],
+            found: Touching::default(),
+            normal: [[0.0; 3]; PAIR_CHUNK],
+            overlap: [0.0; PAIR_CHUNK],
             dir: [DVec3::ZERO; 2 * PAIR_CHUNK],
             modulus: [0.0; 2 * PAIR_CHUNK],
+        }
+    }
+}
+
+/// What the batched pass 1 reads: the particles' state, the list, and the law's parameters.
+struct ChunkInput<'a> {
+    position: &'a [DVec3],
+    radius: &'a [f64],
+    velocity: &'a [DVec3],
+    crystal_from_global: &'a [DMat3],
+    list: &'a NeighbourList,
+    image: MinimumImage,
+    table: &'a ModulusTable,
+    gamma: f64,
+    /// Largest sane overlap as a fraction of the smaller radius.
+    max_overlap: f64,
+    excess: &'a std::sync::atomic::AtomicBool,
+}
+
+/// `s[i]` without the bounds check, for indices validated once per chunk.
+///
+/// # Safety
+/// `i < s.len()`.
+#[inline(always)]
+unsafe fn at<T: Copy>(s: &[T], i: usize) -> T {
+    debug_assert!(i < s.len());
+    *s.get_unchecked(i)
+}
+
+/// Pass 1 for the pairs k0.. k0 + out.len() when every particle shares one table: the contacts
+/// among the candidates ([`touching`], which also gives their separations), their normals and
+/// overlaps, both crystal-frame normals looked up together ([`ModulusTable::lookup_many`]), then
+/// eq 40 (the two bodies' compliances add) and eq 58 with damping (eq 59). Pairs not in contact
+/// get a zero record.
+#[inline(never)]
+fn shared_table_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [PairForce]) {
+    let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
+    let n = c.position.len();
+    assert!(rad.len() == n && vel.len() == n && rot.len() == n);
+    let ks = k0..k0 + out.len();
+    let (owners, partners) = (&c.list.owner[ks.clone()], &c.list.partner[ks]);
+    out.fill(PairForce::default());
+    // This also checks every index of the chunk against n, once, for the loops below.
+    let m = touching(&c.image, c.position, rad, owners, partners, &mut b.found);
+    let f = &b.found;
+    for q in 0..m {
+        // SAFETY: q < m ≤ out.len() ≤ PAIR_CHUNK, slots are positions in the chunk, and
+        // `touching` checked the chunk's indices against n = rad.len() = rot.len().
+        unsafe {
+            let l = at(&f.slot, q) as usize;
+            let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
+            let dist = at(&f.len2, l).sqrt();
+            let nrm = f.separation(l) / dist;
+            let (ri, rj) = (at(rad, i), at(rad, j));
+            let delta = ri + rj - dist;
+            if delta > c.max_overlap * ri.min(rj) {
+                c.excess.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+            b.normal[q] = nrm.to_array();
+            b.overlap[q] = delta;
+            b.dir[q] = at(rot, i) * nrm;
+            b.dir[m + q] = at(rot, j) * nrm;
+        }
+    }
+    c.table
+        .lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]);
+    for q in 0..m {
+        // SAFETY: as above; q < m and m + q < 2m ≤ 2 PAIR_CHUNK.
+        unsafe {
+            let l = at(&f.slot, q) as usize;
+            let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
+            let (e1, e2) = (at(&b.modulus, q), at(&b.modulus, m + q));
+            let e = e1 * e2 / (e1 + e2);
+            let (nrm, delta) = (DVec3::from_array(at(&b.normal, q)), at(&b.overlap, q));
+            let (ri, rj) = (at(rad, i), at(rad, j));
+            let (fe, _) = sphere_force(e, ri * rj / (ri + rj), delta);
+            let delta_dot = -(at(vel, j) - at(vel, i)).dot(nrm);
+            let fn_ = (fe + c.gamma * delta_dot).max(0.0);
+            *out.get_unchecked_mut(l) = PairForce {
+                f: nrm * fn_,
+                mag: fn_,
+            };
         }
     }
 }
@@ -450,52 +531,24 @@ impl World {
             _ => None,
         };
         if let (Some(table), true) = (shared_table, refresh2 == 0.0) {
-            let (pos, rad, vel, rot) = (
-                &p.position[..],
-                &p.radius[..],
-                &p.velocity[..],
-                &p.crystal_from_global[..],
-            );
+            let ctx = ChunkInput {
+                position: &p.position,
+                radius: &p.radius,
+                velocity: &p.velocity,
+                crystal_from_global: &p.crystal_from_global,
+                list,
+                image,
+                table,
+                gamma,
+                max_overlap: frac,
+                excess: &excess,
+            };
             self.pair_buf
                 .par_chunks_mut(PAIR_CHUNK)
                 .with_min_len(4096 / PAIR_CHUNK)
                 .enumerate()
                 .for_each_init(Batch::default, |b, (c, out)| {
-                    let ks = c * PAIR_CHUNK..c * PAIR_CHUNK + out.len();
-                    let (owners, partners) = (&list.owner[ks.clone()], &list.partner[ks]);
-                    out.fill(PairForce::default());
-                    let m = touching(&image, pos, rad, owners, partners, &mut b.slot);
-                    // Contacts: unit normal (i to j), overlap, and both crystal-frame normals,
-                    // looked up together (`ModulusTable::lookup_many`).
-                    for q in 0..m {
-                        let l = b.slot[q] as usize;
-                        let (i, j) = (owners[l] as usize, partners[l] as usize);
-                        let d = image.delta(pos[i], pos[j]);
-                        let dist = d.length_squared().sqrt();
-                        let nrm = d / dist;
-                        let delta = rad[i] + rad[j] - dist;
-                        if delta > frac * rad[i].min(rad[j]) {
-                            excess.store(true, std::sync::atomic::Ordering::Relaxed);
-                        }
-                        b.sep[q] = nrm;
-                        b.len[q] = delta;
-                        b.dir[q] = rot[i] * nrm;
-                        b.dir[m + q] = rot[j] * nrm;
-                    }
-                    table.lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]);
-                    // Eq 40 (the two bodies' compliances add), eq 58 with damping (eq 59).
-                    for q in 0..m {
-                        let l = b.slot[q] as usize;
-                        let (i, j) = (owners[l] as usize, partners[l] as usize);
-                        let (e1, e2) = (b.modulus[q], b.modulus[m + q]);
-                        let e = e1 * e2 / (e1 + e2);
-                        let (nrm, delta) = (b.sep[q], b.len[q]);
-                        let r_eff = rad[i] * rad[j] / (rad[i] + rad[j]);
-                        let (fe, _) = sphere_force(e, r_eff, delta);
-                        let delta_dot = -(vel[j] - vel[i]).dot(nrm);
-                        let f = (fe + gamma * delta_dot).max(0.0);
-                        out[l] = PairForce { f: nrm * f, mag: f };
-                    }
+                    shared_table_chunk(&ctx, b, c * PAIR_CHUNK, out)
                 });
         } else if refresh2 > 0.0 {
             self.cache_buf.resize(list.pairs(), ModulusCache::default());
