@@ -211,6 +211,7 @@ fn shared_table_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [PairF
     // This also checks every index of the chunk against n, once, for the loops below.
     let m = touching(&c.image, c.position, rad, owners, partners, &mut b.found);
     let f = &b.found;
+    let mut too_deep = false;
     for q in 0..m {
         // SAFETY: q < m ≤ out.len() ≤ PAIR_CHUNK, slots are positions in the chunk, and
         // `touching` checked the chunk's indices against n = rad.len() = rot.len().
@@ -221,14 +222,16 @@ fn shared_table_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [PairF
             let nrm = f.separation(l) / dist;
             let (ri, rj) = (at(rad, i), at(rad, j));
             let delta = ri + rj - dist;
-            if delta > c.max_overlap * ri.min(rj) {
-                c.excess.store(true, std::sync::atomic::Ordering::Relaxed);
-            }
+            // (Radii are positive and finite, so the plain select is `min`.)
+            too_deep |= delta > c.max_overlap * if ri < rj { ri } else { rj };
             b.normal[q] = nrm.to_array();
             b.overlap[q] = delta;
             b.dir[q] = at(rot, i) * nrm;
             b.dir[m + q] = at(rot, j) * nrm;
         }
+    }
+    if too_deep {
+        c.excess.store(true, std::sync::atomic::Ordering::Relaxed);
     }
     c.table
         .lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]);
