@@ -178,7 +178,7 @@ struct ChunkInput<'a> {
     crystal_from_global: &'a [DMat3],
     list: &'a NeighbourList,
     image: MinimumImage,
-    table: &'a ModulusTable,
+    modulus: SharedModulus<'a>,
     gamma: f64,
     /// Largest sane overlap as a fraction of the smaller radius.
     max_overlap: f64,
@@ -195,13 +195,22 @@ unsafe fn at<T: Copy>(s: &[T], i: usize) -> T {
     *s.get_unchecked(i)
 }
 
-/// Pass 1 for the pairs k0.. k0 + out.len() when every particle shares one table: the contacts
+/// The one material every particle is made of.
+#[derive(Clone, Copy)]
+enum SharedModulus<'a> {
+    /// Anisotropic: both bodies' moduli from the table, along their crystal-frame normals.
+    Table(&'a ModulusTable),
+    /// Isotropic: the composite modulus Ẽ*/2 of two bodies of Ẽ* (Pa).
+    Constant(f64),
+}
+
+/// Pass 1 for the pairs k0.. k0 + out.len() when every particle is of one material: the contacts
 /// among the candidates ([`touching`], which also gives their separations), their normals and
-/// overlaps, both crystal-frame normals looked up together ([`ModulusTable::lookup_many`]), then
-/// eq 40 (the two bodies' compliances add) and eq 58 with damping (eq 59). Pairs not in contact
-/// get a zero record.
+/// overlaps, for a table both crystal-frame normals looked up together
+/// ([`ModulusTable::lookup_many`]), then eq 40 (the two bodies' compliances add) and eq 58 with
+/// damping (eq 59). Pairs not in contact get a zero record.
 #[inline(never)]
-fn shared_table_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [PairForce]) {
+fn shared_material_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [PairForce]) {
     let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
     let n = c.position.len();
     assert!(rad.len() == n && vel.len() == n && rot.len() == n);
@@ -226,15 +235,20 @@ fn shared_table_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [PairF
             too_deep |= delta > c.max_overlap * if ri < rj { ri } else { rj };
             b.normal[q] = nrm.to_array();
             b.overlap[q] = delta;
-            b.dir[q] = at(rot, i) * nrm;
-            b.dir[m + q] = at(rot, j) * nrm;
+            if let SharedModulus::Table(_) = c.modulus {
+                b.dir[q] = at(rot, i) * nrm;
+                b.dir[m + q] = at(rot, j) * nrm;
+            }
         }
     }
     if too_deep {
         c.excess.store(true, std::sync::atomic::Ordering::Relaxed);
     }
-    c.table
-        .lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]);
+    match c.modulus {
+        SharedModulus::Table(t) => t.lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]),
+        // e1 e2 / (e1 + e2) below is then Ẽ*/2 (to rounding, as the per-pair path computes it).
+        SharedModulus::Constant(e) => b.modulus[..2 * m].fill(e),
+    }
     for q in 0..m {
         // SAFETY: as above; q < m and m + q < 2m ≤ 2 PAIR_CHUNK.
         unsafe {
@@ -522,18 +536,17 @@ impl World {
             };
             finish(k, nrm, delta, e)
         };
-        // One table for every particle (the common case): pairs in chunks, contacts' crystal-frame
-        // normals gathered and looked up together (`ModulusTable::lookup_many`, about twice the
-        // throughput of one lookup at a time). Chunks are fixed by index, not by thread, so the
-        // result does not depend on the thread count.
-        let shared_table = match p.material.first() {
-            Some(&m0) if p.material.iter().all(|&m| m == m0) => match &mats[m0 as usize] {
-                MaterialModel::Table(t) => Some(t.as_ref()),
-                MaterialModel::Isotropic { .. } => None,
-            },
+        // One material for every particle (the common case): pairs in chunks, contacts found four
+        // at a time and their crystal-frame normals looked up together. A pair's result does not
+        // depend on its chunk or thread, so neither does the run.
+        let shared = match p.material.first() {
+            Some(&m0) if p.material.iter().all(|&m| m == m0) => Some(match &mats[m0 as usize] {
+                MaterialModel::Table(t) => SharedModulus::Table(t.as_ref()),
+                MaterialModel::Isotropic { e_star } => SharedModulus::Constant(*e_star),
+            }),
             _ => None,
         };
-        if let (Some(table), true) = (shared_table, refresh2 == 0.0) {
+        if let (Some(modulus), true) = (shared, refresh2 == 0.0) {
             let ctx = ChunkInput {
                 position: &p.position,
                 radius: &p.radius,
@@ -541,7 +554,7 @@ impl World {
                 crystal_from_global: &p.crystal_from_global,
                 list,
                 image,
-                table,
+                modulus,
                 gamma,
                 max_overlap: frac,
                 excess: &excess,
@@ -551,7 +564,7 @@ impl World {
                 .with_min_len(4096 / PAIR_CHUNK)
                 .enumerate()
                 .for_each_init(Batch::default, |b, (c, out)| {
-                    shared_table_chunk(&ctx, b, c * PAIR_CHUNK, out)
+                    shared_material_chunk(&ctx, b, c * PAIR_CHUNK, out)
                 });
         } else if refresh2 > 0.0 {
             self.cache_buf.resize(list.pairs(), ModulusCache::default());

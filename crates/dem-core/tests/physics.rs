@@ -593,16 +593,16 @@ fn modulus_cache_stays_within_its_bound() {
     );
 }
 
-/// With one table for every particle the pair loop looks the moduli up in batches
-/// (`ModulusTable::lookup_many`); the same packing with the particles split between two material
-/// ids holding the same table takes the one-pair-at-a-time path. Both give the same forces to
-/// rounding (the batched path may fuse multiply–adds), and the batched path does not depend on the
-/// thread count.
+/// With one material for every particle the pair loop works in chunks (contacts found four at a
+/// time, table moduli looked up in batches with `ModulusTable::lookup_many`); the same packing with
+/// the particles split between two material ids holding the same model takes the one-pair-at-a-time
+/// path. For a table and for an isotropic constant both give the same forces to rounding (the
+/// batched lookups fuse multiply–adds), and the chunked path does not depend on the thread count.
 #[test]
-fn batched_table_path_equals_per_pair_path_and_ignores_threads() {
+fn batched_path_equals_per_pair_path_and_ignores_threads() {
     let zr = Material::builtin("zirconia").unwrap();
     let table = truncated_table(&zr);
-    let forces = |threads: usize, split_materials: bool| {
+    let forces = |threads: usize, split_materials: bool, model: &MaterialModel| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -629,26 +629,32 @@ fn batched_table_path_equals_per_pair_path_and_ignores_threads() {
                 max_overlap_fraction: 1.0,
                 ..Params::default()
             };
-            let mats = vec![
-                MaterialModel::Table(table.clone()),
-                MaterialModel::Table(table.clone()),
-            ];
+            let mats = vec![model.clone(), model.clone()];
             let mut w = World::new(p, mats, vec![], bx, params).unwrap();
             w.run(20).unwrap();
             w.force.clone()
         })
     };
-    let batched = forces(1, false);
-    assert_eq!(batched, forces(2, false), "1 vs 2 threads");
-    let per_pair = forces(2, true);
-    let scale = batched.iter().map(|f| f.length()).fold(0.0, f64::max);
-    assert!(scale > 0.0, "the packing has contacts");
-    let worst = batched
-        .iter()
-        .zip(&per_pair)
-        .map(|(a, b)| (*a - *b).length() / scale)
-        .fold(0.0, f64::max);
-    assert!(worst < 1e-9, "batched vs per-pair: {worst:e}");
+    // The table (two lookups per contact) and the isotropic constant (Ẽ* = E/(1 − ν²) of steel).
+    for model in [
+        MaterialModel::Table(table.clone()),
+        MaterialModel::Isotropic {
+            e_star: 200e9 / 0.91,
+        },
+    ] {
+        let batched = forces(1, false, &model);
+        assert_eq!(batched, forces(2, false, &model), "1 vs 2 threads");
+        // Two (equal) materials take the per-pair path.
+        let per_pair = forces(2, true, &model);
+        let scale = batched.iter().map(|f| f.length()).fold(0.0, f64::max);
+        assert!(scale > 0.0, "the packing has contacts");
+        let worst = batched
+            .iter()
+            .zip(&per_pair)
+            .map(|(a, b)| (*a - *b).length() / scale)
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-9, "{model:?}: batched vs per-pair: {worst:e}");
+    }
 }
 
 /// Two spheres driven deep into each other: the pair overlap (checked in the pair pass, not per
