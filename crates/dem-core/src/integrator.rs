@@ -4,10 +4,12 @@
 //! frame), renormalised every step. Fixed particles do not move.
 
 use glam::{DQuat, DVec3};
-use rayon::prelude::*;
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use crate::neighbours::{MinimumImage, SimBox};
 use crate::particles::Particles;
+use crate::team::{block_range, Exec, Shared};
 
 /// What a translation step reports to the checks after it, gathered in the same pass.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,43 +31,51 @@ pub fn semi_implicit_euler(
     bx: &SimBox,
     reference: &[DVec3],
 ) -> StepReport {
-    assert_eq!(
-        reference.len(),
-        p.len(),
-        "one reference position per particle"
-    );
-    assert_eq!(force.len(), p.len(), "one force per particle");
+    translate(p, force, dt, bx, reference, Exec::Rayon)
+}
+
+/// [`semi_implicit_euler`] with its blocks run by `exec`.
+pub(crate) fn translate(
+    p: &mut Particles,
+    force: &[DVec3],
+    dt: f64,
+    bx: &SimBox,
+    reference: &[DVec3],
+    exec: Exec,
+) -> StepReport {
+    let n = p.len();
+    assert_eq!(reference.len(), n, "one reference position per particle");
+    assert_eq!(force.len(), n, "one force per particle");
     let image = MinimumImage::of(bx);
-    let (max_displacement2, poison) = p
-        .velocity
-        .par_iter_mut()
-        .zip(p.position.par_iter_mut())
-        .zip(
-            force
-                .par_iter()
-                .zip(p.mass.par_iter().zip(p.fixed.par_iter())),
-        )
-        .zip(reference.par_iter())
-        .with_min_len(1024)
-        .fold(
-            || (0.0_f64, 0.0_f64),
-            |(d2, poison), (((v, x), (f, (m, fixed))), r)| {
-                if !*fixed {
-                    *v += *f * (dt / m);
-                    *x = bx.wrap(*x + *v * dt);
-                }
-                // 0 · (sum of the components) is 0 when all are finite, NaN otherwise.
-                let s = (x.x + x.y + x.z) + (v.x + v.y + v.z);
-                (
-                    d2.max(image.delta(*r, *x).length_squared()),
-                    poison + 0.0 * s,
-                )
-            },
-        )
-        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1 + b.1));
+    let (mass, fixed) = (&p.mass, &p.fixed);
+    let (velocity, position) = (Shared::new(&mut p.velocity), Shared::new(&mut p.position));
+    // The reductions are a maximum (of non-negative numbers, so their bit patterns order like
+    // them) and an "or": neither depends on how the blocks are cut or who runs them.
+    let max_d2 = AtomicU64::new(0);
+    let non_finite = AtomicBool::new(false);
+    let blocks = exec.blocks(n, 1024);
+    exec.for_each_block(blocks, &|b| {
+        let r = block_range(n, blocks, b, 1);
+        // SAFETY: the blocks' ranges are disjoint.
+        let (v, x) = unsafe { (velocity.part(r.clone()), position.part(r.clone())) };
+        let (mut d2, mut poison) = (0.0_f64, 0.0_f64);
+        for ((k, v), x) in r.zip(v).zip(x) {
+            if !fixed[k] {
+                *v += force[k] * (dt / mass[k]);
+                *x = bx.wrap(*x + *v * dt);
+            }
+            // 0 · (sum of the components) is 0 when all are finite, NaN otherwise.
+            poison += 0.0 * ((x.x + x.y + x.z) + (v.x + v.y + v.z));
+            d2 = d2.max(image.delta(reference[k], *x).length_squared());
+        }
+        max_d2.fetch_max(d2.to_bits(), Ordering::Relaxed);
+        if poison != 0.0 {
+            non_finite.store(true, Ordering::Relaxed);
+        }
+    });
     StepReport {
-        max_displacement2,
-        non_finite: poison != 0.0,
+        max_displacement2: f64::from_bits(max_d2.into_inner()),
+        non_finite: non_finite.into_inner(),
     }
 }
 

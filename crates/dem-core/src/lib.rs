@@ -8,6 +8,8 @@
 //! - [`world`]: the contact loop (eqs 56–59 with the table-based law of eq 58), walls, gravity,
 //!   energies, the time-step check, checkpoints;
 //! - [`integrator`]: semi-implicit Euler and the quaternion update of eqs 52–53;
+//! - `team`: how a step's phases are shared between threads (a spinning team inside
+//!   [`World::run`]);
 //! - [`lammps`]: LAMMPS `atom_style sphere` data files;
 //! - [`observe`]: CSV time series, VTK snapshots, contact lists.
 //!
@@ -19,6 +21,7 @@ pub mod lammps;
 pub mod neighbours;
 pub mod observe;
 pub mod particles;
+mod team;
 pub mod world;
 
 pub use error::DemError;

@@ -18,6 +18,7 @@ use crate::error::DemError;
 use crate::integrator;
 use crate::neighbours::{touching, MinimumImage, NeighbourList, SimBox, Touching};
 use crate::particles::Particles;
+use crate::team::{block_range, Exec, Shared, Team};
 
 /// How a material answers "what is your contact modulus along n".
 #[derive(Clone, Debug)]
@@ -129,6 +130,11 @@ pub struct World {
     /// force computation (`check_state` then finds and names the particle).
     overlap_excess: bool,
 }
+
+/// Scenes smaller than this run [`World::run`] without a spinning team (a step takes a few
+/// microseconds; small worlds are also run side by side on the pool's threads, as in the chain's
+/// sweep).
+const TEAM_MIN_PARTICLES: usize = 2048;
 
 /// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count;
 /// at most 256, the range of the u8 slot index).
@@ -471,6 +477,10 @@ impl World {
     /// Forces (eqs 56–59) into `force`, the pair forces, `wall_force`, `contact_force_sum`. No
     /// allocation once the buffers have the list's size.
     pub fn compute_forces(&mut self) {
+        self.compute_forces_with(Exec::Rayon);
+    }
+
+    fn compute_forces_with(&mut self, exec: Exec) {
         let p = &self.particles;
         let list = &self.list;
         let bx = self.bx;
@@ -546,6 +556,9 @@ impl World {
             }),
             _ => None,
         };
+        let npairs = list.pairs();
+        let pair_blocks = exec.blocks(npairs, 4096);
+        let pairs_out = Shared::new(&mut self.pair_buf);
         if let (Some(modulus), true) = (shared, refresh2 == 0.0) {
             let ctx = ChunkInput {
                 position: &p.position,
@@ -559,40 +572,59 @@ impl World {
                 max_overlap: frac,
                 excess: &excess,
             };
-            self.pair_buf
-                .par_chunks_mut(PAIR_CHUNK)
-                .with_min_len(4096 / PAIR_CHUNK)
-                .enumerate()
-                .for_each_init(Batch::default, |b, (c, out)| {
-                    shared_material_chunk(&ctx, b, c * PAIR_CHUNK, out)
-                });
+            exec.for_each_block(pair_blocks, &|blk| {
+                let ks = block_range(npairs, pair_blocks, blk, PAIR_CHUNK);
+                // SAFETY: the blocks' pair ranges are disjoint.
+                let out = unsafe { pairs_out.part(ks.clone()) };
+                let mut b = Batch::default();
+                for (c, chunk) in out.chunks_mut(PAIR_CHUNK).enumerate() {
+                    shared_material_chunk(&ctx, &mut b, ks.start + c * PAIR_CHUNK, chunk);
+                }
+            });
         } else if refresh2 > 0.0 {
-            self.cache_buf.resize(list.pairs(), ModulusCache::default());
-            self.pair_buf
-                .par_iter_mut()
-                .zip(self.cache_buf.par_iter_mut())
-                .with_min_len(4096)
-                .enumerate()
-                .for_each(|(k, (out, c))| *out = pair_force(k, Some(c)));
+            self.cache_buf.resize(npairs, ModulusCache::default());
+            let cache = Shared::new(&mut self.cache_buf);
+            exec.for_each_block(pair_blocks, &|blk| {
+                let ks = block_range(npairs, pair_blocks, blk, PAIR_CHUNK);
+                // SAFETY: as above.
+                let (out, cache) = unsafe { (pairs_out.part(ks.clone()), cache.part(ks.clone())) };
+                for ((k, o), c) in ks.zip(out).zip(cache) {
+                    *o = pair_force(k, Some(c));
+                }
+            });
         } else {
-            self.pair_buf
-                .par_iter_mut()
-                .with_min_len(4096)
-                .enumerate()
-                .for_each(|(k, out)| *out = pair_force(k, None));
+            exec.for_each_block(pair_blocks, &|blk| {
+                let ks = block_range(npairs, pair_blocks, blk, PAIR_CHUNK);
+                // SAFETY: as above.
+                let out = unsafe { pairs_out.part(ks.clone()) };
+                for (k, o) in ks.zip(out) {
+                    *o = pair_force(k, None);
+                }
+            });
         }
         // Pass 2: per particle, partners in increasing index order, then walls, then gravity.
         let pair = &self.pair_buf;
         let walls = &self.walls;
         let wall_rt = &self.wall_rt;
         let g = self.params.gravity;
-        self.force
-            .par_iter_mut()
-            .zip(self.contact_force_sum.par_iter_mut())
-            .zip(self.wall_buf.par_chunks_mut(stride))
-            .with_min_len(1024)
-            .enumerate()
-            .for_each(|(i, ((force, csum), on_walls))| {
+        let (force_out, csum_out, walls_out) = (
+            Shared::new(&mut self.force),
+            Shared::new(&mut self.contact_force_sum),
+            Shared::new(&mut self.wall_buf),
+        );
+        let particle_blocks = exec.blocks(n, 1024);
+        exec.for_each_block(particle_blocks, &|blk| {
+            let r = block_range(n, particle_blocks, blk, 1);
+            // SAFETY: the blocks' particle ranges are disjoint.
+            let (force, csum, on_walls) = unsafe {
+                (
+                    force_out.part(r.clone()),
+                    csum_out.part(r.clone()),
+                    walls_out.part(r.start * stride..r.end * stride),
+                )
+            };
+            let rows = force.iter_mut().zip(csum).zip(on_walls.chunks_mut(stride));
+            for (i, ((force, csum), on_walls)) in r.zip(rows) {
                 let mut f = DVec3::ZERO;
                 let mut sum = 0.0;
                 let mut worst = 0.0_f64;
@@ -636,7 +668,8 @@ impl World {
                 if worst > frac * p.radius[i] {
                     excess.store(true, std::sync::atomic::Ordering::Relaxed);
                 }
-            });
+            }
+        });
         self.overlap_excess = excess.into_inner();
         // Wall reactions, summed in particle order.
         for wi in 0..nw {
@@ -667,13 +700,18 @@ impl World {
     /// orientations if enabled) from the new velocities; then the forces at the new state. Errors
     /// (with the particle and step) on a non-finite state or an overlap beyond the sane fraction.
     pub fn advance(&mut self) -> Result<(), DemError> {
+        self.advance_with(Exec::Rayon)
+    }
+
+    fn advance_with(&mut self, exec: Exec) -> Result<(), DemError> {
         let dt = self.params.dt;
-        let report = integrator::semi_implicit_euler(
+        let report = integrator::translate(
             &mut self.particles,
             &self.force,
             dt,
             &self.bx,
             &self.list.built_at,
+            exec,
         );
         if self.params.rotations {
             integrator::integrate_orientations(&mut self.particles, dt);
@@ -690,7 +728,7 @@ impl World {
             );
             self.list.builds = builds + 1;
         }
-        self.compute_forces();
+        self.compute_forces_with(exec);
         if report.non_finite || self.overlap_excess {
             return self.diagnose();
         }
@@ -698,11 +736,25 @@ impl World {
     }
 
     /// Runs `steps` steps.
+    /// Runs `steps` steps. On a pool of several threads and for scenes of at least
+    /// `TEAM_MIN_PARTICLES`, the other threads stay in a spinning team for the whole call instead
+    /// of sleeping between the phases of each step (`team`); results are the same either way.
     pub fn run(&mut self, steps: u64) -> Result<(), DemError> {
-        for _ in 0..steps {
-            self.advance()?;
+        if steps < 2
+            || self.particles.len() < TEAM_MIN_PARTICLES
+            || rayon::current_num_threads() < 2
+        {
+            for _ in 0..steps {
+                self.advance()?;
+            }
+            return Ok(());
         }
-        Ok(())
+        Team::with_team(|exec| {
+            for _ in 0..steps {
+                self.advance_with(exec)?;
+            }
+            Ok(())
+        })
     }
 
     /// Runs `steps` steps keeping the state of every `keep_every`-th step in memory; if the run

@@ -691,3 +691,82 @@ fn excessive_pair_overlap_is_diagnosed_with_the_particle() {
         e => panic!("expected a divergence, got {e}"),
     }
 }
+
+/// `World::run` on a pool of several threads keeps them in a spinning team for the whole call (a
+/// scene of at least 2048 particles): the same state to the bit as one thread, and as the same
+/// steps taken one `advance` at a time (rayon tasks) — here a jittered, compressed lattice of
+/// 2744 zirconia spheres in random orientations, periodic in x and y, on a floor, with damping.
+#[test]
+fn team_run_equals_single_thread_and_single_steps() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
+    let build = || {
+        let (side, d) = (14usize, 0.004);
+        let spacing = 0.985 * d;
+        let mut s = 0x5eed_1234_u64;
+        let mut u = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut p = Particles::default();
+        for k in 0..side * side * side {
+            let (x, y, z) = (k % side, (k / side) % side, k / (side * side));
+            let c = DVec3::new(x as f64, y as f64, z as f64) * spacing
+                + DVec3::new(u(), u(), u()) * 0.02 * d
+                + DVec3::new(0.5, 0.5, 0.5) * spacing;
+            let mut sp = Sphere::new(c, d * (1.0 + 0.01 * u()), RHO);
+            sp.orientation = DQuat::from_xyzw(u(), u(), u(), u()).normalize();
+            sp.velocity = DVec3::new(u(), u(), u()) * 0.01;
+            p.push(sp);
+        }
+        let l = side as f64 * spacing;
+        let bx = SimBox {
+            lo: DVec3::ZERO,
+            hi: DVec3::new(l, l, 2.0 * l),
+            periodic_xy: true,
+        };
+        let params = Params {
+            dt: 2e-8,
+            gamma_n: 0.5,
+            skin: 2e-4,
+            allow_unstable_dt: true,
+            ..Params::default()
+        };
+        World::new(
+            p,
+            vec![MaterialModel::Table(table.clone())],
+            vec![Wall::floor(0.0)],
+            bx,
+            params,
+        )
+        .unwrap()
+    };
+    let on = |threads: usize, stepwise: bool| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut w = build();
+            if stepwise {
+                for _ in 0..40 {
+                    w.advance().unwrap();
+                }
+            } else {
+                w.run(40).unwrap();
+            }
+            assert!(w.contact_pairs() > 1000, "{} contacts", w.contact_pairs());
+            (
+                w.particles.position.clone(),
+                w.particles.velocity.clone(),
+                w.force.clone(),
+            )
+        })
+    };
+    let team = on(2, false);
+    assert!(team == on(1, false), "team vs one thread");
+    assert!(team == on(2, true), "team vs single steps");
+    assert!(team == on(3, false), "two vs three threads");
+}

@@ -1,0 +1,287 @@
+//! How the phases of a step are shared between threads.
+//!
+//! Each phase of a step (integration, pair pass, particle pass) is a set of independent blocks.
+//! Single steps ([`crate::World::advance`]) and small scenes run the blocks as rayon tasks. Inside
+//! [`crate::World::run`] on a pool of T > 1 threads, T − 1 of them stay in a spinning [`Team`]
+//! for the whole run: a phase is published with one atomic store and its blocks are claimed with
+//! compare-and-swap, so every thread starts on it within a microsecond. With plain rayon tasks the
+//! idle workers went to sleep between phases (about five times per step on the benchmark scene)
+//! and waking one took about 100 µs on the development VM, against a step of about 1 ms
+//! (docs/dem.md).
+//!
+//! Any thread may run any block and the publishing thread runs whatever is left, so a helper that
+//! never starts (its worker busy elsewhere) costs speed, never progress. Results do not depend on
+//! who runs a block.
+
+use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicU64, AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+/// A phase's work: `f(b)` for every block b.
+type Phase<'a> = dyn Fn(usize) + Sync + 'a;
+
+/// Where the blocks of a phase run.
+#[derive(Clone, Copy)]
+pub(crate) enum Exec<'t> {
+    /// As rayon tasks on the current pool.
+    Rayon,
+    /// On a spinning team (inside [`crate::World::run`]).
+    Team(&'t Team),
+}
+
+impl Exec<'_> {
+    /// Runs `f(b)` for every b in 0..blocks, each exactly once, and returns when all are done.
+    pub fn for_each_block(&self, blocks: usize, f: &Phase) {
+        match self {
+            Exec::Rayon => (0..blocks).into_par_iter().for_each(f),
+            Exec::Team(t) => t.run_phase(blocks, f),
+        }
+    }
+
+    /// How many blocks to cut `items` into: a few per thread on a team (claimed dynamically, so
+    /// an unlucky block does not hold the others up), about `grain` items each for rayon.
+    pub fn blocks(&self, items: usize, grain: usize) -> usize {
+        let want = match self {
+            Exec::Rayon => items.div_ceil(grain.max(1)),
+            Exec::Team(t) => 4 * t.threads,
+        };
+        want.clamp(1, items.max(1)).min(MAX_BLOCKS)
+    }
+}
+
+/// At most this many blocks per phase (they are counted in 16 bits of the ticket).
+pub(crate) const MAX_BLOCKS: usize = 4096;
+
+/// The state a team's threads share.
+pub(crate) struct Team {
+    threads: usize,
+    /// epoch (32 bits) | blocks of the phase (16) | next unclaimed block (16).
+    ticket: AtomicU64,
+    /// The current phase's closure (valid while the phase has unfinished blocks).
+    job: AtomicPtr<Job>,
+    /// Claimed or unclaimed blocks of the current phase not yet finished.
+    remaining: AtomicUsize,
+    /// A block of the current phase panicked.
+    panicked: AtomicBool,
+    stop: AtomicBool,
+}
+
+/// A phase's closure behind a thin pointer (so that it fits an `AtomicPtr`), lifetime erased: it
+/// lives on the publisher's stack until the phase is done.
+struct Job {
+    f: *const Phase<'static>,
+}
+
+impl Team {
+    pub fn new(threads: usize) -> Self {
+        Self {
+            threads,
+            ticket: AtomicU64::new(0),
+            job: AtomicPtr::new(std::ptr::null_mut()),
+            remaining: AtomicUsize::new(0),
+            panicked: AtomicBool::new(false),
+            stop: AtomicBool::new(false),
+        }
+    }
+
+    /// Publishes a phase, works on it, and returns when every block is done (re-raising a panic
+    /// of any block once all have stopped).
+    fn run_phase(&self, blocks: usize, f: &Phase) {
+        assert!(blocks <= MAX_BLOCKS, "{blocks} blocks in one phase");
+        if blocks == 0 {
+            return;
+        }
+        // SAFETY: only the lifetime is erased; `job` is dereferenced only by threads that claimed
+        // a block of this phase, and this function returns only after every block is finished.
+        let f: *const Phase<'static> = unsafe { std::mem::transmute(f as *const Phase) };
+        let job = Job { f };
+        self.remaining.store(blocks, Ordering::Relaxed);
+        self.job
+            .store(&job as *const Job as *mut Job, Ordering::Relaxed);
+        let epoch = (self.ticket.load(Ordering::Relaxed) >> 32) + 1;
+        // Release: the job and the data the previous phases wrote are visible to claimers.
+        self.ticket
+            .store(epoch << 32 | (blocks as u64) << 16, Ordering::Release);
+        self.work(epoch);
+        while self.remaining.load(Ordering::Acquire) != 0 {
+            std::hint::spin_loop();
+        }
+        if self.panicked.swap(false, Ordering::Relaxed) {
+            resume_unwind(Box::new("a block of a DEM phase panicked"));
+        }
+    }
+
+    /// Claims and runs blocks of phase `epoch` until none is left unclaimed.
+    fn work(&self, epoch: u64) {
+        loop {
+            let t = self.ticket.load(Ordering::Acquire);
+            let (blocks, next) = ((t >> 16) & 0xffff, t & 0xffff);
+            if t >> 32 != epoch || next >= blocks {
+                return;
+            }
+            if self
+                .ticket
+                .compare_exchange_weak(t, t + 1, Ordering::AcqRel, Ordering::Relaxed)
+                .is_err()
+            {
+                continue;
+            }
+            // SAFETY: block `next` of this epoch is claimed and not finished, so the publisher is
+            // still waiting in `run_phase` and the job it published for this epoch is alive (a
+            // later phase is published only after this one's blocks are all finished).
+            let f = unsafe { &*(*self.job.load(Ordering::Acquire)).f };
+            if catch_unwind(AssertUnwindSafe(|| f(next as usize))).is_err() {
+                self.panicked.store(true, Ordering::Relaxed);
+            }
+            // Release: this block's writes are visible to whoever sees the count reach zero.
+            self.remaining.fetch_sub(1, Ordering::Release);
+        }
+    }
+
+    /// A helper thread: works on each phase as it is published, until [`Team::stop`].
+    pub fn helper(&self) {
+        // Epoch 0 is before the first phase; a helper that starts late joins the current one.
+        let mut seen = 0;
+        let mut idle = 0u32;
+        while !self.stop.load(Ordering::Acquire) {
+            let epoch = self.ticket.load(Ordering::Acquire) >> 32;
+            if epoch != seen {
+                seen = epoch;
+                self.work(epoch);
+                idle = 0;
+            } else {
+                idle = idle.wrapping_add(1);
+                // Give the CPU away now and then (an oversubscribed machine, a long serial
+                // stretch such as a list rebuild), without ever sleeping.
+                if idle % 1024 == 0 {
+                    std::thread::yield_now();
+                } else {
+                    std::hint::spin_loop();
+                }
+            }
+        }
+    }
+
+    /// Ends the helpers' loops.
+    pub fn stop(&self) {
+        self.stop.store(true, Ordering::Release);
+    }
+
+    /// Runs `body` with a team of all the current pool's threads (T − 1 helpers spawned as rayon
+    /// tasks), stopping the helpers when it returns or unwinds.
+    pub fn with_team<R: Send>(body: impl FnOnce(Exec) -> R + Send) -> R {
+        let threads = rayon::current_num_threads();
+        let team = Team::new(threads);
+        struct StopOnDrop<'a>(&'a Team);
+        impl Drop for StopOnDrop<'_> {
+            fn drop(&mut self) {
+                self.0.stop();
+            }
+        }
+        rayon::scope(|s| {
+            for _ in 1..threads {
+                s.spawn(|_| team.helper());
+            }
+            let _stop = StopOnDrop(&team);
+            body(Exec::Team(&team))
+        })
+    }
+}
+
+/// A mutable slice that the blocks of a phase write in disjoint parts.
+pub(crate) struct Shared<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _borrow: std::marker::PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: `Shared` hands out `&mut` parts only through the unsafe `part`, whose callers guarantee
+// that parts in use at the same time are disjoint; sending those across threads needs `T: Send`.
+unsafe impl<T: Send> Sync for Shared<'_, T> {}
+
+impl<'a, T> Shared<'a, T> {
+    pub fn new(s: &'a mut [T]) -> Self {
+        Self {
+            ptr: s.as_mut_ptr(),
+            len: s.len(),
+            _borrow: std::marker::PhantomData,
+        }
+    }
+
+    /// The elements `r` (panics if out of range).
+    ///
+    /// # Safety
+    /// No other reference to any element of `r` may be alive while the result is (the blocks of
+    /// a phase take disjoint parts).
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn part(&self, r: std::ops::Range<usize>) -> &mut [T] {
+        assert!(
+            r.start <= r.end && r.end <= self.len,
+            "part {r:?} of {}",
+            self.len
+        );
+        std::slice::from_raw_parts_mut(self.ptr.add(r.start), r.len())
+    }
+}
+
+/// The part b of `blocks` equal parts of 0..n, aligned to multiples of `align`.
+pub(crate) fn block_range(
+    n: usize,
+    blocks: usize,
+    b: usize,
+    align: usize,
+) -> std::ops::Range<usize> {
+    let units = n.div_ceil(align);
+    let cut = |b: usize| ((units as u128 * b as u128 / blocks as u128) as usize * align).min(n);
+    cut(b)..cut(b + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every block runs exactly once per phase, on a team and on rayon, phase after phase; the
+    /// ranges partition 0..n at the alignment; a panicking block is re-raised after the phase
+    /// ends instead of leaving other threads on freed data.
+    #[test]
+    fn phases_run_every_block_once() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            for n in [0, 1, 63, 64, 1000] {
+                for blocks in [1, 3, 7] {
+                    let parts: Vec<_> =
+                        (0..blocks).map(|b| block_range(n, blocks, b, 64)).collect();
+                    assert_eq!(parts[0].start, 0);
+                    assert_eq!(parts[blocks - 1].end, n);
+                    for w in parts.windows(2) {
+                        assert_eq!(w[0].end, w[1].start);
+                        assert!(w[0].end % 64 == 0 || w[0].end == n);
+                    }
+                }
+            }
+            let check = |exec: Exec| {
+                for phase in 0..200 {
+                    let blocks = 1 + phase % 13;
+                    let count: Vec<AtomicUsize> =
+                        (0..blocks).map(|_| AtomicUsize::new(0)).collect();
+                    exec.for_each_block(blocks, &|b| {
+                        count[b].fetch_add(1, Ordering::Relaxed);
+                    });
+                    assert!(count.iter().all(|c| c.load(Ordering::Relaxed) == 1));
+                }
+            };
+            check(Exec::Rayon);
+            Team::with_team(check);
+            let caught = catch_unwind(AssertUnwindSafe(|| {
+                Team::with_team(|exec| {
+                    exec.for_each_block(8, &|b| assert!(b != 5, "block 5 fails"));
+                })
+            }));
+            assert!(caught.is_err());
+        });
+    }
+}
