@@ -489,7 +489,8 @@ impl World {
         let n = p.len();
         let nw = self.walls.len();
         let refresh2 = self.params.modulus_refresh_angle.powi(2);
-        // After a list (re)build the buffer was cleared: pair indices changed, no cache survives.
+        // After a list (re)build the record buffer is resized here; the modulus cache was cleared
+        // where the list was rebuilt (pair indices then name other pairs).
         self.pair_buf.resize(list.pairs(), PairForce::default());
         // One slot per wall and particle (one unused slot when there are no walls).
         let stride = nw.max(1);
@@ -727,6 +728,8 @@ impl World {
                 self.params.skin,
             );
             self.list.builds = builds + 1;
+            // Pair indices now name other pairs: no cached modulus survives.
+            self.cache_buf.clear();
         }
         self.compute_forces_with(exec);
         if report.non_finite || self.overlap_excess {
@@ -927,6 +930,7 @@ impl World {
             &self.particles.radius,
             self.params.skin,
         );
+        self.cache_buf.clear();
         self.compute_forces();
         Ok(())
     }

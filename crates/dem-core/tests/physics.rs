@@ -770,3 +770,84 @@ fn team_run_equals_single_thread_and_single_steps() {
     assert!(team == on(2, true), "team vs single steps");
     assert!(team == on(3, false), "two vs three threads");
 }
+
+/// The modulus cache is keyed by pair index, and a Verlet rebuild renumbers the pairs: a cached
+/// modulus must not outlive the list. Eight touching pairs with the same normal (+x) but bodies in
+/// different orientations (so different moduli), and a ninth sphere drifting towards the first
+/// pair: its arrival triggers a rebuild that inserts a candidate before all the others, shifting
+/// every pair index by one, while each normal stays within the refresh angle of the normal cached
+/// under its old index. With the cache cleared at the rebuild the forces stay within the cache's
+/// bound of the uncached run; a stale cache would hand each pair its neighbour's modulus.
+#[test]
+fn modulus_cache_does_not_survive_a_list_rebuild() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
+    let d = 0.004;
+    let run = |angle: f64| {
+        let mut p = Particles::default();
+        // Pair k presents crystal direction dirs[k % 4] of both spheres along the contact normal.
+        let dirs = [
+            DVec3::X,
+            DVec3::new(1.0, 1.0, 1.0).normalize(),
+            DVec3::Z,
+            DVec3::new(1.0, 1.0, 0.0).normalize(),
+        ];
+        for k in 0..8 {
+            let y = 3.0 * d * k as f64;
+            for x in [0.0, 0.999 * d] {
+                let mut s = Sphere::new(DVec3::new(x, y, 0.0), d, RHO);
+                s.orientation = DQuat::from_rotation_arc(dirs[k % 4], DVec3::X);
+                s.fixed = true;
+                p.push(s);
+            }
+        }
+        let mut drifter = Sphere::new(DVec3::new(-3.0 * d, 0.0, 0.0), d, RHO);
+        // 0.1 mm per step: a candidate of sphere 0 (centres closer than d + skin = 6 mm) after
+        // about 60 steps, still 1 mm short of touching it at step 70.
+        drifter.velocity = DVec3::new(1.0, 0.0, 0.0);
+        p.push(drifter);
+        let bx = SimBox {
+            lo: DVec3::splat(-0.1),
+            hi: DVec3::splat(0.1),
+            periodic_xy: false,
+        };
+        let params = Params {
+            dt: 1e-4,
+            gravity: DVec3::ZERO,
+            skin: 0.5 * d,
+            allow_unstable_dt: true,
+            modulus_refresh_angle: angle,
+            ..Params::default()
+        };
+        let mut w = World::new(
+            p,
+            vec![MaterialModel::Table(table.clone())],
+            vec![],
+            bx,
+            params,
+        )
+        .unwrap();
+        let candidates = w.pair_forces().count();
+        w.run(70).unwrap();
+        assert_eq!(
+            w.pair_forces().count(),
+            candidates + 1,
+            "the drifter became a candidate"
+        );
+        assert!(w.contact_force_sum[16] == 0.0, "without touching");
+        w.contact_force_sum.clone()
+    };
+    let exact = run(0.0);
+    let cached = run(1e-3);
+    let moduli_differ = (exact[0] - exact[2]).abs() / exact[0];
+    assert!(moduli_differ > 0.01, "pairs differ by {moduli_differ:e}");
+    for k in 0..16 {
+        let rel = (exact[k] - cached[k]).abs() / exact[k];
+        assert!(
+            rel < 1e-12,
+            "particle {k}: cached {} vs {}",
+            cached[k],
+            exact[k]
+        );
+    }
+}
