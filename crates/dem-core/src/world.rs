@@ -159,7 +159,10 @@ struct Batch {
     normal: [[f64; 3]; PAIR_CHUNK],
     /// Overlap (m).
     overlap: [f64; PAIR_CHUNK],
-    /// Crystal-frame normals: body 1 of contact q at q, body 2 at m + q.
+    /// Composite modulus of contact q (Pa).
+    composite: [f64; PAIR_CHUNK],
+    /// The contacts to look up: body 1 of the r-th at r, body 2 at nl + r.
+    need: [u8; PAIR_CHUNK],
     dir: [DVec3; 2 * PAIR_CHUNK],
     modulus: [f64; 2 * PAIR_CHUNK],
 }
@@ -170,6 +173,8 @@ impl Default for Batch {
             found: Touching::default(),
             normal: [[0.0; 3]; PAIR_CHUNK],
             overlap: [0.0; PAIR_CHUNK],
+            composite: [0.0; PAIR_CHUNK],
+            need: [0; PAIR_CHUNK],
             dir: [DVec3::ZERO; 2 * PAIR_CHUNK],
             modulus: [0.0; 2 * PAIR_CHUNK],
         }
@@ -188,6 +193,8 @@ struct ChunkInput<'a> {
     gamma: f64,
     /// Largest sane overlap as a fraction of the smaller radius.
     max_overlap: f64,
+    /// Squared refresh angle of the modulus cache (rad²; used only with a cache).
+    refresh2: f64,
     excess: &'a std::sync::atomic::AtomicBool,
 }
 
@@ -216,10 +223,40 @@ enum SharedModulus<'a> {
 /// ([`ModulusTable::lookup_many`]), then eq 40 (the two bodies' compliances add) and eq 58 with
 /// damping (eq 59). Pairs not in contact get a zero record.
 #[inline(never)]
-fn shared_material_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [PairForce]) {
+fn shared_material_chunk(
+    c: &ChunkInput,
+    b: &mut Batch,
+    k0: usize,
+    out: &mut [PairForce],
+    cache: Option<&mut [ModulusCache]>,
+) {
+    // One specialised loop per case, chosen once per chunk.
+    match (c.modulus, cache) {
+        (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT>(c, b, k0, out, None, e),
+        (SharedModulus::Table(_), None) => chunk_with::<TABLE>(c, b, k0, out, None, 0.0),
+        (SharedModulus::Table(_), Some(cc)) => chunk_with::<CACHED>(c, b, k0, out, Some(cc), 0.0),
+    }
+}
+
+/// The cases of [`shared_material_chunk`]: an isotropic constant, a table, a table with the
+/// per-pair modulus cache.
+const CONSTANT: u8 = 0;
+const TABLE: u8 = 1;
+const CACHED: u8 = 2;
+
+#[inline(always)]
+fn chunk_with<const MODE: u8>(
+    c: &ChunkInput,
+    b: &mut Batch,
+    k0: usize,
+    out: &mut [PairForce],
+    mut cache: Option<&mut [ModulusCache]>,
+    e_body: f64,
+) {
     let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
     let n = c.position.len();
     assert!(rad.len() == n && vel.len() == n && rot.len() == n);
+    assert!(cache.as_ref().is_none_or(|cc| cc.len() == out.len()));
     let ks = k0..k0 + out.len();
     let (owners, partners) = (&c.list.owner[ks.clone()], &c.list.partner[ks]);
     out.fill(PairForce::default());
@@ -241,7 +278,7 @@ fn shared_material_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [Pa
             too_deep |= delta > c.max_overlap * if ri < rj { ri } else { rj };
             b.normal[q] = nrm.to_array();
             b.overlap[q] = delta;
-            if let SharedModulus::Table(_) = c.modulus {
+            if MODE == TABLE {
                 b.dir[q] = at(rot, i) * nrm;
                 b.dir[m + q] = at(rot, j) * nrm;
             }
@@ -250,18 +287,63 @@ fn shared_material_chunk(c: &ChunkInput, b: &mut Batch, k0: usize, out: &mut [Pa
     if too_deep {
         c.excess.store(true, std::sync::atomic::Ordering::Relaxed);
     }
-    match c.modulus {
-        SharedModulus::Table(t) => t.lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]),
-        // e1 e2 / (e1 + e2) below is then Ẽ*/2 (to rounding, as the per-pair path computes it).
-        SharedModulus::Constant(e) => b.modulus[..2 * m].fill(e),
+    let table = match c.modulus {
+        SharedModulus::Table(t) => Some(t),
+        SharedModulus::Constant(_) => None,
+    };
+    match (MODE, table) {
+        (TABLE, Some(t)) => {
+            t.lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]);
+            for q in 0..m {
+                // Eq 40: the two bodies' compliances add.
+                let (e1, e2) = (b.modulus[q], b.modulus[m + q]);
+                b.composite[q] = e1 * e2 / (e1 + e2);
+            }
+        }
+        (CACHED, Some(t)) => {
+            let cc = cache.as_deref_mut().expect("a cache in the cached case");
+            // Reuse a pair's modulus while its normal has turned less than the refresh angle;
+            // look the others up, body 1 of the r-th at r and body 2 at nl + r.
+            let mut nl = 0;
+            for q in 0..m {
+                let l = f.slot[q] as usize;
+                let nrm = DVec3::from_array(b.normal[q]);
+                if (nrm - cc[l].n).length_squared() < c.refresh2 {
+                    b.composite[q] = cc[l].e;
+                } else {
+                    b.need[nl] = q as u8;
+                    nl += 1;
+                }
+            }
+            for r in 0..nl {
+                let q = b.need[r] as usize;
+                let l = f.slot[q] as usize;
+                let (i, j) = (owners[l] as usize, partners[l] as usize);
+                let nrm = DVec3::from_array(b.normal[q]);
+                b.dir[r] = rot[i] * nrm;
+                b.dir[nl + r] = rot[j] * nrm;
+            }
+            t.lookup_many(&b.dir[..2 * nl], &mut b.modulus[..2 * nl]);
+            for r in 0..nl {
+                let q = b.need[r] as usize;
+                let (e1, e2) = (b.modulus[r], b.modulus[nl + r]);
+                let e = e1 * e2 / (e1 + e2);
+                b.composite[q] = e;
+                cc[f.slot[q] as usize] = ModulusCache {
+                    n: DVec3::from_array(b.normal[q]),
+                    e,
+                };
+            }
+        }
+        // Two bodies of modulus Ẽ* each (computed as the per-pair path does).
+        _ => b.composite[..m].fill(e_body * e_body / (e_body + e_body)),
     }
     for q in 0..m {
-        // SAFETY: as above; q < m and m + q < 2m ≤ 2 PAIR_CHUNK.
+        // SAFETY: as above.
         unsafe {
             let l = at(&f.slot, q) as usize;
             let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
-            let (e1, e2) = (at(&b.modulus, q), at(&b.modulus, m + q));
-            let e = e1 * e2 / (e1 + e2);
+            let e = at(&b.composite, q);
             let (nrm, delta) = (DVec3::from_array(at(&b.normal, q)), at(&b.overlap, q));
             let (ri, rj) = (at(rad, i), at(rad, j));
             let (fe, _) = sphere_force(e, ri * rj / (ri + rj), delta);
@@ -560,7 +642,7 @@ impl World {
         let npairs = list.pairs();
         let pair_blocks = exec.blocks(npairs, 4096);
         let pairs_out = Shared::new(&mut self.pair_buf);
-        if let (Some(modulus), true) = (shared, refresh2 == 0.0) {
+        if let Some(modulus) = shared {
             let ctx = ChunkInput {
                 position: &p.position,
                 radius: &p.radius,
@@ -571,15 +653,27 @@ impl World {
                 modulus,
                 gamma,
                 max_overlap: frac,
+                refresh2,
                 excess: &excess,
             };
+            // The cache, when on, has one entry per pair (cleared at each list rebuild).
+            let use_cache = refresh2 > 0.0 && matches!(modulus, SharedModulus::Table(_));
+            self.cache_buf
+                .resize(if use_cache { npairs } else { 0 }, ModulusCache::default());
+            let cache = Shared::new(&mut self.cache_buf);
             exec.for_each_block(pair_blocks, &|blk| {
                 let ks = block_range(npairs, pair_blocks, blk, PAIR_CHUNK);
                 // SAFETY: the blocks' pair ranges are disjoint.
                 let out = unsafe { pairs_out.part(ks.clone()) };
+                // SAFETY: as above (the cache has one entry per pair).
+                let mut cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
                 let mut b = Batch::default();
                 for (c, chunk) in out.chunks_mut(PAIR_CHUNK).enumerate() {
-                    shared_material_chunk(&ctx, &mut b, ks.start + c * PAIR_CHUNK, chunk);
+                    let k0 = ks.start + c * PAIR_CHUNK;
+                    let part = cache
+                        .as_deref_mut()
+                        .map(|cc| &mut cc[k0 - ks.start..k0 - ks.start + chunk.len()]);
+                    shared_material_chunk(&ctx, &mut b, k0, chunk, part);
                 }
             });
         } else if refresh2 > 0.0 {

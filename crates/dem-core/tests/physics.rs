@@ -543,7 +543,9 @@ fn modulus_cache_stays_within_its_bound() {
     let table = truncated_table(&zr);
     let g = table.max_log_gradient();
     assert!(g > 0.1 && g < 10.0, "gradient {g}");
-    let run = |angle: f64| {
+    // `split`: the particles alternate between two material ids holding the same table, which
+    // takes the one-pair-at-a-time path instead of the chunked one.
+    let run_on = |angle: f64, split: bool| {
         let (mut p, bx) = random_packing(300, 5, true, true);
         for (k, q) in p.orientation.iter_mut().enumerate() {
             *q = DQuat::from_euler(
@@ -552,6 +554,9 @@ fn modulus_cache_stays_within_its_bound() {
                 0.5 * k as f64,
                 0.1 * k as f64,
             );
+            if split {
+                p.material[k] = (k % 2) as u16;
+            }
         }
         p.refresh_orientations();
         let params = Params {
@@ -566,7 +571,7 @@ fn modulus_cache_stays_within_its_bound() {
         };
         let mut w = World::new(
             p,
-            vec![MaterialModel::Table(table.clone())],
+            vec![MaterialModel::Table(table.clone()); 2],
             vec![],
             bx,
             params,
@@ -575,9 +580,19 @@ fn modulus_cache_stays_within_its_bound() {
         w.run(100).unwrap();
         w.contact_force_sum.clone()
     };
+    let run = |angle: f64| run_on(angle, false);
     let exact = run(0.0);
     let angle = 1e-5;
     let cached = run(angle);
+    // The chunked cache decides and stores exactly as the per-pair one.
+    let per_pair = run_on(angle, true);
+    let apart = cached
+        .iter()
+        .zip(&per_pair)
+        .filter(|(a, _)| **a > 0.0)
+        .map(|(a, b)| ((a - b) / a).abs())
+        .fold(0.0, f64::max);
+    assert!(apart < 1e-9, "chunked vs per-pair cache: {apart:e}");
     let worst = exact
         .iter()
         .zip(&cached)
