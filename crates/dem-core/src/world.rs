@@ -250,7 +250,7 @@ fn chunk_with<const MODE: u8>(
     b: &mut Batch,
     k0: usize,
     out: &mut [PairForce],
-    mut cache: Option<&mut [ModulusCache]>,
+    cache: Option<&mut [ModulusCache]>,
     e_body: f64,
 ) {
     let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
@@ -301,7 +301,7 @@ fn chunk_with<const MODE: u8>(
             }
         }
         (CACHED, Some(t)) => {
-            let cc = cache.as_deref_mut().expect("a cache in the cached case");
+            let cc = cache.expect("a cache in the cached case");
             // Reuse a pair's modulus while its normal has turned less than the refresh angle;
             // look the others up, body 1 of the r-th at r and body 2 at nl + r.
             let mut nl = 0;
