@@ -4,10 +4,12 @@
 //!   `--batch`);
 //! - `gen-tables`: the binary modulus tables of `tables/`;
 //! - `impact`, `bench-dem`: DEM verification and benchmark runs;
+//! - `compare-lammps`: the benchmark side by side with LAMMPS, interleaved;
 //! - `validate`: the accuracy study and speed against accuracy.
 
 use clap::{Parser, Subcommand};
 
+mod compare;
 mod contact;
 mod dem;
 mod gen_tables;
@@ -30,6 +32,8 @@ enum Task {
     Impact(dem::ImpactArgs),
     /// The DEM benchmark scene from a LAMMPS data file (JSON).
     BenchDem(dem::BenchArgs),
+    /// The benchmark side by side with LAMMPS (`lmp`, `mpirun`), repetitions interleaved.
+    CompareLammps(compare::Args),
     /// The accuracy study and speed against accuracy (docs/validation/).
     Validate(validate::Args),
 }
@@ -41,6 +45,7 @@ fn main() -> std::process::ExitCode {
         Task::GenTables(args) => gen_tables::run(args),
         Task::Impact(args) => dem::impact(args),
         Task::BenchDem(args) => dem::bench(args),
+        Task::CompareLammps(args) => compare::run(args),
         Task::Validate(args) => validate::run(args),
     };
     match result {

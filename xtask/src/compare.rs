@@ -1,0 +1,215 @@
+//! `cargo xtask compare-lammps`: the DEM benchmark side by side with LAMMPS on the same machine,
+//! interleaved — each repetition runs LAMMPS on one rank, on two ranks, then `bench-dem` for each
+//! thread count and law — because a shared machine's speed drifts by tens of percent between
+//! minutes. Prints a Markdown table (million particle-steps per second) and, with `--json`, every
+//! sample.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use anyhow::{bail, Context, Result};
+use serde_json::json;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// LAMMPS data file of the scene (`atom_style sphere`, gunzipped), e.g. pack10k.data.
+    #[arg(long)]
+    data: PathBuf,
+    /// The LAMMPS input of the same model (../shared/bench/in.bench).
+    #[arg(long, default_value = "../shared/bench/in.bench")]
+    input: PathBuf,
+    /// Timed steps of every run (after 200 warm-up steps in both engines).
+    #[arg(long, default_value_t = 2000)]
+    steps: u64,
+    /// Repetitions (each one runs every configuration once).
+    #[arg(long, default_value_t = 3)]
+    reps: usize,
+    /// LAMMPS executable.
+    #[arg(long, default_value = "lmp")]
+    lmp: String,
+    /// MPI launcher for the two-rank run ("" to skip it).
+    #[arg(long, default_value = "mpirun")]
+    mpirun: String,
+    /// Thread counts of our runs, comma-separated.
+    #[arg(long, default_value = "1,2", value_delimiter = ',')]
+    threads: Vec<usize>,
+    /// Laws of our runs, comma-separated (isotropic, anisotropic).
+    #[arg(long, default_value = "isotropic,anisotropic", value_delimiter = ',')]
+    laws: Vec<String>,
+    /// Also run the anisotropic law with this modulus refresh angle (rad; opt-in cache).
+    #[arg(long)]
+    refresh_angle: Option<f64>,
+    /// Print every sample as JSON after the table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Million particle-steps per second of a LAMMPS log ("Loop time of T on P procs for S steps
+/// with N atoms", the last such line).
+fn lammps_rate(log: &str) -> Result<f64> {
+    let line = log
+        .lines()
+        .rev()
+        .find(|l| l.starts_with("Loop time of"))
+        .context("no \"Loop time\" line in the LAMMPS log")?;
+    let w: Vec<&str> = line.split_whitespace().collect();
+    // Loop time of T on P procs for S steps with N atoms
+    let num = |i: usize| -> Result<f64> {
+        w.get(i)
+            .and_then(|s| s.parse().ok())
+            .with_context(|| format!("unexpected LAMMPS line {line:?}"))
+    };
+    Ok(num(11)? * num(8)? / num(3)? / 1e6)
+}
+
+/// One configuration: LAMMPS on some ranks, or ours on (threads, law, refresh angle).
+enum Run {
+    Lammps(usize),
+    Ours(usize, String, f64),
+}
+
+fn run_lammps(a: &Args, ranks: usize) -> Result<f64> {
+    let log =
+        std::env::temp_dir().join(format!("compare-lammps-{}-{ranks}.log", std::process::id()));
+    let mut cmd = if ranks == 1 {
+        Command::new(&a.lmp)
+    } else {
+        let mut c = Command::new(&a.mpirun);
+        c.args(["--allow-run-as-root", "-np", &ranks.to_string(), &a.lmp]);
+        c
+    };
+    let status = cmd
+        .arg("-in")
+        .arg(&a.input)
+        .args(["-var", "data"])
+        .arg(&a.data)
+        .args(["-var", "nsteps", &a.steps.to_string(), "-log"])
+        .arg(&log)
+        .args(["-screen", "none"])
+        .status()
+        .with_context(|| format!("running {} (is LAMMPS installed?)", a.lmp))?;
+    if !status.success() {
+        bail!(
+            "LAMMPS on {ranks} rank(s) failed ({status}); see {}",
+            log.display()
+        );
+    }
+    lammps_rate(&std::fs::read_to_string(&log)?)
+}
+
+fn run_ours(a: &Args, threads: usize, law: &str, refresh: f64) -> Result<f64> {
+    let exe = std::env::current_exe()?;
+    let out = Command::new(exe)
+        .arg("bench-dem")
+        .arg("--data")
+        .arg(&a.data)
+        .args([
+            "--steps",
+            &a.steps.to_string(),
+            "--threads",
+            &threads.to_string(),
+        ])
+        .args([
+            "--law",
+            law,
+            "--refresh-angle",
+            &refresh.to_string(),
+            "--json",
+        ])
+        .output()?;
+    if !out.status.success() {
+        bail!("bench-dem failed: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)?;
+    v["particle_steps_per_s"]
+        .as_f64()
+        .map(|r| r / 1e6)
+        .context("bench-dem printed no particle_steps_per_s")
+}
+
+pub fn run(a: Args) -> Result<std::process::ExitCode> {
+    for f in [&a.data, &a.input] {
+        if !f.is_file() {
+            bail!("{} is not a file", f.display());
+        }
+    }
+    if a.reps == 0 || a.steps == 0 {
+        bail!("--reps and --steps must be positive");
+    }
+    // The runs, in the order every repetition makes them.
+    let plural = |t: usize| if t == 1 { "" } else { "s" };
+    let mut configs: Vec<(String, Run)> = vec![("LAMMPS, 1 rank".into(), Run::Lammps(1))];
+    if !a.mpirun.is_empty() {
+        configs.push(("LAMMPS, 2 ranks".into(), Run::Lammps(2)));
+    }
+    for law in &a.laws {
+        for &t in &a.threads {
+            configs.push((
+                format!("ours {law}, {t} thread{}", plural(t)),
+                Run::Ours(t, law.clone(), 0.0),
+            ));
+        }
+    }
+    if let Some(angle) = a.refresh_angle {
+        for &t in &a.threads {
+            configs.push((
+                format!(
+                    "ours anisotropic, refresh {angle:e} rad, {t} thread{}",
+                    plural(t)
+                ),
+                Run::Ours(t, "anisotropic".into(), angle),
+            ));
+        }
+    }
+    let mut samples = vec![vec![]; configs.len()];
+    for rep in 0..a.reps {
+        for (k, (label, run)) in configs.iter().enumerate() {
+            let r = match run {
+                Run::Lammps(ranks) => run_lammps(&a, *ranks),
+                Run::Ours(t, law, angle) => run_ours(&a, *t, law, *angle),
+            }
+            .with_context(|| format!("repetition {}: {label}", rep + 1))?;
+            eprintln!("rep {} {label}: {r:.2}", rep + 1);
+            samples[k].push(r);
+        }
+    }
+    println!(
+        "Million particle-steps per second, {} steps, {} ({} interleaved repetitions):\n",
+        a.steps,
+        a.data.display(),
+        a.reps
+    );
+    let head: Vec<String> = (1..=a.reps).map(|r| format!("rep {r}")).collect();
+    println!("| | {} |", head.join(" | "));
+    println!("|---|{}", "---|".repeat(a.reps));
+    for ((label, _), s) in configs.iter().zip(&samples) {
+        let cells: Vec<String> = s.iter().map(|r| format!("{r:.2}")).collect();
+        println!("| {label} | {} |", cells.join(" | "));
+    }
+    if a.json {
+        let rows: Vec<_> = configs
+            .iter()
+            .zip(&samples)
+            .map(|((label, _), s)| json!({"run": label, "million_particle_steps_per_s": s}))
+            .collect();
+        println!(
+            "{}",
+            json!({"steps": a.steps, "data": a.data, "runs": rows})
+        );
+    }
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_the_lammps_loop_time() {
+        let log = "Loop time of 1.0 on 1 procs for 200 steps with 10000 atoms\n\
+                   ...\nLoop time of 2.5 on 2 procs for 2000 steps with 10000 atoms\n";
+        assert!((lammps_rate(log).unwrap() - 8.0).abs() < 1e-12);
+        assert!(lammps_rate("no timing here").is_err());
+        assert!(lammps_rate("Loop time of x on 1 procs for 2 steps with 3 atoms").is_err());
+    }
+}
