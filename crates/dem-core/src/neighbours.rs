@@ -284,22 +284,9 @@ impl NeighbourList {
         self.partner.len()
     }
 
-    /// True when some particle moved more than half the skin since the last build.
-    pub fn needs_rebuild(&self, bx: &SimBox, position: &[DVec3]) -> bool {
-        if self.built_at.len() != position.len() {
-            return true;
-        }
-        let image = MinimumImage::of(bx);
-        let d2 = position
-            .par_iter()
-            .zip(&self.built_at)
-            .map(|(p, q)| image.delta(*q, *p).length_squared())
-            .reduce(|| 0.0, f64::max);
-        self.moved_too_far(d2)
-    }
-
-    /// True when the largest squared displacement since the last build (m², as reported by
-    /// [`crate::integrator::semi_implicit_euler`]) exceeds (skin/2)².
+    /// True when some particle moved more than half the skin since the last build, given the
+    /// largest squared displacement (m², as [`crate::integrator::semi_implicit_euler`] reports
+    /// it in the same pass as the step).
     pub fn moved_too_far(&self, max_displacement2: f64) -> bool {
         max_displacement2 > 0.25 * self.skin * self.skin
     }

@@ -2,9 +2,11 @@
 //! (eqs 56–59 with the table-based normal law, eq 58) and the semi-implicit Euler step.
 //!
 //! Contact loop: one pass over the candidate pairs of the Verlet list computes each pair's force
-//! once (in parallel); a second pass gives every particle the sum of its pair forces in a fixed
-//! order (all partners by increasing index) plus gravity. Results are therefore bit-identical for
-//! any number of threads and across restarts. Frictionless spheres feel no torque (footnote 6), so
+//! once (in parallel, in chunks of 64 pairs when every particle is of one material); a second pass
+//! gives every particle the sum of its pair forces in a fixed order (all partners by increasing
+//! index) plus gravity. A pair's force does not depend on its chunk, block or thread, so results
+//! are bit-identical for any number of threads and across restarts (without the opt-in modulus
+//! cache, which is history). Frictionless spheres feel no torque (footnote 6), so
 //! orientations and angular velocities are not integrated unless `Params::rotations` is set.
 
 use std::sync::Arc;
