@@ -128,6 +128,10 @@ pub struct World {
     pair_buf: Vec<PairForce>,
     cache_buf: Vec<ModulusCache>,
     wall_buf: Vec<DVec3>,
+    /// The particles that may touch a wall before the next list build ([`near_walls`]), by
+    /// increasing index, and the walls (point, normal) they were found for.
+    near_wall: Vec<u32>,
+    near_wall_of: Vec<(DVec3, DVec3)>,
     /// Some pair or wall contact overlapped beyond `max_overlap_fraction` of a radius at the last
     /// force computation (`check_state` then finds and names the particle).
     overlap_excess: bool,
@@ -143,14 +147,36 @@ const TEAM_MIN_PARTICLES: usize = 2048;
 const PAIR_CHUNK: usize = 64;
 
 /// Per-pair work item: 32 bytes, aligned so a record never straddles two cache lines (pass 2
-/// gathers them through the reverse list; the overlap, which it used to carry too, is checked in
-/// pass 1 instead).
+/// gathers them through the reverse list and adds each with two packed additions; the overlap,
+/// which it used to carry too, is checked in pass 1 instead).
 #[derive(Clone, Copy, Default)]
 #[repr(C, align(32))]
 struct PairForce {
-    /// Force on the partner j (the force on i is its negative).
-    f: DVec3,
-    mag: f64,
+    /// The force on the partner j, x, y, z (N; the force on i is its negative), then its
+    /// magnitude (N).
+    v: [f64; 4],
+}
+
+impl PairForce {
+    #[inline(always)]
+    fn new(f: DVec3, mag: f64) -> Self {
+        Self {
+            v: [f.x, f.y, f.z, mag],
+        }
+    }
+
+    #[inline(always)]
+    fn mag(&self) -> f64 {
+        self.v[3]
+    }
+}
+
+/// a ← a + b, lane by lane (the same IEEE additions whatever the vector width).
+#[inline(always)]
+fn add4(a: &mut [f64; 4], b: &[f64; 4]) {
+    for c in 0..4 {
+        a[c] += b[c];
+    }
 }
 
 /// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
@@ -351,10 +377,7 @@ fn chunk_with<const MODE: u8>(
             let (fe, _) = sphere_force(e, ri * rj / (ri + rj), delta);
             let delta_dot = -(at(vel, j) - at(vel, i)).dot(nrm);
             let fn_ = (fe + c.gamma * delta_dot).max(0.0);
-            *out.get_unchecked_mut(l) = PairForce {
-                f: nrm * fn_,
-                mag: fn_,
-            };
+            *out.get_unchecked_mut(l) = PairForce::new(nrm * fn_, fn_);
         }
     }
 }
@@ -459,6 +482,8 @@ impl World {
             pair_buf: vec![],
             cache_buf: vec![],
             wall_buf: vec![],
+            near_wall: vec![],
+            near_wall_of: vec![],
             overlap_excess: false,
             particles,
             materials,
@@ -550,7 +575,7 @@ impl World {
 
     /// Number of pairs in contact at the last force computation (walls excluded).
     pub fn contact_pairs(&self) -> usize {
-        self.pair_buf.iter().filter(|p| p.mag > 0.0).count()
+        self.pair_buf.iter().filter(|p| p.mag() > 0.0).count()
     }
 
     /// Number of Verlet-list builds so far.
@@ -565,6 +590,12 @@ impl World {
     }
 
     fn compute_forces_with(&mut self, exec: Exec) {
+        // The walls are public: if they changed since the near-wall list was found, find it anew.
+        let walls_moved = self.near_wall_of.len() != self.walls.len()
+            || (self.walls.iter().zip(&self.near_wall_of)).any(|(w, k)| (w.point, w.normal) != *k);
+        if walls_moved || self.wall_buf.len() != self.particles.len() * self.walls.len().max(1) {
+            self.refresh_near_walls();
+        }
         let p = &self.particles;
         let list = &self.list;
         let bx = self.bx;
@@ -576,9 +607,8 @@ impl World {
         // After a list (re)build the record buffer is resized here; the modulus cache was cleared
         // where the list was rebuilt (pair indices then name other pairs).
         self.pair_buf.resize(list.pairs(), PairForce::default());
-        // One slot per wall and particle (one unused slot when there are no walls).
+        // One slot per wall and particle (one unused slot when there are no walls), sized above.
         let stride = nw.max(1);
-        self.wall_buf.resize(n * stride, DVec3::ZERO);
         let frac = self.params.max_overlap_fraction;
         let excess = std::sync::atomic::AtomicBool::new(false);
         // Pass 1: each candidate pair once.
@@ -606,7 +636,7 @@ impl World {
             let (fe, _) = sphere_force(e, r_eff, delta);
             let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
             let f = (fe + gamma * delta_dot).max(0.0);
-            PairForce { f: nrm * f, mag: f }
+            PairForce::new(nrm * f, f)
         };
         let pair_force = |k: usize, cache: Option<&mut ModulusCache>| -> PairForce {
             let Some((nrm, delta)) = geometry(k) else {
@@ -699,10 +729,12 @@ impl World {
                 }
             });
         }
-        // Pass 2: per particle, partners in increasing index order, then walls, then gravity.
+        // Pass 2: per particle, the pairs (j, i) with j < i in increasing j, and apart from them
+        // the pairs (i, j) with j > i in increasing j, then walls, then gravity.
         let pair = &self.pair_buf;
         let walls = &self.walls;
         let wall_rt = &self.wall_rt;
+        let near = &self.near_wall;
         let g = self.params.gravity;
         let (force_out, csum_out, walls_out) = (
             Shared::new(&mut self.force),
@@ -710,6 +742,8 @@ impl World {
             Shared::new(&mut self.wall_buf),
         );
         let particle_blocks = exec.blocks(n, 1024);
+        let (offsets, rev_offsets, rev_pair) = (&list.offsets, &list.rev_offsets, &list.rev_pair);
+        assert!(offsets.len() == n + 1 && rev_offsets.len() == n + 1);
         exec.for_each_block(particle_blocks, &|blk| {
             let r = block_range(n, particle_blocks, blk, 1);
             // SAFETY: the blocks' particle ranges are disjoint.
@@ -720,57 +754,72 @@ impl World {
                     walls_out.part(r.start * stride..r.end * stride),
                 )
             };
-            let rows = force.iter_mut().zip(csum).zip(on_walls.chunks_mut(stride));
-            for (i, ((force, csum), on_walls)) in r.zip(rows) {
-                let mut f = DVec3::ZERO;
-                let mut sum = 0.0;
-                let mut worst = 0.0_f64;
-                for &k in
-                    &list.rev_pair[list.rev_offsets[i] as usize..list.rev_offsets[i + 1] as usize]
-                {
-                    let pf = pair[k as usize];
-                    f += pf.f;
-                    sum += pf.mag;
-                }
-                for pf in &pair[list.offsets[i] as usize..list.offsets[i + 1] as usize] {
-                    f -= pf.f;
-                    sum += pf.mag;
-                }
-                for (wi, w) in walls.iter().enumerate() {
-                    let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
-                    if delta <= 0.0 {
-                        on_walls[wi] = DVec3::ZERO;
-                        continue;
+            // The block's particles near a wall (see `near_walls`), in increasing order.
+            let mut next = near.partition_point(|&q| (q as usize) < r.start);
+            for (o, i) in r.clone().enumerate() {
+                // SAFETY: the world's list is private and made only by `NeighbourList::build`,
+                // whose CSR offsets (n + 1 of each, asserted above) run non-decreasing from 0 to
+                // `pairs()` and whose reverse entries are pair indices, by construction; `pair`
+                // has `pairs()` records and i < n.
+                let (inc, out) = unsafe {
+                    let mut inc = [0.0; 4];
+                    let rev = at(rev_offsets, i) as usize..at(rev_offsets, i + 1) as usize;
+                    for &k in rev_pair.get_unchecked(rev) {
+                        add4(&mut inc, &at(pair, k as usize).v);
                     }
-                    worst = worst.max(delta);
-                    // Contact normal from the particle (body 1) to the wall (body 2).
-                    let nrm = -w.normal;
-                    let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                    let e = match w.material {
-                        None => e1,
-                        Some((m, _)) => {
-                            let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
-                            e1 * e2 / (e1 + e2)
+                    let mut out = [0.0; 4];
+                    let own = at(offsets, i) as usize..at(offsets, i + 1) as usize;
+                    for pf in pair.get_unchecked(own) {
+                        add4(&mut out, &pf.v);
+                    }
+                    (inc, out)
+                };
+                let mut f = DVec3::new(inc[0] - out[0], inc[1] - out[1], inc[2] - out[2]);
+                let mut sum = inc[3] + out[3];
+                if near.get(next) == Some(&(i as u32)) {
+                    next += 1;
+                    let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
+                    let mut worst = 0.0_f64;
+                    for (wi, w) in walls.iter().enumerate() {
+                        let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                        if delta <= 0.0 {
+                            on_walls[wi] = DVec3::ZERO;
+                            continue;
                         }
-                    };
-                    let (fe, _) = sphere_force(e, p.radius[i], delta);
-                    let delta_dot = p.velocity[i].dot(nrm);
-                    let fw = (fe + gamma * delta_dot).max(0.0);
-                    f += w.normal * fw;
-                    sum += fw;
-                    on_walls[wi] = -w.normal * fw;
+                        worst = worst.max(delta);
+                        // Contact normal from the particle (body 1) to the wall (body 2).
+                        let nrm = -w.normal;
+                        let e1 =
+                            mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                        let e = match w.material {
+                            None => e1,
+                            Some((m, _)) => {
+                                let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
+                                e1 * e2 / (e1 + e2)
+                            }
+                        };
+                        let (fe, _) = sphere_force(e, p.radius[i], delta);
+                        let delta_dot = p.velocity[i].dot(nrm);
+                        let fw = (fe + gamma * delta_dot).max(0.0);
+                        f += w.normal * fw;
+                        sum += fw;
+                        on_walls[wi] = -w.normal * fw;
+                    }
+                    if worst > frac * p.radius[i] {
+                        excess.store(true, std::sync::atomic::Ordering::Relaxed);
+                    }
                 }
-                *force = f + g * p.mass[i];
-                *csum = sum;
-                if worst > frac * p.radius[i] {
-                    excess.store(true, std::sync::atomic::Ordering::Relaxed);
-                }
+                force[o] = f + g * p.mass[i];
+                csum[o] = sum;
             }
         });
         self.overlap_excess = excess.into_inner();
-        // Wall reactions, summed in particle order.
+        // Wall reactions, summed in particle order (particles far from every wall add nothing).
         for wi in 0..nw {
-            self.wall_force[wi] = (0..n).map(|i| self.wall_buf[i * stride + wi]).sum();
+            self.wall_force[wi] = near
+                .iter()
+                .map(|&i| self.wall_buf[i as usize * stride + wi])
+                .fold(DVec3::ZERO, |a, b| a + b);
         }
     }
 
@@ -788,7 +837,7 @@ impl World {
             (
                 self.list.owner[k] as usize,
                 self.list.partner[k] as usize,
-                self.pair_buf[k].mag,
+                self.pair_buf[k].mag(),
             )
         })
     }
@@ -817,15 +866,8 @@ impl World {
         self.step += 1;
         if self.list.moved_too_far(report.max_displacement2) {
             let builds = self.list.builds;
-            self.list = NeighbourList::build(
-                &self.bx,
-                &self.particles.position,
-                &self.particles.radius,
-                self.params.skin,
-            );
+            self.rebuild_list();
             self.list.builds = builds + 1;
-            // Pair indices now name other pairs: no cached modulus survives.
-            self.cache_buf.clear();
         }
         self.compute_forces_with(exec);
         if report.non_finite || self.overlap_excess {
@@ -998,6 +1040,37 @@ impl World {
             .sum()
     }
 
+    /// A new Verlet list at the current positions, and what depends on it: the modulus cache
+    /// (keyed by pair index, which now names other pairs) is cleared and the near-wall list
+    /// found anew.
+    fn rebuild_list(&mut self) {
+        self.list = NeighbourList::build(
+            &self.bx,
+            &self.particles.position,
+            &self.particles.radius,
+            self.params.skin,
+        );
+        self.cache_buf.clear();
+        self.refresh_near_walls();
+    }
+
+    /// The near-wall list for the current walls and list, with every wall reaction zeroed (pass 2
+    /// writes only those of near particles).
+    fn refresh_near_walls(&mut self) {
+        self.near_wall = near_walls(
+            &self.walls,
+            &self.bx,
+            &self.list.built_at,
+            &self.particles.radius,
+            self.list.skin,
+        );
+        self.near_wall_of = self.walls.iter().map(|w| (w.point, w.normal)).collect();
+        let stride = self.walls.len().max(1);
+        self.wall_buf.clear();
+        self.wall_buf
+            .resize(self.particles.len() * stride, DVec3::ZERO);
+    }
+
     /// The state needed to resume a run bit-identically.
     pub fn checkpoint(&self) -> Checkpoint {
         Checkpoint {
@@ -1020,16 +1093,39 @@ impl World {
         self.particles.refresh_orientations();
         self.time = c.time;
         self.step = c.step;
-        self.list = NeighbourList::build(
-            &self.bx,
-            &self.particles.position,
-            &self.particles.radius,
-            self.params.skin,
-        );
-        self.cache_buf.clear();
+        self.rebuild_list();
         self.compute_forces();
         Ok(())
     }
+}
+
+/// The particles that may touch a wall before the next list build, by increasing index: those
+/// whose centre was within r + skin of a wall's plane at the build (`built_at`). Between builds
+/// no particle moves more than skin/2 from its build position (`NeighbourList::moved_too_far`),
+/// so the others stay more than r + skin/2 from every wall. A wall whose normal is not along z in
+/// a box periodic in x and y would see particles jump across the seam, so then every particle is
+/// near.
+fn near_walls(
+    walls: &[Wall],
+    bx: &SimBox,
+    built_at: &[DVec3],
+    radius: &[f64],
+    skin: f64,
+) -> Vec<u32> {
+    let across_seam = |w: &Wall| bx.periodic_xy && (w.normal.x != 0.0 || w.normal.y != 0.0);
+    if walls.iter().any(across_seam) {
+        return (0..built_at.len() as u32).collect();
+    }
+    (0..built_at.len())
+        .filter(|&i| {
+            let reach = radius[i] + skin;
+            walls.iter().any(|w| {
+                let d = (built_at[i] - w.point).dot(w.normal);
+                d < reach || d.is_nan()
+            })
+        })
+        .map(|i| i as u32)
+        .collect()
 }
 
 /// A saved state.

@@ -866,3 +866,58 @@ fn modulus_cache_does_not_survive_a_list_rebuild() {
         );
     }
 }
+
+/// Wall contacts are computed only for particles near a wall at the last list build; a sphere
+/// thrown at the floor from 40 skins away must still bounce off it (the near set is found anew at
+/// each build), and a wall the caller moves between steps must be seen at once, with the Hertz
+/// force of a rigid wall, F = 4/3 E* √R δ^{3/2} (Johnson 1985, eq 4.22 with R* = R).
+#[test]
+fn far_particles_reach_walls_and_moved_walls_are_seen() {
+    let (d, r) = (0.01, 0.005);
+    let params = no_gravity(1e-7, 0.0);
+    let mut s = Sphere::new(DVec3::new(0.0, 0.0, r + 40.0 * params.skin), d, RHO);
+    s.velocity = DVec3::new(0.0, 0.0, -2.0);
+    let mut p = Particles::default();
+    p.push(s);
+    let iso = MaterialModel::Isotropic { e_star: E_STEEL };
+    let mut w = World::new(
+        p,
+        vec![iso.clone()],
+        vec![Wall::floor(0.0)],
+        open_box(),
+        params.clone(),
+    )
+    .unwrap();
+    let mut peak = 0.0_f64;
+    for _ in 0..40_000 {
+        w.advance().unwrap();
+        peak = peak.max(w.wall_force[0].z.abs());
+        if w.particles.velocity[0].z > 1.9 {
+            break;
+        }
+    }
+    assert!(w.list_builds() > 10, "the sphere crossed many skins");
+    assert!(peak > 0.0, "the floor pushed");
+    assert!(
+        w.particles.velocity[0].z > 1.9,
+        "the sphere bounced: v_z = {}",
+        w.particles.velocity[0].z
+    );
+
+    // A sphere far from the floor; then the caller lifts the floor into it by δ.
+    let mut p = Particles::default();
+    p.push(Sphere::new(DVec3::new(0.0, 0.0, 0.5), d, RHO));
+    let mut w = World::new(p, vec![iso], vec![Wall::floor(0.0)], open_box(), params).unwrap();
+    assert_eq!(w.wall_force[0], DVec3::ZERO);
+    let delta = 1e-6;
+    w.walls[0].point.z = 0.5 - r + delta;
+    w.compute_forces();
+    let hertz = 4.0 / 3.0 * E_STEEL * r.sqrt() * delta.powf(1.5);
+    let f = w.force[0].z;
+    // δ comes from positions of order 0.5 m: its rounding is 0.5 · 2⁻⁵³ / 1e-6 ≈ 6e-11 relative.
+    assert!(
+        ((f - hertz) / hertz).abs() < 1e-9,
+        "force on the sphere {f} N, Hertz {hertz} N"
+    );
+    assert!(((w.wall_force[0].z + hertz) / hertz).abs() < 1e-9);
+}
