@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use crate::neighbours::{MinimumImage, SimBox};
 use crate::particles::Particles;
-use crate::team::{block_range, Exec, Shared};
+use crate::team::{block_range, fast_cpu, Exec, Shared};
 
 /// What a translation step reports to the checks after it, gathered in the same pass.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,16 +58,13 @@ pub(crate) fn translate(
         let r = block_range(n, blocks, b, 1);
         // SAFETY: the blocks' ranges are disjoint.
         let (v, x) = unsafe { (velocity.part(r.clone()), position.part(r.clone())) };
-        let (mut d2, mut poison) = (0.0_f64, 0.0_f64);
-        for ((k, v), x) in r.zip(v).zip(x) {
-            if !fixed[k] {
-                *v += force[k] * (dt / mass[k]);
-                *x = bx.wrap(*x + *v * dt);
-            }
-            // 0 · (sum of the components) is 0 when all are finite, NaN otherwise.
-            poison += 0.0 * ((x.x + x.y + x.z) + (v.x + v.y + v.z));
-            d2 = d2.max(image.delta(reference[k], *x).length_squared());
-        }
+        let (d2, poison) = translate_block(
+            (&force[r.clone()], &mass[r.clone()], &fixed[r.clone()]),
+            &reference[r.clone()],
+            (v, x),
+            dt,
+            (bx, &image),
+        );
         max_d2.fetch_max(d2.to_bits(), Ordering::Relaxed);
         if poison != 0.0 {
             non_finite.store(true, Ordering::Relaxed);
@@ -77,6 +74,68 @@ pub(crate) fn translate(
         max_displacement2: f64::from_bits(max_d2.into_inner()),
         non_finite: non_finite.into_inner(),
     }
+}
+
+/// Inputs of one block of the translation step: force, mass and whether fixed, per particle.
+type Loads<'a> = (&'a [DVec3], &'a [f64], &'a [bool]);
+
+/// One block of [`translate`]: returns the largest squared displacement from `reference` and
+/// 0 if the block's state is finite (NaN otherwise). Compiled for AVX2 + FMA where the CPU has
+/// them (the same operations, so the same bits).
+fn translate_block(
+    loads: Loads,
+    reference: &[DVec3],
+    state: (&mut [DVec3], &mut [DVec3]),
+    dt: f64,
+    boxes: (&SimBox, &MinimumImage),
+) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if fast_cpu() {
+        // SAFETY: the features were detected (`fast_cpu`).
+        return unsafe { translate_block_avx2(loads, reference, state, dt, boxes) };
+    }
+    translate_block_body(loads, reference, state, dt, boxes)
+}
+
+/// [`translate_block`] compiled for AVX2 + FMA.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn translate_block_avx2(
+    loads: Loads,
+    reference: &[DVec3],
+    state: (&mut [DVec3], &mut [DVec3]),
+    dt: f64,
+    boxes: (&SimBox, &MinimumImage),
+) -> (f64, f64) {
+    translate_block_body(loads, reference, state, dt, boxes)
+}
+
+#[inline(always)]
+fn translate_block_body(
+    (force, mass, fixed): Loads,
+    reference: &[DVec3],
+    (velocity, position): (&mut [DVec3], &mut [DVec3]),
+    dt: f64,
+    (bx, image): (&SimBox, &MinimumImage),
+) -> (f64, f64) {
+    let n = force.len();
+    assert!(mass.len() == n && fixed.len() == n && reference.len() == n);
+    assert!(velocity.len() == n && position.len() == n);
+    let (mut d2, mut poison) = (0.0_f64, 0.0_f64);
+    for k in 0..n {
+        let (v, x) = (&mut velocity[k], &mut position[k]);
+        if !fixed[k] {
+            *v += force[k] * (dt / mass[k]);
+            *x = bx.wrap(*x + *v * dt);
+        }
+        // 0 · (sum of the components) is 0 when all are finite, NaN otherwise.
+        poison += 0.0 * ((x.x + x.y + x.z) + (v.x + v.y + v.z));
+        d2 = d2.max(image.delta(reference[k], *x).length_squared());
+    }
+    (d2, poison)
 }
 
 /// One orientation step: q ← normalise(q + dt · ½ (0, ω) ⊗ q), eq 52 with the global-frame ω.

@@ -129,6 +129,7 @@ impl<const N: usize> Touching<N> {
 /// # Panics
 /// If the slices' lengths differ, the chunk has more than `N` (≤ 256) pairs, or an index is out of
 /// range. After it returns, every index of the chunk is known to be below `position.len()`.
+#[inline]
 pub fn touching<const N: usize>(
     image: &MinimumImage,
     position: &[DVec3],
@@ -141,11 +142,13 @@ pub fn touching<const N: usize>(
     assert!(partners.len() == len && len <= N && N <= 256);
     assert_eq!(position.len(), radius.len());
     // The gathers below read position[i] and radius[i] unchecked: check the indices once.
+    // (The largest index by a plain fold over both slices, which compiles to vector maxima.)
     let n = position.len() as u32;
-    assert!(
-        owners.iter().chain(partners).all(|&i| i < n),
-        "pair index out of range"
-    );
+    let hi = owners
+        .iter()
+        .zip(partners)
+        .fold(0u32, |m, (&a, &b)| m.max(a).max(b));
+    assert!(len == 0 || hi < n, "pair index out of range");
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && position.len() < (i32::MAX / 3) as usize {
         // SAFETY: AVX2 was detected; every index is below position.len() (checked above), and

@@ -237,6 +237,35 @@ pub(crate) fn block_range(
     cut(b)..cut(b + 1)
 }
 
+/// Whether this CPU runs the AVX2 + FMA compilations of the hot loops (the standard library
+/// caches the detection). The same source is compiled both ways, and Rust never fuses a multiply
+/// and an add on its own, so the two give the same bits; unit tests switch the fast one off
+/// ([`tests_use_portable`]) to check that.
+#[inline(always)]
+pub(crate) fn fast_cpu() -> bool {
+    #[cfg(test)]
+    if PORTABLE.load(std::sync::atomic::Ordering::Relaxed) {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(test)]
+static PORTABLE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Makes [`fast_cpu`] answer false (`true`) or detect again (`false`), for every thread.
+#[cfg(test)]
+pub(crate) fn tests_use_portable(on: bool) {
+    PORTABLE.store(on, std::sync::atomic::Ordering::Relaxed);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

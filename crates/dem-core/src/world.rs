@@ -20,7 +20,7 @@ use crate::error::DemError;
 use crate::integrator;
 use crate::neighbours::{touching, MinimumImage, NeighbourList, SimBox, Touching};
 use crate::particles::Particles;
-use crate::team::{block_range, Exec, Shared, Team};
+use crate::team::{block_range, fast_cpu, Exec, Shared, Team};
 
 /// How a material answers "what is your contact modulus along n".
 #[derive(Clone, Debug)]
@@ -245,12 +245,60 @@ enum SharedModulus<'a> {
     Constant(f64),
 }
 
+/// Pass 1 for the pairs k0.. k0 + out.len() of one block, chunk by chunk
+/// ([`shared_material_chunk`]), compiled for AVX2 + FMA where the CPU has them.
+fn shared_material_block(
+    c: &ChunkInput,
+    k0: usize,
+    out: &mut [PairForce],
+    cache: Option<&mut [ModulusCache]>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if fast_cpu() {
+        // SAFETY: the features were detected just above.
+        return unsafe { shared_material_block_avx2(c, k0, out, cache) };
+    }
+    shared_material_block_body(c, k0, out, cache)
+}
+
+/// [`shared_material_block`] compiled for AVX2 + FMA.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn shared_material_block_avx2(
+    c: &ChunkInput,
+    k0: usize,
+    out: &mut [PairForce],
+    cache: Option<&mut [ModulusCache]>,
+) {
+    shared_material_block_body(c, k0, out, cache)
+}
+
+#[inline(always)]
+fn shared_material_block_body(
+    c: &ChunkInput,
+    k0: usize,
+    out: &mut [PairForce],
+    mut cache: Option<&mut [ModulusCache]>,
+) {
+    let mut b = Batch::default();
+    for (q, chunk) in out.chunks_mut(PAIR_CHUNK).enumerate() {
+        let off = q * PAIR_CHUNK;
+        let part = cache
+            .as_deref_mut()
+            .map(|cc| &mut cc[off..off + chunk.len()]);
+        shared_material_chunk(c, &mut b, k0 + off, chunk, part);
+    }
+}
+
 /// Pass 1 for the pairs k0.. k0 + out.len() when every particle is of one material: the contacts
 /// among the candidates ([`touching`], which also gives their separations), their normals and
 /// overlaps, for a table both crystal-frame normals looked up together
 /// ([`ModulusTable::lookup_many`]), then eq 40 (the two bodies' compliances add) and eq 58 with
 /// damping (eq 59). Pairs not in contact get a zero record.
-#[inline(never)]
+#[inline(always)]
 fn shared_material_chunk(
     c: &ChunkInput,
     b: &mut Batch,
@@ -379,6 +427,141 @@ fn chunk_with<const MODE: u8>(
             let fn_ = (fe + c.gamma * delta_dot).max(0.0);
             *out.get_unchecked_mut(l) = PairForce::new(nrm * fn_, fn_);
         }
+    }
+}
+
+/// What pass 2 reads: the state, the list and its pair records, the walls.
+struct Pass2Input<'a> {
+    p: &'a Particles,
+    list: &'a NeighbourList,
+    pair: &'a [PairForce],
+    walls: &'a [Wall],
+    wall_rt: &'a [DMat3],
+    near: &'a [u32],
+    mats: &'a [MaterialModel],
+    g: DVec3,
+    gamma: f64,
+    frac: f64,
+    stride: usize,
+    excess: &'a std::sync::atomic::AtomicBool,
+}
+
+/// Pass 2 for the particles `r` (their forces, force sums and wall reactions), compiled for
+/// AVX2 + FMA where the CPU has them.
+fn pass2_block(
+    c: &Pass2Input,
+    r: std::ops::Range<usize>,
+    force: &mut [DVec3],
+    csum: &mut [f64],
+    on_walls: &mut [DVec3],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if fast_cpu() {
+        // SAFETY: the features were detected just above.
+        return unsafe { pass2_block_avx2(c, r, force, csum, on_walls) };
+    }
+    pass2_block_body(c, r, force, csum, on_walls)
+}
+
+/// [`pass2_block`] compiled for AVX2 + FMA.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn pass2_block_avx2(
+    c: &Pass2Input,
+    r: std::ops::Range<usize>,
+    force: &mut [DVec3],
+    csum: &mut [f64],
+    on_walls: &mut [DVec3],
+) {
+    pass2_block_body(c, r, force, csum, on_walls)
+}
+
+#[inline(always)]
+fn pass2_block_body(
+    c: &Pass2Input,
+    r: std::ops::Range<usize>,
+    force: &mut [DVec3],
+    csum: &mut [f64],
+    on_walls: &mut [DVec3],
+) {
+    let Pass2Input {
+        p,
+        list,
+        pair,
+        walls,
+        wall_rt,
+        near,
+        mats,
+        g,
+        gamma,
+        frac,
+        stride,
+        excess,
+    } = *c;
+    let n = p.len();
+    let (offsets, rev_offsets, rev_pair) = (&list.offsets, &list.rev_offsets, &list.rev_pair);
+    assert!(offsets.len() == n + 1 && rev_offsets.len() == n + 1 && r.end <= n);
+    assert!(force.len() == r.len() && csum.len() == r.len());
+    assert!(on_walls.len() == r.len() * stride);
+    // The block's particles near a wall (see `near_walls`), in increasing order.
+    let mut next = near.partition_point(|&q| (q as usize) < r.start);
+    for (o, i) in r.clone().enumerate() {
+        // SAFETY: the world's list is private and made only by `NeighbourList::build`,
+        // whose CSR offsets (n + 1 of each, asserted above) run non-decreasing from 0 to
+        // `pairs()` and whose reverse entries are pair indices, by construction; `pair`
+        // has `pairs()` records and i < n.
+        let (inc, out) = unsafe {
+            let mut inc = [0.0; 4];
+            let rev = at(rev_offsets, i) as usize..at(rev_offsets, i + 1) as usize;
+            for &k in rev_pair.get_unchecked(rev) {
+                add4(&mut inc, &at(pair, k as usize).v);
+            }
+            let mut out = [0.0; 4];
+            let own = at(offsets, i) as usize..at(offsets, i + 1) as usize;
+            for pf in pair.get_unchecked(own) {
+                add4(&mut out, &pf.v);
+            }
+            (inc, out)
+        };
+        let mut f = DVec3::new(inc[0] - out[0], inc[1] - out[1], inc[2] - out[2]);
+        let mut sum = inc[3] + out[3];
+        if near.get(next) == Some(&(i as u32)) {
+            next += 1;
+            let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
+            let mut worst = 0.0_f64;
+            for (wi, w) in walls.iter().enumerate() {
+                let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                if delta <= 0.0 {
+                    on_walls[wi] = DVec3::ZERO;
+                    continue;
+                }
+                worst = worst.max(delta);
+                // Contact normal from the particle (body 1) to the wall (body 2).
+                let nrm = -w.normal;
+                let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                let e = match w.material {
+                    None => e1,
+                    Some((m, _)) => {
+                        let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
+                        e1 * e2 / (e1 + e2)
+                    }
+                };
+                let (fe, _) = sphere_force(e, p.radius[i], delta);
+                let delta_dot = p.velocity[i].dot(nrm);
+                let fw = (fe + gamma * delta_dot).max(0.0);
+                f += w.normal * fw;
+                sum += fw;
+                on_walls[wi] = -w.normal * fw;
+            }
+            if worst > frac * p.radius[i] {
+                excess.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+        force[o] = f + g * p.mass[i];
+        csum[o] = sum;
     }
 }
 
@@ -698,15 +881,8 @@ impl World {
                 // SAFETY: the blocks' pair ranges are disjoint.
                 let out = unsafe { pairs_out.part(ks.clone()) };
                 // SAFETY: as above (the cache has one entry per pair).
-                let mut cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
-                let mut b = Batch::default();
-                for (c, chunk) in out.chunks_mut(PAIR_CHUNK).enumerate() {
-                    let k0 = ks.start + c * PAIR_CHUNK;
-                    let part = cache
-                        .as_deref_mut()
-                        .map(|cc| &mut cc[k0 - ks.start..k0 - ks.start + chunk.len()]);
-                    shared_material_chunk(&ctx, &mut b, k0, chunk, part);
-                }
+                let cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
+                shared_material_block(&ctx, ks.start, out, cache);
             });
         } else if refresh2 > 0.0 {
             self.cache_buf.resize(npairs, ModulusCache::default());
@@ -731,19 +907,26 @@ impl World {
         }
         // Pass 2: per particle, the pairs (j, i) with j < i in increasing j, and apart from them
         // the pairs (i, j) with j > i in increasing j, then walls, then gravity.
-        let pair = &self.pair_buf;
-        let walls = &self.walls;
-        let wall_rt = &self.wall_rt;
-        let near = &self.near_wall;
-        let g = self.params.gravity;
+        let input = Pass2Input {
+            p,
+            list,
+            pair: &self.pair_buf,
+            walls: &self.walls,
+            wall_rt: &self.wall_rt,
+            near: &self.near_wall,
+            mats,
+            g: self.params.gravity,
+            gamma,
+            frac,
+            stride,
+            excess: &excess,
+        };
         let (force_out, csum_out, walls_out) = (
             Shared::new(&mut self.force),
             Shared::new(&mut self.contact_force_sum),
             Shared::new(&mut self.wall_buf),
         );
         let particle_blocks = exec.blocks(n, 1024);
-        let (offsets, rev_offsets, rev_pair) = (&list.offsets, &list.rev_offsets, &list.rev_pair);
-        assert!(offsets.len() == n + 1 && rev_offsets.len() == n + 1);
         exec.for_each_block(particle_blocks, &|blk| {
             let r = block_range(n, particle_blocks, blk, 1);
             // SAFETY: the blocks' particle ranges are disjoint.
@@ -754,69 +937,13 @@ impl World {
                     walls_out.part(r.start * stride..r.end * stride),
                 )
             };
-            // The block's particles near a wall (see `near_walls`), in increasing order.
-            let mut next = near.partition_point(|&q| (q as usize) < r.start);
-            for (o, i) in r.clone().enumerate() {
-                // SAFETY: the world's list is private and made only by `NeighbourList::build`,
-                // whose CSR offsets (n + 1 of each, asserted above) run non-decreasing from 0 to
-                // `pairs()` and whose reverse entries are pair indices, by construction; `pair`
-                // has `pairs()` records and i < n.
-                let (inc, out) = unsafe {
-                    let mut inc = [0.0; 4];
-                    let rev = at(rev_offsets, i) as usize..at(rev_offsets, i + 1) as usize;
-                    for &k in rev_pair.get_unchecked(rev) {
-                        add4(&mut inc, &at(pair, k as usize).v);
-                    }
-                    let mut out = [0.0; 4];
-                    let own = at(offsets, i) as usize..at(offsets, i + 1) as usize;
-                    for pf in pair.get_unchecked(own) {
-                        add4(&mut out, &pf.v);
-                    }
-                    (inc, out)
-                };
-                let mut f = DVec3::new(inc[0] - out[0], inc[1] - out[1], inc[2] - out[2]);
-                let mut sum = inc[3] + out[3];
-                if near.get(next) == Some(&(i as u32)) {
-                    next += 1;
-                    let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
-                    let mut worst = 0.0_f64;
-                    for (wi, w) in walls.iter().enumerate() {
-                        let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
-                        if delta <= 0.0 {
-                            on_walls[wi] = DVec3::ZERO;
-                            continue;
-                        }
-                        worst = worst.max(delta);
-                        // Contact normal from the particle (body 1) to the wall (body 2).
-                        let nrm = -w.normal;
-                        let e1 =
-                            mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                        let e = match w.material {
-                            None => e1,
-                            Some((m, _)) => {
-                                let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
-                                e1 * e2 / (e1 + e2)
-                            }
-                        };
-                        let (fe, _) = sphere_force(e, p.radius[i], delta);
-                        let delta_dot = p.velocity[i].dot(nrm);
-                        let fw = (fe + gamma * delta_dot).max(0.0);
-                        f += w.normal * fw;
-                        sum += fw;
-                        on_walls[wi] = -w.normal * fw;
-                    }
-                    if worst > frac * p.radius[i] {
-                        excess.store(true, std::sync::atomic::Ordering::Relaxed);
-                    }
-                }
-                force[o] = f + g * p.mass[i];
-                csum[o] = sum;
-            }
+            pass2_block(&input, r, force, csum, on_walls);
         });
         self.overlap_excess = excess.into_inner();
         // Wall reactions, summed in particle order (particles far from every wall add nothing).
         for wi in 0..nw {
-            self.wall_force[wi] = near
+            self.wall_force[wi] = self
+                .near_wall
                 .iter()
                 .map(|&i| self.wall_buf[i as usize * stride + wi])
                 .fold(DVec3::ZERO, |a, b| a + b);
@@ -1172,5 +1299,109 @@ impl Checkpoint {
             bincode::serde::decode_from_slice(payload, bincode::config::standard())
                 .map_err(|e| bad(&format!("checkpoint cannot be decoded: {e}")))?;
         Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::Sphere;
+    use crate::team::tests_use_portable;
+    use aniso_elastic::{Material, Quadrature};
+    use contact_table::{Grid, Interp, Law};
+
+    /// A compressed, jittered lattice of spheres with random orientations on a floor, periodic in
+    /// x and y, with gravity and damping: every kind of contact the hot loops handle.
+    fn scene(material: MaterialModel) -> World {
+        let (d, rho) = (0.01, 5680.0);
+        let mut seed = 0x853c_49e6_748f_ea9bu64;
+        let mut u = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut p = Particles::default();
+        let a = 0.995 * d;
+        for k in 0..8 {
+            for j in 0..7 {
+                for i in 0..7 {
+                    let x = DVec3::new(i as f64, j as f64, k as f64) * a
+                        + DVec3::new(0.5 * d, 0.5 * d, 0.499 * d)
+                        + DVec3::new(u(), u(), 0.0) * 1e-4;
+                    let mut s = Sphere::new(x, d * (1.0 + 0.02 * u()), rho);
+                    s.velocity = DVec3::new(u(), u(), u()) * 0.05;
+                    s.orientation = DQuat::from_xyzw(u(), u(), u(), u()).normalize();
+                    p.push(s);
+                }
+            }
+        }
+        let bx = SimBox {
+            lo: DVec3::ZERO,
+            hi: DVec3::new(7.0 * a, 7.0 * a, 1.0),
+            periodic_xy: true,
+        };
+        let params = Params {
+            dt: 2e-7,
+            gamma_n: 5.0,
+            skin: 2e-4,
+            ..Params::default()
+        };
+        World::new(p, vec![material], vec![Wall::floor(0.0)], bx, params).unwrap()
+    }
+
+    /// The hot loops compiled for AVX2 + FMA (where this CPU has them) and compiled portably give
+    /// the same bits: positions, velocities, forces, force sums and the wall reaction after steps
+    /// that rebuild the list, for a table and for an isotropic material.
+    #[test]
+    fn fast_and_portable_compilations_agree_to_the_bit() {
+        let zr = Material::builtin("zirconia").unwrap();
+        let grid = Grid::CubeMap {
+            cells: 8,
+            interp: Interp::Cubic,
+        };
+        let table =
+            ModulusTable::generate(&zr, Law::Truncated, grid, Quadrature::DEFAULT, &|_, _| {})
+                .unwrap();
+        for material in [
+            MaterialModel::Table(Arc::new(table)),
+            MaterialModel::Isotropic { e_star: 2.2e11 },
+        ] {
+            let run = |portable: bool| {
+                tests_use_portable(portable);
+                let mut w = scene(material.clone());
+                for _ in 0..300 {
+                    w.advance().unwrap();
+                }
+                tests_use_portable(false);
+                w
+            };
+            let (fast, portable) = (run(false), run(true));
+            assert!(fast.list_builds() > 1, "the list was rebuilt");
+            assert!(
+                fast.contact_pairs() > 100,
+                "{} contacts",
+                fast.contact_pairs()
+            );
+            let bits = |w: &World| {
+                let p = &w.particles;
+                let v3 = |v: &[DVec3]| -> Vec<[u64; 3]> {
+                    v.iter()
+                        .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
+                        .collect()
+                };
+                (
+                    v3(&p.position),
+                    v3(&p.velocity),
+                    v3(&w.force),
+                    w.contact_force_sum
+                        .iter()
+                        .map(|x| x.to_bits())
+                        .collect::<Vec<_>>(),
+                    v3(&w.wall_force),
+                )
+            };
+            assert!(bits(&fast) == bits(&portable));
+        }
     }
 }
