@@ -263,16 +263,28 @@ unsafe fn touching_avx2<const N: usize>(
     )
 }
 
+/// In [`NeighbourList::gather`]: the entry is one of the particle's own pairs (i, j), j > i.
+pub const GATHER_OWN: u32 = 1 << 31;
+/// In [`NeighbourList::gather`]: the particle's last entry.
+pub const GATHER_LAST: u32 = 1 << 30;
+/// In [`NeighbourList::gather`]: the bits of the pair id.
+pub const GATHER_INDEX: u32 = GATHER_LAST - 1;
+
 /// A Verlet list.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     /// CSR offsets into `partner` for each particle's j > i candidates.
     pub offsets: Vec<u32>,
     pub partner: Vec<u32>,
-    /// For each particle, the indices into `partner` (pair ids) of pairs (j, i) with j < i, by
-    /// increasing j.
-    pub rev_offsets: Vec<u32>,
-    pub rev_pair: Vec<u32>,
+    /// CSR offsets into `gather` for each particle.
+    pub gather_offsets: Vec<u32>,
+    /// Each particle's pairs in the order its force sums them (pass 2 of the world): first the
+    /// pairs (j, i) with j < i by increasing j, then its own pairs (i, j) by increasing j; as
+    /// pair ids (indices into `partner`) with [`GATHER_OWN`] set on its own pairs and
+    /// [`GATHER_LAST`] on its last entry. A particle with no pairs has one entry, the id
+    /// `pairs()` (a record that is always zero) with [`GATHER_LAST`], so every particle ends one
+    /// run of entries.
+    pub gather: Vec<u32>,
     /// The first particle of each pair (the owner i of `partner[k]`).
     pub owner: Vec<u32>,
     /// Positions at the last build.
@@ -435,12 +447,31 @@ impl NeighbourList {
                 owner[k as usize] = i as u32;
             }
         }
+        // Pass 2's gather list: the reverse pairs, then the own pairs, flagged.
+        assert!(
+            partner.len() < GATHER_INDEX as usize,
+            "{} candidate pairs: at most 2^30 − 1 are supported",
+            partner.len()
+        );
+        let mut gather = Vec::with_capacity(2 * partner.len() + n);
+        let mut gather_offsets = Vec::with_capacity(n + 1);
+        gather_offsets.push(0u32);
+        for i in 0..n {
+            let start = gather.len();
+            gather.extend_from_slice(&rev_pair[rev_count[i] as usize..rev_count[i + 1] as usize]);
+            gather.extend((offsets[i]..offsets[i + 1]).map(|k| k | GATHER_OWN));
+            if gather.len() == start {
+                gather.push(partner.len() as u32);
+            }
+            *gather.last_mut().expect("one entry at least") |= GATHER_LAST;
+            gather_offsets.push(gather.len() as u32);
+        }
         NeighbourList {
             offsets,
             owner,
             partner,
-            rev_offsets: rev_count,
-            rev_pair,
+            gather_offsets,
+            gather,
             built_at: position.to_vec(),
             skin,
             builds: 1,

@@ -18,7 +18,9 @@ use rayon::prelude::*;
 
 use crate::error::DemError;
 use crate::integrator;
-use crate::neighbours::{touching, MinimumImage, NeighbourList, SimBox, Touching};
+use crate::neighbours::{
+    touching, MinimumImage, NeighbourList, SimBox, Touching, GATHER_INDEX, GATHER_LAST, GATHER_OWN,
+};
 use crate::particles::Particles;
 use crate::team::{block_range, fast_cpu, Exec, Shared, Team};
 
@@ -128,6 +130,8 @@ pub struct World {
     pair_buf: Vec<PairForce>,
     cache_buf: Vec<ModulusCache>,
     wall_buf: Vec<DVec3>,
+    /// Pass 2's per-particle pair sums [f, Σ|f|] (N).
+    sum_buf: Vec<[f64; 4]>,
     /// The particles that may touch a wall before the next list build ([`near_walls`]), by
     /// increasing index, and the walls (point, normal) they were found for.
     near_wall: Vec<u32>,
@@ -168,14 +172,6 @@ impl PairForce {
     #[inline(always)]
     fn mag(&self) -> f64 {
         self.v[3]
-    }
-}
-
-/// a ← a + b, lane by lane (the same IEEE additions whatever the vector width).
-#[inline(always)]
-fn add4(a: &mut [f64; 4], b: &[f64; 4]) {
-    for c in 0..4 {
-        a[c] += b[c];
     }
 }
 
@@ -454,13 +450,14 @@ fn pass2_block(
     force: &mut [DVec3],
     csum: &mut [f64],
     on_walls: &mut [DVec3],
+    sums: &mut [[f64; 4]],
 ) {
     #[cfg(target_arch = "x86_64")]
     if fast_cpu() {
         // SAFETY: the features were detected just above.
-        return unsafe { pass2_block_avx2(c, r, force, csum, on_walls) };
+        return unsafe { pass2_block_avx2(c, r, force, csum, on_walls, sums) };
     }
-    pass2_block_body(c, r, force, csum, on_walls)
+    pass2_block_body(c, r, force, csum, on_walls, sums)
 }
 
 /// [`pass2_block`] compiled for AVX2 + FMA.
@@ -475,8 +472,9 @@ unsafe fn pass2_block_avx2(
     force: &mut [DVec3],
     csum: &mut [f64],
     on_walls: &mut [DVec3],
+    sums: &mut [[f64; 4]],
 ) {
-    pass2_block_body(c, r, force, csum, on_walls)
+    pass2_block_body(c, r, force, csum, on_walls, sums)
 }
 
 #[inline(always)]
@@ -486,6 +484,7 @@ fn pass2_block_body(
     force: &mut [DVec3],
     csum: &mut [f64],
     on_walls: &mut [DVec3],
+    sums: &mut [[f64; 4]],
 ) {
     let Pass2Input {
         p,
@@ -502,32 +501,22 @@ fn pass2_block_body(
         excess,
     } = *c;
     let n = p.len();
-    let (offsets, rev_offsets, rev_pair) = (&list.offsets, &list.rev_offsets, &list.rev_pair);
-    assert!(offsets.len() == n + 1 && rev_offsets.len() == n + 1 && r.end <= n);
-    assert!(force.len() == r.len() && csum.len() == r.len());
+    let (go, gather) = (&list.gather_offsets, &list.gather);
+    assert!(go.len() == n + 1 && r.end <= n && pair.len() == list.pairs() + 1);
+    assert!(force.len() == r.len() && csum.len() == r.len() && sums.len() == r.len());
     assert!(on_walls.len() == r.len() * stride);
+    let entries = &gather[go[r.start] as usize..go[r.end] as usize];
+    // SAFETY: the world's list is private and made only by `NeighbourList::build`, whose gather
+    // ids are pair ids or `pairs()` (the zero record; `pair` has `pairs() + 1`), and in which
+    // each particle's run of entries ends with exactly one flagged last; the block's entries are
+    // exactly its particles' runs, so there are r.len() of them, as `sums` has.
+    unsafe { gather_sums(pair, entries, sums) };
+    // Then walls and gravity, particle by particle.
     // The block's particles near a wall (see `near_walls`), in increasing order.
     let mut next = near.partition_point(|&q| (q as usize) < r.start);
     for (o, i) in r.clone().enumerate() {
-        // SAFETY: the world's list is private and made only by `NeighbourList::build`,
-        // whose CSR offsets (n + 1 of each, asserted above) run non-decreasing from 0 to
-        // `pairs()` and whose reverse entries are pair indices, by construction; `pair`
-        // has `pairs()` records and i < n.
-        let (inc, out) = unsafe {
-            let mut inc = [0.0; 4];
-            let rev = at(rev_offsets, i) as usize..at(rev_offsets, i + 1) as usize;
-            for &k in rev_pair.get_unchecked(rev) {
-                add4(&mut inc, &at(pair, k as usize).v);
-            }
-            let mut out = [0.0; 4];
-            let own = at(offsets, i) as usize..at(offsets, i + 1) as usize;
-            for pf in pair.get_unchecked(own) {
-                add4(&mut out, &pf.v);
-            }
-            (inc, out)
-        };
-        let mut f = DVec3::new(inc[0] - out[0], inc[1] - out[1], inc[2] - out[2]);
-        let mut sum = inc[3] + out[3];
+        let [fx, fy, fz, mut sum] = sums[o];
+        let mut f = DVec3::new(fx, fy, fz);
         if near.get(next) == Some(&(i as u32)) {
             next += 1;
             let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
@@ -562,6 +551,72 @@ fn pass2_block_body(
         }
         force[o] = f + g * p.mass[i];
         csum[o] = sum;
+    }
+}
+
+/// Σ over each particle's gather entries of [f, |f|] of its pair records, an own pair's force
+/// with its sign flipped (exactly a subtraction), into `sums` (one per run of entries). One flat
+/// loop over the entries, which no particle's number of pairs can send down another branch (a
+/// loop per particle mispredicted its exit twice per particle): the running sum is written to the
+/// current particle at every entry, so its last write is its total, and restarts from zero after
+/// an entry flagged last. The AVX2 form (where the CPU has it) does the same additions.
+///
+/// # Safety
+/// Every entry's id is below `pair.len()`, and `entries` holds exactly `sums.len()` entries
+/// flagged [`GATHER_LAST`], the last of them last.
+#[inline(always)]
+unsafe fn gather_sums(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]) {
+    #[cfg(target_arch = "x86_64")]
+    if fast_cpu() {
+        return gather_sums_avx2(pair, entries, sums);
+    }
+    let mut acc = [0.0f64; 4];
+    let mut o = 0usize;
+    for &w in entries {
+        let rec = at(pair, (w & GATHER_INDEX) as usize).v;
+        let own = w & GATHER_OWN != 0;
+        for c in 0..3 {
+            acc[c] += if own { -rec[c] } else { rec[c] };
+        }
+        acc[3] += rec[3];
+        debug_assert!(o < sums.len());
+        *sums.get_unchecked_mut(o) = acc;
+        if w & GATHER_LAST != 0 {
+            o += 1;
+            acc = [0.0; 4];
+        }
+    }
+}
+
+/// [`gather_sums`] with the running sum in one AVX2 register: the sign flip is an xor of the
+/// sign bits of the force lanes, the restart an and with a mask, the particle's position an
+/// integer add, none of them a branch.
+///
+/// # Safety
+/// As [`gather_sums`]; the CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn gather_sums_avx2(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]) {
+    use std::arch::x86_64::*;
+    let force_lanes = _mm256_setr_epi64x(-1, -1, -1, 0);
+    let mut acc = _mm256_setzero_pd();
+    let mut o = 0usize;
+    let out = sums.as_mut_ptr() as *mut f64;
+    for &w in entries {
+        let rec = _mm256_load_pd(pair.as_ptr().add((w & GATHER_INDEX) as usize) as *const f64);
+        // Bit 31 (own) moved to bit 63, in the three force lanes.
+        let flip = _mm256_and_si256(
+            _mm256_set1_epi64x((((w & GATHER_OWN) as u64) << 32) as i64),
+            force_lanes,
+        );
+        acc = _mm256_add_pd(acc, _mm256_xor_pd(rec, _mm256_castsi256_pd(flip)));
+        debug_assert!(o < sums.len());
+        _mm256_storeu_pd(out.add(4 * o), acc);
+        let last = ((w & GATHER_LAST) >> 30) as usize;
+        o += last;
+        // All ones to keep the sum, zero to restart it.
+        let keep = _mm256_set1_epi64x(last as i64 - 1);
+        acc = _mm256_and_pd(acc, _mm256_castsi256_pd(keep));
     }
 }
 
@@ -665,6 +720,7 @@ impl World {
             pair_buf: vec![],
             cache_buf: vec![],
             wall_buf: vec![],
+            sum_buf: vec![],
             near_wall: vec![],
             near_wall_of: vec![],
             overlap_excess: false,
@@ -789,7 +845,10 @@ impl World {
         let refresh2 = self.params.modulus_refresh_angle.powi(2);
         // After a list (re)build the record buffer is resized here; the modulus cache was cleared
         // where the list was rebuilt (pair indices then name other pairs).
-        self.pair_buf.resize(list.pairs(), PairForce::default());
+        // One record per pair, then the zero record that pass 2 reads for a particle without
+        // pairs (a stale one would survive a list that shrank).
+        self.pair_buf.resize(list.pairs() + 1, PairForce::default());
+        self.pair_buf[list.pairs()] = PairForce::default();
         // One slot per wall and particle (one unused slot when there are no walls), sized above.
         let stride = nw.max(1);
         let frac = self.params.max_overlap_fraction;
@@ -921,23 +980,26 @@ impl World {
             stride,
             excess: &excess,
         };
-        let (force_out, csum_out, walls_out) = (
+        self.sum_buf.resize(n, [0.0; 4]);
+        let (force_out, csum_out, walls_out, sums_out) = (
             Shared::new(&mut self.force),
             Shared::new(&mut self.contact_force_sum),
             Shared::new(&mut self.wall_buf),
+            Shared::new(&mut self.sum_buf),
         );
         let particle_blocks = exec.blocks(n, 1024);
         exec.for_each_block(particle_blocks, &|blk| {
             let r = block_range(n, particle_blocks, blk, 1);
             // SAFETY: the blocks' particle ranges are disjoint.
-            let (force, csum, on_walls) = unsafe {
+            let (force, csum, on_walls, sums) = unsafe {
                 (
                     force_out.part(r.clone()),
                     csum_out.part(r.clone()),
                     walls_out.part(r.start * stride..r.end * stride),
+                    sums_out.part(r.clone()),
                 )
             };
-            pass2_block(&input, r, force, csum, on_walls);
+            pass2_block(&input, r, force, csum, on_walls, sums);
         });
         self.overlap_excess = excess.into_inner();
         // Wall reactions, summed in particle order (particles far from every wall add nothing).

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use aniso_elastic::{Material, Quadrature};
 use contact_table::{Law, ModulusTable, DEFAULT_GRID};
-use dem_core::neighbours::NeighbourList;
+use dem_core::neighbours::{NeighbourList, GATHER_INDEX, GATHER_LAST, GATHER_OWN};
 use dem_core::{
     Checkpoint, DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World,
 };
@@ -508,6 +508,11 @@ fn brute_force(p: &Particles, bx: &SimBox, skin: f64) -> Vec<(u32, u32)> {
     v
 }
 
+/// How many own entries precede entry e of a gather run.
+fn own_before(ids: &[(bool, usize)], e: usize) -> usize {
+    ids[..e].iter().filter(|x| x.0).count()
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(40))]
 
@@ -523,15 +528,37 @@ proptest! {
             }
         }
         prop_assert_eq!(got, brute_force(&p, &bx, skin));
-        // The reverse list holds every pair once, at its second particle.
-        let mut rev = 0;
+        // The gather list holds every pair twice, first at its second particle (in increasing
+        // order of the first), then flagged as own at its first particle; each particle's run
+        // ends with one entry flagged last, which for a particle without pairs names the zero
+        // record `pairs()`.
+        let (mut rev, mut own) = (0, 0);
         for i in 0..p.len() {
-            for &k in &list.rev_pair[list.rev_offsets[i] as usize..list.rev_offsets[i + 1] as usize] {
-                prop_assert_eq!(list.partner[k as usize] as usize, i);
-                rev += 1;
+            let run = &list.gather[list.gather_offsets[i] as usize..list.gather_offsets[i + 1] as usize];
+            prop_assert!(!run.is_empty());
+            prop_assert!(run.iter().enumerate().all(|(e, &w)| (w & GATHER_LAST != 0) == (e + 1 == run.len())));
+            let ids: Vec<(bool, usize)> = run.iter().map(|&w| (w & GATHER_OWN != 0, (w & GATHER_INDEX) as usize)).collect();
+            if ids == [(false, list.pairs())] {
+                prop_assert!(list.offsets[i] == list.offsets[i + 1]);
+                continue;
+            }
+            let mut prev_owner = None;
+            for (e, &(is_own, k)) in ids.iter().enumerate() {
+                if is_own {
+                    prop_assert_eq!(k, list.offsets[i] as usize + own_before(&ids, e));
+                    own += 1;
+                } else {
+                    prop_assert!(ids[..e].iter().all(|x| !x.0), "reverse pairs come first");
+                    prop_assert_eq!(list.partner[k] as usize, i);
+                    let owner = list.owner[k];
+                    prop_assert!(prev_owner.is_none_or(|o| o < owner));
+                    prev_owner = Some(owner);
+                    rev += 1;
+                }
             }
         }
         prop_assert_eq!(rev, list.pairs());
+        prop_assert_eq!(own, list.pairs());
     }
 }
 
