@@ -19,4 +19,4 @@ pub mod table;
 
 pub use error::TableError;
 pub use grid::{Grid, Interp};
-pub use table::{Law, ModulusTable, TableData, DEFAULT_GRID};
+pub use table::{Law, ModulusTable, TableData, DEFAULT_GRID, GRADIENT_STEP};

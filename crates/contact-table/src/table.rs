@@ -64,6 +64,9 @@ pub struct TableData {
     pub values: Vec<f64>,
 }
 
+/// The finite-difference step of [`ModulusTable::lookup_with_gradient`] (rad).
+pub const GRADIENT_STEP: f64 = 1e-3;
+
 /// A validated modulus table, ready for lookups: the [`TableData`] and, for the cubic cube map,
 /// its per-cell polynomial form ([`CubicCells`]), built once here so that the two can never
 /// disagree (the fields are private; a table is only made by [`ModulusTable::generate`] or
@@ -153,6 +156,25 @@ impl ModulusTable {
             Some(c) => c.eval(n),
             None => self.data.grid.interpolate(&self.data.values, n),
         }
+    }
+
+    /// [`ModulusTable::lookup`] at the unit direction `n` and the gradient of the interpolant on
+    /// the sphere there (Pa per radian; tangent to the sphere, as Ẽ* depends on direction only):
+    /// central differences along two orthonormal tangents with a step of
+    /// [`GRADIENT_STEP`] rad. The truncation error is O(step²) (about 1e-6 of the third
+    /// derivative); a difference across a cell edge also sees the cells' single-precision
+    /// coefficients differ by up to 2e-7 relative, i.e. up to 2e-4 relative per radian in the
+    /// gradient. It serves the DEM's first-order modulus reuse, which multiplies it by angles of
+    /// 1e-4 rad or less.
+    pub fn lookup_with_gradient(&self, n: DVec3) -> (f64, DVec3) {
+        let (a, b) = n.any_orthonormal_pair();
+        let h = GRADIENT_STEP;
+        let at = |d: DVec3| self.lookup((n + h * d).normalize());
+        let back = |d: DVec3| self.lookup((n - h * d).normalize());
+        // n ± h d normalised lies at angle atan(h) from n.
+        let step = 2.0 * h.atan();
+        let g = a * ((at(a) - back(a)) / step) + b * ((at(b) - back(b)) / step);
+        (self.lookup(n), g)
     }
 
     /// [`ModulusTable::lookup`] for many directions at once (`out[k]` at `n[k]`; equal lengths),

@@ -340,3 +340,34 @@ fn batched_lookup_equals_single_lookups() {
     t.lookup_many(&[DVec3::Z, nan], &mut out);
     assert!(out[0].is_finite() && out[1].is_nan(), "{out:?}");
 }
+
+/// The table's gradient on the sphere (`lookup_with_gradient`) is tangent to it and matches the
+/// gradient of the direct law, taken by central differences of `truncated_modulus` at a step of
+/// 1e-3 rad (an independent computation: no table involved), to 1e-3 of Ẽ* per radian; the
+/// gradients themselves are of order Ẽ* per radian for zirconia.
+#[test]
+fn table_gradient_matches_the_direct_law() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let body = Body::new(&zr.stiffness);
+    let t = table("zirconia", Law::Truncated, DEFAULT_GRID);
+    let direct = |n: DVec3| body.truncated_modulus(n, Quadrature::DEFAULT).unwrap();
+    let mut largest = 0.0_f64;
+    for n in directions(60) {
+        let (e, g) = t.lookup_with_gradient(n);
+        assert_eq!(e, t.lookup(n));
+        assert!(g.dot(n).abs() < 1e-9 * e, "{n}: not tangent");
+        let (a, b) = n.any_orthonormal_pair();
+        let h = 1e-3_f64;
+        let d = |u: DVec3| {
+            (direct((n + h * u).normalize()) - direct((n - h * u).normalize())) / (2.0 * h.atan())
+        };
+        let reference = a * d(a) + b * d(b);
+        let err = (g - reference).length() / e;
+        assert!(
+            err < 1e-3,
+            "{n}: gradient {g} vs direct {reference} ({err:e})"
+        );
+        largest = largest.max(reference.length() / e);
+    }
+    assert!(largest > 0.1, "the modulus varies ({largest})");
+}

@@ -42,6 +42,14 @@ impl MaterialModel {
         }
     }
 
+    /// The modulus along n and its gradient on the sphere in the global frame (Pa, Pa/rad).
+    fn modulus_and_gradient(&self, crystal_from_global: &DMat3, n: DVec3) -> (f64, DVec3) {
+        match self {
+            MaterialModel::Isotropic { e_star } => (*e_star, DVec3::ZERO),
+            MaterialModel::Table(t) => table_modulus_and_gradient(t, crystal_from_global, n),
+        }
+    }
+
     #[inline(always)]
     fn modulus(&self, crystal_from_global: &DMat3, n: DVec3) -> f64 {
         match self {
@@ -49,6 +57,17 @@ impl MaterialModel {
             MaterialModel::Table(t) => t.lookup(*crystal_from_global * n),
         }
     }
+}
+
+/// A body's modulus along the global normal n from its table, and its gradient on the sphere in
+/// the global frame: e(n) = T(R n), so ∇e = Rᵀ ∇T (Pa, Pa/rad).
+fn table_modulus_and_gradient(
+    t: &ModulusTable,
+    crystal_from_global: &DMat3,
+    n: DVec3,
+) -> (f64, DVec3) {
+    let (e, g) = t.lookup_with_gradient(*crystal_from_global * n);
+    (e, crystal_from_global.transpose() * g)
 }
 
 /// A plane wall {x : (x − point)·normal ≥ 0 is inside}, rigid or of a material and orientation.
@@ -87,11 +106,13 @@ pub struct Params {
     pub allow_unstable_dt: bool,
     /// Largest overlap accepted, as a fraction of the smaller radius, before the run stops.
     pub max_overlap_fraction: f64,
-    /// Reuse a pair's composite modulus while its normal has moved less than this (rad) since the
-    /// modulus was looked up; 0 looks up every step. The modulus error this admits is at most the
-    /// angle times the table's largest relative gradient (`ModulusTable::max_log_gradient`, about
-    /// 1 per radian for zirconia). A cached value depends on the run's history, so restarts are
-    /// bit-identical only with 0.
+    /// Reuse a pair's composite modulus to first order while its normal has moved less than this
+    /// (rad, at most 0.1) since the modulus and its gradient on the sphere were looked up
+    /// (`ModulusTable::lookup_with_gradient`): Ẽ*(n) ≈ Ẽ*(n₀) + ∇Ẽ*(n₀)·(n − n₀). 0 looks up
+    /// every step. The error this admits is at most ½ θ² max|∇²Ẽ*| plus θ times the gradient's
+    /// own error: for zirconia and θ = 1e-4 rad below 1e-8 relative, fifty times below the
+    /// default table's interpolation error (docs/dem.md). A reused value depends on the run's
+    /// history, so restarts are bit-identical only with 0.
     pub modulus_refresh_angle: f64,
 }
 
@@ -185,8 +206,7 @@ struct Batch {
     overlap: [f64; PAIR_CHUNK],
     /// Composite modulus of contact q (Pa).
     composite: [f64; PAIR_CHUNK],
-    /// The contacts to look up: body 1 of the r-th at r, body 2 at nl + r.
-    need: [u8; PAIR_CHUNK],
+    /// The crystal-frame normals of contact q: body 1 at q, body 2 at m + q.
     dir: [DVec3; 2 * PAIR_CHUNK],
     modulus: [f64; 2 * PAIR_CHUNK],
 }
@@ -198,7 +218,6 @@ impl Default for Batch {
             normal: [[0.0; 3]; PAIR_CHUNK],
             overlap: [0.0; PAIR_CHUNK],
             composite: [0.0; PAIR_CHUNK],
-            need: [0; PAIR_CHUNK],
             dir: [DVec3::ZERO; 2 * PAIR_CHUNK],
             modulus: [0.0; 2 * PAIR_CHUNK],
         }
@@ -374,37 +393,20 @@ fn chunk_with<const MODE: u8>(
         }
         (CACHED, Some(t)) => {
             let cc = cache.expect("a cache in the cached case");
-            // Reuse a pair's modulus while its normal has turned less than the refresh angle;
-            // look the others up, body 1 of the r-th at r and body 2 at nl + r.
-            let mut nl = 0;
+            // Reuse a pair's modulus to first order while its normal has turned less than the
+            // refresh angle; look the others up with their gradients (rare, so one at a time).
             for q in 0..m {
                 let l = f.slot[q] as usize;
                 let nrm = DVec3::from_array(b.normal[q]);
-                if (nrm - cc[l].n).length_squared() < c.refresh2 {
-                    b.composite[q] = cc[l].e;
-                } else {
-                    b.need[nl] = q as u8;
-                    nl += 1;
-                }
-            }
-            for r in 0..nl {
-                let q = b.need[r] as usize;
-                let l = f.slot[q] as usize;
-                let (i, j) = (owners[l] as usize, partners[l] as usize);
-                let nrm = DVec3::from_array(b.normal[q]);
-                b.dir[r] = rot[i] * nrm;
-                b.dir[nl + r] = rot[j] * nrm;
-            }
-            t.lookup_many(&b.dir[..2 * nl], &mut b.modulus[..2 * nl]);
-            for r in 0..nl {
-                let q = b.need[r] as usize;
-                let (e1, e2) = (b.modulus[r], b.modulus[nl + r]);
-                let e = e1 * e2 / (e1 + e2);
-                b.composite[q] = e;
-                cc[f.slot[q] as usize] = ModulusCache {
-                    n: DVec3::from_array(b.normal[q]),
-                    e,
-                };
+                b.composite[q] = cc[l].reuse(nrm, c.refresh2).unwrap_or_else(|| {
+                    let (i, j) = (owners[l] as usize, partners[l] as usize);
+                    cc[l] = ModulusCache::fresh(
+                        nrm,
+                        table_modulus_and_gradient(t, &rot[i], nrm),
+                        table_modulus_and_gradient(t, &rot[j], nrm),
+                    );
+                    cc[l].e
+                });
             }
         }
         // Two bodies of modulus Ẽ* each (computed as the per-pair path does).
@@ -620,11 +622,35 @@ unsafe fn gather_sums_avx2(pair: &[PairForce], entries: &[u32], sums: &mut [[f64
     }
 }
 
-/// A pair's cached composite modulus and the normal it was looked up at (zero: none yet).
+/// A pair's cached composite modulus, its gradient on the sphere and the normal it was looked up
+/// at (zero: none yet).
 #[derive(Clone, Copy, Default)]
 struct ModulusCache {
     n: DVec3,
     e: f64,
+    /// ∂Ẽ*/∂n in the global frame (Pa per radian), tangent at `n`.
+    g: DVec3,
+}
+
+impl ModulusCache {
+    /// Eq 40 for two bodies and its gradient: Ẽ* = e₁e₂/(e₁ + e₂), so
+    /// ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)², each body's ∇e in the global frame.
+    fn fresh(n: DVec3, (e1, g1): (f64, DVec3), (e2, g2): (f64, DVec3)) -> Self {
+        let s = e1 + e2;
+        Self {
+            n,
+            e: e1 * e2 / s,
+            g: (g1 * (e2 * e2) + g2 * (e1 * e1)) / (s * s),
+        }
+    }
+
+    /// The first-order value at normal `n`, or None once `n` has turned by the refresh angle
+    /// (`refresh2` its square).
+    #[inline(always)]
+    fn reuse(&self, n: DVec3, refresh2: f64) -> Option<f64> {
+        let d = n - self.n;
+        (d.length_squared() < refresh2).then(|| self.e + self.g.dot(d))
+    }
 }
 
 impl World {
@@ -684,6 +710,12 @@ impl World {
             return Err(DemError::Config(format!(
                 "time step {} s must be positive",
                 params.dt
+            )));
+        }
+        let angle = params.modulus_refresh_angle;
+        if !(angle.is_finite() && (0.0..=0.1).contains(&angle)) {
+            return Err(DemError::Config(format!(
+                "modulus refresh angle {angle} rad must be in [0, 0.1]"
             )));
         }
         if !(params.skin.is_finite() && params.skin > 0.0) {
@@ -892,14 +924,16 @@ impl World {
             };
             let e = match cache {
                 None => lookup(),
-                Some(c) if (nrm - c.n).length_squared() < refresh2 => c.e,
-                Some(c) => {
-                    *c = ModulusCache {
-                        n: nrm,
-                        e: lookup(),
-                    };
+                Some(c) => c.reuse(nrm, refresh2).unwrap_or_else(|| {
+                    let m1 = &mats[p.material[i] as usize];
+                    let m2 = &mats[p.material[j] as usize];
+                    *c = ModulusCache::fresh(
+                        nrm,
+                        m1.modulus_and_gradient(&p.crystal_from_global[i], nrm),
+                        m2.modulus_and_gradient(&p.crystal_from_global[j], nrm),
+                    );
                     c.e
-                }
+                }),
             };
             finish(k, nrm, delta, e)
         };

@@ -562,14 +562,28 @@ proptest! {
     }
 }
 
-/// The per-pair modulus cache changes forces by no more than its stated bound (angle × the
-/// table's largest relative gradient) and is exact with a zero angle.
+/// The per-pair first-order modulus reuse changes forces by no more than its stated bound,
+/// ½ θ² max|∇² ln Ẽ*| plus θ times the gradient's error (2e-4 per radian,
+/// `ModulusTable::lookup_with_gradient`), far less than a zeroth-order reuse would (θ × max
+/// |∇ ln Ẽ*|), and the chunked and per-pair paths decide and store alike. The curvature is
+/// measured here by second differences of the table (step 0.01 rad) over 2000 directions.
 #[test]
 fn modulus_cache_stays_within_its_bound() {
     let zr = Material::builtin("zirconia").unwrap();
     let table = truncated_table(&zr);
     let g = table.max_log_gradient();
     assert!(g > 0.1 && g < 10.0, "gradient {g}");
+    let h = 0.01_f64;
+    let mut curvature = 0.0_f64;
+    for n in aniso_elastic::modulus::fibonacci_sphere(2000, 0.29) {
+        let (a, b) = n.any_orthonormal_pair();
+        for u in [a, b, (a + b).normalize()] {
+            let e = |s: f64| table.lookup((n + s * u).normalize());
+            let second = (e(h) - 2.0 * e(0.0) + e(-h)) / (h * h);
+            curvature = curvature.max((second / e(0.0)).abs());
+        }
+    }
+    assert!(curvature > 0.1 && curvature < 100.0, "curvature {curvature}");
     // `split`: the particles alternate between two material ids holding the same table, which
     // takes the one-pair-at-a-time path instead of the chunked one.
     let run_on = |angle: f64, split: bool| {
@@ -609,7 +623,7 @@ fn modulus_cache_stays_within_its_bound() {
     };
     let run = |angle: f64| run_on(angle, false);
     let exact = run(0.0);
-    let angle = 1e-5;
+    let angle = 1e-3;
     let cached = run(angle);
     // The chunked cache decides and stores exactly as the per-pair one.
     let per_pair = run_on(angle, true);
@@ -628,9 +642,14 @@ fn modulus_cache_stays_within_its_bound() {
         .fold(0.0, f64::max);
     assert!(worst > 0.0, "the cache was used");
     // Force errors also feed back through the dynamics over 100 steps: allow a factor 10.
+    let bound = 0.5 * angle * angle * curvature + angle * 2e-4;
     assert!(
-        worst < 10.0 * angle * g,
-        "force difference {worst:e} vs bound {:e}",
+        worst < 10.0 * bound,
+        "force difference {worst:e} vs bound {bound:e}"
+    );
+    assert!(
+        bound < 0.01 * angle * g,
+        "first order {bound:e} vs zeroth order {:e}",
         angle * g
     );
 }
