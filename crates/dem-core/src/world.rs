@@ -400,12 +400,13 @@ fn chunk_with<const MODE: u8>(
                 let nrm = DVec3::from_array(b.normal[q]);
                 b.composite[q] = cc[l].reuse(nrm, c.refresh2).unwrap_or_else(|| {
                     let (i, j) = (owners[l] as usize, partners[l] as usize);
-                    cc[l] = ModulusCache::fresh(
-                        nrm,
-                        table_modulus_and_gradient(t, &rot[i], nrm),
-                        table_modulus_and_gradient(t, &rot[j], nrm),
-                    );
-                    cc[l].e
+                    cc[l] = ModulusCache::fresh(nrm, |at| {
+                        (
+                            table_modulus_and_gradient(t, &rot[i], at),
+                            table_modulus_and_gradient(t, &rot[j], at),
+                        )
+                    });
+                    cc[l].value(nrm)
                 });
             }
         }
@@ -623,34 +624,53 @@ unsafe fn gather_sums_avx2(pair: &[PairForce], entries: &[u32], sums: &mut [[f64
 }
 
 /// A pair's cached composite modulus, its gradient on the sphere and the normal it was looked up
-/// at (zero: none yet).
+/// at, in 32 bytes: the normal and the gradient in single precision. The normal is rounded
+/// before the lookups, so the expansion is about the stored point itself and the rounding adds
+/// no error; the gradient's rounding (6e-8 of it) times an angle of 1e-4 rad is negligible.
 #[derive(Clone, Copy, Default)]
+#[repr(C, align(32))]
 struct ModulusCache {
-    n: DVec3,
-    e: f64,
+    /// The normal of the lookups (zero: none yet).
+    n: [f32; 3],
     /// ∂Ẽ*/∂n in the global frame (Pa per radian), tangent at `n`.
-    g: DVec3,
+    g: [f32; 3],
+    e: f64,
 }
 
 impl ModulusCache {
-    /// Eq 40 for two bodies and its gradient: Ẽ* = e₁e₂/(e₁ + e₂), so
-    /// ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)², each body's ∇e in the global frame.
-    fn fresh(n: DVec3, (e1, g1): (f64, DVec3), (e2, g2): (f64, DVec3)) -> Self {
+    /// The entry for normal `n`: `lookups(at)` gives both bodies' moduli and global-frame
+    /// gradients at `at`, the unit vector along n rounded to single precision. Eq 40 for two
+    /// bodies and its gradient: Ẽ* = e₁e₂/(e₁ + e₂), ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)².
+    fn fresh(n: DVec3, lookups: impl FnOnce(DVec3) -> ((f64, DVec3), (f64, DVec3))) -> Self {
+        let n32 = [n.x as f32, n.y as f32, n.z as f32];
+        let ((e1, g1), (e2, g2)) = lookups(widen(n32).normalize());
         let s = e1 + e2;
+        let g = (g1 * (e2 * e2) + g2 * (e1 * e1)) / (s * s);
         Self {
-            n,
+            n: n32,
+            g: [g.x as f32, g.y as f32, g.z as f32],
             e: e1 * e2 / s,
-            g: (g1 * (e2 * e2) + g2 * (e1 * e1)) / (s * s),
         }
     }
 
     /// The first-order value at normal `n`, or None once `n` has turned by the refresh angle
-    /// (`refresh2` its square).
+    /// (`refresh2` its square) from the entry's.
     #[inline(always)]
     fn reuse(&self, n: DVec3, refresh2: f64) -> Option<f64> {
-        let d = n - self.n;
-        (d.length_squared() < refresh2).then(|| self.e + self.g.dot(d))
+        let d = n - widen(self.n);
+        (d.length_squared() < refresh2).then(|| self.e + widen(self.g).dot(d))
     }
+
+    /// The first-order value at normal `n`.
+    #[inline(always)]
+    fn value(&self, n: DVec3) -> f64 {
+        self.e + widen(self.g).dot(n - widen(self.n))
+    }
+}
+
+#[inline(always)]
+fn widen(v: [f32; 3]) -> DVec3 {
+    DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
 }
 
 impl World {
@@ -927,12 +947,13 @@ impl World {
                 Some(c) => c.reuse(nrm, refresh2).unwrap_or_else(|| {
                     let m1 = &mats[p.material[i] as usize];
                     let m2 = &mats[p.material[j] as usize];
-                    *c = ModulusCache::fresh(
-                        nrm,
-                        m1.modulus_and_gradient(&p.crystal_from_global[i], nrm),
-                        m2.modulus_and_gradient(&p.crystal_from_global[j], nrm),
-                    );
-                    c.e
+                    *c = ModulusCache::fresh(nrm, |at| {
+                        (
+                            m1.modulus_and_gradient(&p.crystal_from_global[i], at),
+                            m2.modulus_and_gradient(&p.crystal_from_global[j], at),
+                        )
+                    });
+                    c.value(nrm)
                 }),
             };
             finish(k, nrm, delta, e)

@@ -583,7 +583,10 @@ fn modulus_cache_stays_within_its_bound() {
             curvature = curvature.max((second / e(0.0)).abs());
         }
     }
-    assert!(curvature > 0.1 && curvature < 100.0, "curvature {curvature}");
+    assert!(
+        curvature > 0.1 && curvature < 100.0,
+        "curvature {curvature}"
+    );
     // `split`: the particles alternate between two material ids holding the same table, which
     // takes the one-pair-at-a-time path instead of the chunked one.
     let run_on = |angle: f64, split: bool| {
