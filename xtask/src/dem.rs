@@ -8,7 +8,7 @@ use std::time::Instant;
 use aniso_elastic::symmetry::Symmetry;
 use aniso_elastic::{Material, Quadrature};
 use anyhow::{bail, Context, Result};
-use contact_table::{format as table_format, Law, ModulusTable, DEFAULT_GRID};
+use contact_table::{format as table_format, Law, ModulusTable};
 use dem_core::{MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
 use glam::{DQuat, DVec3};
 use serde_json::json;
@@ -32,7 +32,7 @@ pub fn material_model(m: &Material) -> Result<MaterialModel> {
         _ => ModulusTable::generate(
             m,
             Law::Truncated,
-            DEFAULT_GRID,
+            Law::Truncated.default_grid(),
             Quadrature::DEFAULT,
             &|_, _| {},
         )?,

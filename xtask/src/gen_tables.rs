@@ -1,20 +1,22 @@
 //! `cargo xtask gen-tables [--out DIR] [--cells N] [--law truncated|adhoc|both] [MATERIAL.toml …]`:
 //! writes `<material>-<law>.bin` for the built-in materials (and any material files given) into
-//! `tables/` by default, at the default grid (cube map, cubic, 64 cells per face side).
+//! `tables/` by default, at each law's default grid (`Law::default_grid`: cube map, cubic, 48 cells
+//! per face side for the truncated law and 64 for the ad hoc law).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use aniso_elastic::{Material, Quadrature};
 use anyhow::{bail, Context, Result};
-use contact_table::{format, Grid, Interp, Law, ModulusTable, DEFAULT_GRID};
+use contact_table::{format, Grid, Interp, Law, ModulusTable};
 
 #[derive(clap::Args)]
 pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "tables")]
     out: PathBuf,
-    /// Cells per cube-map face side (the default grid has 64).
+    /// Cells per cube-map face side, for both laws (default: the law's default grid, 48 cells for
+    /// the truncated law and 64 for the ad hoc law).
     #[arg(long)]
     cells: Option<usize>,
     /// truncated, adhoc or both.
@@ -29,14 +31,17 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<std::process::ExitCode> {
-    let grid = match args.cells {
-        None => DEFAULT_GRID,
+    // The law's default grid unless --cells is given.
+    let grid_of = |law: Law| match args.cells {
+        None => law.default_grid(),
         Some(cells) => Grid::CubeMap {
             cells,
             interp: Interp::Cubic,
         },
     };
-    grid.validate().map_err(anyhow::Error::msg)?;
+    grid_of(Law::Truncated)
+        .validate()
+        .map_err(anyhow::Error::msg)?;
     let laws = match args.law.as_str() {
         "truncated" => vec![Law::Truncated],
         "adhoc" => vec![Law::AdHoc],
@@ -57,6 +62,7 @@ pub fn run(args: Args) -> Result<std::process::ExitCode> {
     for m in &materials {
         for &law in &laws {
             let start = Instant::now();
+            let grid = grid_of(law);
             let bar = indicatif::ProgressBar::new(grid.len() as u64);
             bar.set_style(
                 indicatif::ProgressStyle::with_template(

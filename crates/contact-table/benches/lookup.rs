@@ -4,7 +4,7 @@
 //! Run: `cargo bench -p contact-table`.
 use aniso_elastic::{Material, Quadrature};
 use contact_table::law::{composite_modulus, sphere_force, EccentricityTable};
-use contact_table::{Grid, Interp, Law, ModulusTable, DEFAULT_GRID};
+use contact_table::{Grid, Interp, Law, ModulusTable};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use glam::{DMat3, DQuat, DVec3};
 use std::hint::black_box;
@@ -66,7 +66,7 @@ fn bench(c: &mut Criterion) {
     let default = ModulusTable::generate(
         &zr,
         Law::Truncated,
-        DEFAULT_GRID,
+        Law::Truncated.default_grid(),
         Quadrature::DEFAULT,
         &|_, _| {},
     )
@@ -74,7 +74,7 @@ fn bench(c: &mut Criterion) {
     // The DEM's path: both crystal-frame normals into buffers, batched lookups, eq 40, eq 41.
     let (mut n1, mut n2) = (vec![DVec3::ZERO; CONTACTS], vec![DVec3::ZERO; CONTACTS]);
     let (mut e1, mut e2) = (vec![0.0; CONTACTS], vec![0.0; CONTACTS]);
-    g.bench_function("anisotropic_cube_cubic_64_default_batched", |b| {
+    g.bench_function("anisotropic_cube_cubic_48_default_batched", |b| {
         b.iter(|| {
             for (k, c) in black_box(&cs).iter().enumerate() {
                 n1[k] = rt[c.i] * c.n;
@@ -90,7 +90,7 @@ fn bench(c: &mut Criterion) {
             sum
         })
     });
-    g.bench_function("anisotropic_cube_cubic_64_default", |b| {
+    g.bench_function("anisotropic_cube_cubic_48_default", |b| {
         b.iter(|| {
             let mut sum = 0.0;
             for k in black_box(&cs) {
@@ -101,7 +101,7 @@ fn bench(c: &mut Criterion) {
         })
     });
     // The same interpolant from the node values (the form before per-cell polynomials).
-    g.bench_function("anisotropic_cube_cubic_64_node_form", |b| {
+    g.bench_function("anisotropic_cube_cubic_48_node_form", |b| {
         let (grid, values) = (default.grid(), &default.data().values);
         b.iter(|| {
             let mut sum = 0.0;
@@ -156,7 +156,7 @@ fn bench(c: &mut Criterion) {
                 ModulusTable::generate(
                     &m,
                     Law::Truncated,
-                    DEFAULT_GRID,
+                    Law::Truncated.default_grid(),
                     Quadrature::DEFAULT,
                     &|_, _| {},
                 )

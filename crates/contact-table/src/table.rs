@@ -24,6 +24,22 @@ impl Law {
             Law::AdHoc => "adhoc",
         }
     }
+
+    /// The default grid of this law's tables: the cubic cube map with 48 cells per side for the
+    /// truncated law (largest error 1.7e-6 for iron, quartz and zirconia; 432 KiB of cell
+    /// polynomials) and with 64 for the ad hoc law ([`DEFAULT_GRID`]; 4.4e-6, where 48 cells
+    /// would leave 1.5e-5). The truncated law, the default law, takes the smaller grid because
+    /// its lookups compete for the caches with the DEM's own data: at 10⁵ spheres the anisotropic
+    /// DEM ran 25–35% faster with 48 cells than with 64 (docs/tables.md).
+    pub fn default_grid(self) -> Grid {
+        match self {
+            Law::Truncated => Grid::CubeMap {
+                cells: 48,
+                interp: Interp::Cubic,
+            },
+            Law::AdHoc => DEFAULT_GRID,
+        }
+    }
 }
 
 /// The material a table was computed for: enough to check it against the material that uses it.
@@ -43,10 +59,11 @@ impl MaterialStamp {
     }
 }
 
-/// The default grid, chosen from the measured interpolation errors (docs/tables.md): cubic
-/// Lagrange on a 3-face cube map with 64 cells per side — 14 283 values, 112 KiB (fits an L2
-/// cache), largest relative error 5.0e-7 (truncated) and 4.4e-6 (ad hoc, whose modulus varies more
-/// sharply) for iron, quartz and zirconia; 48 cells would leave the ad hoc law at 1.05e-5.
+/// The default grid of the ad hoc law and the finest default ([`Law::default_grid`]), chosen from
+/// the measured interpolation errors (docs/tables.md): cubic Lagrange on a 3-face cube map with
+/// 64 cells per side — 14 283 values, 112 KiB, largest relative error 5.0e-7 (truncated) and
+/// 4.4e-6 (ad hoc, whose modulus varies more sharply) for iron, quartz and zirconia; 48 cells
+/// would leave the ad hoc law at 1.5e-5.
 pub const DEFAULT_GRID: Grid = Grid::CubeMap {
     cells: 64,
     interp: Interp::Cubic,

@@ -5,7 +5,7 @@ use aniso_elastic::{Body, Material, Quadrature};
 use contact_exact::{elliptic_hertz, Gap};
 use contact_table::format::{self, FORMAT_VERSION};
 use contact_table::law::{composite_modulus, sphere_force, EccentricityTable};
-use contact_table::{Grid, Interp, Law, ModulusTable, TableError, DEFAULT_GRID};
+use contact_table::{Grid, Interp, Law, ModulusTable, TableError};
 use glam::{DMat3, DQuat, DVec3};
 
 fn directions(k: usize) -> Vec<DVec3> {
@@ -38,7 +38,7 @@ fn default_grid_accuracy_below_1e_5() {
     for name in ["iron", "quartz", "zirconia"] {
         let body = Body::new(&Material::builtin(name).unwrap().stiffness);
         for law in [Law::Truncated, Law::AdHoc] {
-            let t = table(name, law, DEFAULT_GRID);
+            let t = table(name, law, law.default_grid());
             let mut worst = 0.0_f64;
             for n in directions(1500) {
                 let direct = match law {
@@ -218,7 +218,7 @@ fn committed_tables_are_reproducible() {
             let path = std::path::Path::new(&dir).join(format::file_name(name, law));
             let committed =
                 std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let fresh = format::to_bytes(&table(name, law, DEFAULT_GRID));
+            let fresh = format::to_bytes(&table(name, law, law.default_grid()));
             assert!(
                 committed == fresh,
                 "{} differs from a fresh generation: run `cargo xtask gen-tables`",
@@ -234,7 +234,7 @@ fn committed_tables_are_reproducible() {
 /// a rigid body 2 gives body 1's modulus; the spherical force is Hertz (eq 41) with its stiffness.
 #[test]
 fn composite_modulus_and_sphere_force() {
-    let t = table("zirconia", Law::Truncated, DEFAULT_GRID);
+    let t = table("zirconia", Law::Truncated, Law::Truncated.default_grid());
     let body = Body::new(&Material::builtin("zirconia").unwrap().stiffness);
     let q1 = DQuat::from_euler(glam::EulerRot::ZYX, 0.3, 1.1, -0.4);
     let q2 = DQuat::from_euler(glam::EulerRot::ZYX, -2.0, 0.2, 0.9);
@@ -349,7 +349,7 @@ fn batched_lookup_equals_single_lookups() {
 fn table_gradient_matches_the_direct_law() {
     let zr = Material::builtin("zirconia").unwrap();
     let body = Body::new(&zr.stiffness);
-    let t = table("zirconia", Law::Truncated, DEFAULT_GRID);
+    let t = table("zirconia", Law::Truncated, Law::Truncated.default_grid());
     let direct = |n: DVec3| body.truncated_modulus(n, Quadrature::DEFAULT).unwrap();
     let mut largest = 0.0_f64;
     for n in directions(60) {

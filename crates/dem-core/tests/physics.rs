@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use aniso_elastic::{Material, Quadrature};
-use contact_table::{Law, ModulusTable, DEFAULT_GRID};
+use contact_table::{Law, ModulusTable};
 use dem_core::neighbours::{NeighbourList, GATHER_INDEX, GATHER_LAST, GATHER_OWN};
 use dem_core::{
     Checkpoint, DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World,
@@ -188,7 +188,7 @@ fn truncated_table(m: &Material) -> Arc<ModulusTable> {
         ModulusTable::generate(
             m,
             Law::Truncated,
-            DEFAULT_GRID,
+            Law::Truncated.default_grid(),
             Quadrature::DEFAULT,
             &|_, _| {},
         )

@@ -13,7 +13,7 @@ pub mod svg;
 use std::sync::Arc;
 
 use aniso_elastic::{Material, Quadrature};
-use contact_table::{format, Law, ModulusTable, DEFAULT_GRID};
+use contact_table::{format, Law, ModulusTable};
 
 /// The truncated-law table of a material: the committed one if it matches, else generated.
 pub fn truncated_table(m: &Material) -> anyhow::Result<Arc<ModulusTable>> {
@@ -28,7 +28,7 @@ pub fn truncated_table(m: &Material) -> anyhow::Result<Arc<ModulusTable>> {
     Ok(Arc::new(ModulusTable::generate(
         m,
         Law::Truncated,
-        DEFAULT_GRID,
+        Law::Truncated.default_grid(),
         Quadrature::DEFAULT,
         &|_, _| {},
     )?))

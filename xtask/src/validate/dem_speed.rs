@@ -64,6 +64,7 @@ pub fn grids(quick: bool) -> (Vec<Grid>, Grid) {
                     n_beta: 20,
                 },
                 cube(16, Interp::Cubic),
+                cube(48, Interp::Cubic),
                 cube(64, Interp::Cubic),
             ],
             cube(128, Interp::Cubic),
@@ -82,6 +83,7 @@ pub fn grids(quick: bool) -> (Vec<Grid>, Grid) {
             cube(64, Interp::Bilinear),
             cube(16, Interp::Cubic),
             cube(32, Interp::Cubic),
+            cube(48, Interp::Cubic),
             cube(64, Interp::Cubic),
         ],
         cube(256, Interp::Cubic),
@@ -194,9 +196,11 @@ mod tests {
         for quick in [false, true] {
             let (list, reference) = grids(quick);
             assert!(list.contains(&contact_table::DEFAULT_GRID));
+            assert!(list.contains(&Law::Truncated.default_grid()));
             let nodes = |g: Grid| g.len();
             assert!(list.iter().all(|g| nodes(*g) < nodes(reference)));
         }
         assert_eq!(grid_name(contact_table::DEFAULT_GRID), "cube cubic 64");
+        assert_eq!(grid_name(Law::Truncated.default_grid()), "cube cubic 48");
     }
 }

@@ -925,7 +925,7 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
     let r_eff = 0.5 / gap.m;
     let hertz = |e: f64| 4.0 / 3.0 * e * r_eff.sqrt() * delta.powf(1.5);
     let table = |law, grid| ModulusTable::generate(&zr, law, grid, Quadrature::DEFAULT, &|_, _| {});
-    let t_default = table(Law::Truncated, contact_table::DEFAULT_GRID)?;
+    let t_default = table(Law::Truncated, Law::Truncated.default_grid())?;
     let t_c32 = table(
         Law::Truncated,
         Grid::CubeMap {
@@ -947,7 +947,7 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
             n_beta: 50,
         },
     )?;
-    let t_adhoc = table(Law::AdHoc, contact_table::DEFAULT_GRID)?;
+    let t_adhoc = table(Law::AdHoc, Law::AdHoc.default_grid())?;
     let e_vrh = vrh_plane_strain_modulus(&zr.stiffness);
     type Method<'a> = (&'a str, Box<dyn Fn(usize) -> f64 + Sync + 'a>);
     let methods: Vec<Method> = vec![
