@@ -36,7 +36,8 @@ pub struct Args {
     /// Laws of our runs, comma-separated (isotropic, anisotropic).
     #[arg(long, default_value = "isotropic,anisotropic", value_delimiter = ',')]
     laws: Vec<String>,
-    /// Also run the anisotropic law with this modulus refresh angle (rad; opt-in cache).
+    /// Also run the anisotropic law with this modulus reuse angle (rad; the opt-in first-order
+    /// modulus reuse, `Params::modulus_refresh_angle`).
     #[arg(long)]
     refresh_angle: Option<f64>,
     /// Print every sample as JSON after the table.

@@ -189,7 +189,8 @@ pub struct BenchArgs {
     /// Keep the file's particle order instead of sorting particles spatially.
     #[arg(long = "no-spatial-sort", action = clap::ArgAction::SetFalse)]
     spatial_sort: bool,
-    /// Reuse a pair's modulus while its normal turns less than this (rad); 0 = look up every step.
+    /// Reuse a pair's modulus to first order while its normal turns less than this (rad, at most
+    /// 0.1; error ≤ ½ θ² max|∇² ln Ẽ*| + 2e-4 θ); 0 = look up every step.
     #[arg(long, default_value_t = 0.0)]
     refresh_angle: f64,
     #[arg(long)]
