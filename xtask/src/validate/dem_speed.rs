@@ -53,7 +53,8 @@ pub fn grid_name(g: Grid) -> String {
     }
 }
 
-/// The grids compared (the default, cube cubic 64, among them) and the reference grid.
+/// The grids compared (both laws' defaults, cube cubic 48 and 64, among them) and the reference
+/// grid.
 pub fn grids(quick: bool) -> (Vec<Grid>, Grid) {
     let cube = |cells, interp| Grid::CubeMap { cells, interp };
     if quick {

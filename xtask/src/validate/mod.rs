@@ -21,7 +21,7 @@
 //! - `dem_speed_accuracy` ([`dem_speed`]): particle-steps per second of the settling zirconia
 //!   pyramid against the error of its floor reactions, per table grid and interpolation, against
 //!   a cube-cubic-256 reference: `dem_speed_accuracy.svg`/`.csv` (`--quick`: a 91-sphere pyramid,
-//!   three grids, reference cube cubic 128).
+//!   four grids, reference cube cubic 128).
 //! - `blowup` ([`blowup`]): the energy error of a damping-free chain against time for time
 //!   steps in multiples of the engine's estimate, and the largest error against the multiple:
 //!   `blowup_energy.svg`, `blowup_scaling.svg`, `blowup.csv`.
@@ -734,7 +734,7 @@ fn speed_plot(sa: &[Value]) -> String {
         Series::new("mean relative error", &rx, &rmean, Mark::Points).colour("#1f77b4");
     mean_s.point_labels = rest.iter().map(|r| short(&r.0)).collect();
     let mut def_s = Series::new(
-        "default: cube cubic 64, truncated (mean)",
+        "default: cube cubic 48, truncated (mean)",
         &dx,
         &dmean,
         Mark::Points,
@@ -761,7 +761,7 @@ fn speed_plot(sa: &[Value]) -> String {
         log_y: true,
         notes: vec![
             format!("Not drawn: the exact law (the reference, error 0) at {exact_ns:.0} ns. T = truncated, A = ad hoc."),
-            "Default = the smallest cubic cube map with interpolation error < 1e-5 for both laws (docs/tables.md):".into(),
+            "Default = cube cubic 48 for the truncated law (error 1.7e-6; 64 for the ad hoc law), docs/tables.md:".into(),
             "its error against the exact law is the truncated law's own, at ~1/250 of the direct truncated cost.".into(),
         ],
         ..Default::default()
@@ -780,7 +780,7 @@ fn dem_plot(runs: &[dem_speed::DemRun], reference: &dem_speed::DemRun) -> String
     s.point_labels = runs
         .iter()
         .map(|r| {
-            if r.table == "cube cubic 64" {
+            if r.table == dem_speed::grid_name(Law::Truncated.default_grid()) {
                 format!("{} (default)", r.table)
             } else {
                 r.table.clone()
@@ -977,7 +977,7 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
             }),
         ),
         (
-            "truncated, table cube cubic 64 (default)",
+            "truncated, table cube cubic 48 (default)",
             Box::new(|k| hertz(t_default.lookup(dirs[k].0))),
         ),
         (
@@ -997,7 +997,7 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
             Box::new(|k| hertz(body.adhoc(dirs[k].0).map_or(f64::NAN, |a| a.e_star))),
         ),
         (
-            "ad hoc, table cube cubic 64",
+            "ad hoc, table cube cubic 64 (its default)",
             Box::new(|k| hertz(t_adhoc.lookup(dirs[k].0))),
         ),
         (
@@ -1061,7 +1061,7 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
         ));
         sa.push(json!({"method": name, "ns_per_eval": ns, "mean_rel_error": mean, "max_rel_error": max, "max_rel_error_vs_direct_law": vs_direct}));
     }
-    report.push_str("\nTimes are single-thread medians of 5 passes over the same directions, taken in this run (noisy on a shared machine; criterion medians are in docs/tables.md). The default table (cube map, cubic, 64 cells) is the smallest cubic grid that keeps its interpolation error below 1e-5 for both laws (docs/tables.md); against the exact law every table is indistinguishable from the direct truncated law, whose own error (about 2e-3 for zirconia spheres) dominates, at 250 times less cost. The isotropic Voigt–Reuss–Hill baseline is as wrong as the ad hoc law.\n");
+    report.push_str("\nTimes are single-thread medians of 5 passes over the same directions, taken in this run (noisy on a shared machine; criterion medians are in docs/tables.md). The default table of the truncated law (cube map, cubic, 48 cells; 64 for the ad hoc law, which needs them to stay below 1e-5) keeps its interpolation error at 1.7e-6 (docs/tables.md); against the exact law every table is indistinguishable from the direct truncated law, whose own error (about 2e-3 for zirconia spheres) dominates, at 250 times less cost. The isotropic Voigt–Reuss–Hill baseline is as wrong as the ad hoc law.\n");
     Ok(sa)
 }
 
