@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use crate::neighbours::{MinimumImage, SimBox};
 use crate::particles::Particles;
-use crate::team::{block_range, fast_cpu, Exec, Shared};
+use crate::team::{block_range, fast_or_portable, Exec, Shared};
 
 /// What a translation step reports to the checks after it, gathered in the same pass.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,38 +79,16 @@ pub(crate) fn translate(
 /// Inputs of one block of the translation step: force, mass and whether fixed, per particle.
 type Loads<'a> = (&'a [DVec3], &'a [f64], &'a [bool]);
 
-/// One block of [`translate`]: returns the largest squared displacement from `reference` and
-/// 0 if the block's state is finite (NaN otherwise). Compiled for AVX2 + FMA where the CPU has
-/// them (the same operations, so the same bits).
-fn translate_block(
-    loads: Loads,
-    reference: &[DVec3],
-    state: (&mut [DVec3], &mut [DVec3]),
-    dt: f64,
-    boxes: (&SimBox, &MinimumImage),
-) -> (f64, f64) {
-    #[cfg(target_arch = "x86_64")]
-    if fast_cpu() {
-        // SAFETY: the features were detected (`fast_cpu`).
-        return unsafe { translate_block_avx2(loads, reference, state, dt, boxes) };
-    }
-    translate_block_body(loads, reference, state, dt, boxes)
-}
-
-/// [`translate_block`] compiled for AVX2 + FMA.
-///
-/// # Safety
-/// The CPU must support AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn translate_block_avx2(
-    loads: Loads,
-    reference: &[DVec3],
-    state: (&mut [DVec3], &mut [DVec3]),
-    dt: f64,
-    boxes: (&SimBox, &MinimumImage),
-) -> (f64, f64) {
-    translate_block_body(loads, reference, state, dt, boxes)
+fast_or_portable! {
+    /// One block of [`translate`]: returns the largest squared displacement from `reference`
+    /// and 0 if the block's state is finite (NaN otherwise).
+    fn translate_block(
+        loads: Loads,
+        reference: &[DVec3],
+        state: (&mut [DVec3], &mut [DVec3]),
+        dt: f64,
+        boxes: (&SimBox, &MinimumImage),
+    ) -> (f64, f64) = translate_block_body;
 }
 
 #[inline(always)]

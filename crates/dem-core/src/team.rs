@@ -257,6 +257,34 @@ pub(crate) fn fast_cpu() -> bool {
     }
 }
 
+/// `fn name(args) -> ret = body;` defines `name`, which runs `body` (an `#[inline(always)]`
+/// function of the same signature) compiled for AVX2 + FMA when [`fast_cpu`] says so, and
+/// compiled portably otherwise: one source, two compilations, the same bits.
+macro_rules! fast_or_portable {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? = $body:ident;) => {
+        $(#[$doc])*
+        fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            {
+                /// `body` compiled for AVX2 + FMA.
+                ///
+                /// # Safety
+                /// The CPU must support AVX2 and FMA.
+                #[target_feature(enable = "avx2,fma")]
+                unsafe fn fast($($arg: $ty),*) $(-> $ret)? {
+                    $body($($arg),*)
+                }
+                if $crate::team::fast_cpu() {
+                    // SAFETY: the features were detected just above.
+                    return unsafe { fast($($arg),*) };
+                }
+            }
+            $body($($arg),*)
+        }
+    };
+}
+pub(crate) use fast_or_portable;
+
 #[cfg(test)]
 static PORTABLE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 

@@ -22,7 +22,7 @@ use crate::neighbours::{
     touching, MinimumImage, NeighbourList, SimBox, Touching, GATHER_INDEX, GATHER_LAST, GATHER_OWN,
 };
 use crate::particles::Particles;
-use crate::team::{block_range, fast_cpu, Exec, Shared, Team};
+use crate::team::{block_range, fast_cpu, fast_or_portable, Exec, Shared, Team};
 
 /// How a material answers "what is your contact modulus along n".
 #[derive(Clone, Debug)]
@@ -260,35 +260,15 @@ enum SharedModulus<'a> {
     Constant(f64),
 }
 
-/// Pass 1 for the pairs k0.. k0 + out.len() of one block, chunk by chunk
-/// ([`shared_material_chunk`]), compiled for AVX2 + FMA where the CPU has them.
-fn shared_material_block(
-    c: &ChunkInput,
-    k0: usize,
-    out: &mut [PairForce],
-    cache: Option<&mut [ModulusCache]>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if fast_cpu() {
-        // SAFETY: the features were detected just above.
-        return unsafe { shared_material_block_avx2(c, k0, out, cache) };
-    }
-    shared_material_block_body(c, k0, out, cache)
-}
-
-/// [`shared_material_block`] compiled for AVX2 + FMA.
-///
-/// # Safety
-/// The CPU must support AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn shared_material_block_avx2(
-    c: &ChunkInput,
-    k0: usize,
-    out: &mut [PairForce],
-    cache: Option<&mut [ModulusCache]>,
-) {
-    shared_material_block_body(c, k0, out, cache)
+fast_or_portable! {
+    /// Pass 1 for the pairs k0.. k0 + out.len() of one block, chunk by chunk
+    /// ([`shared_material_chunk`]).
+    fn shared_material_block(
+        c: &ChunkInput,
+        k0: usize,
+        out: &mut [PairForce],
+        cache: Option<&mut [ModulusCache]>,
+    ) = shared_material_block_body;
 }
 
 #[inline(always)]
@@ -445,39 +425,16 @@ struct Pass2Input<'a> {
     excess: &'a std::sync::atomic::AtomicBool,
 }
 
-/// Pass 2 for the particles `r` (their forces, force sums and wall reactions), compiled for
-/// AVX2 + FMA where the CPU has them.
-fn pass2_block(
-    c: &Pass2Input,
-    r: std::ops::Range<usize>,
-    force: &mut [DVec3],
-    csum: &mut [f64],
-    on_walls: &mut [DVec3],
-    sums: &mut [[f64; 4]],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if fast_cpu() {
-        // SAFETY: the features were detected just above.
-        return unsafe { pass2_block_avx2(c, r, force, csum, on_walls, sums) };
-    }
-    pass2_block_body(c, r, force, csum, on_walls, sums)
-}
-
-/// [`pass2_block`] compiled for AVX2 + FMA.
-///
-/// # Safety
-/// The CPU must support AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn pass2_block_avx2(
-    c: &Pass2Input,
-    r: std::ops::Range<usize>,
-    force: &mut [DVec3],
-    csum: &mut [f64],
-    on_walls: &mut [DVec3],
-    sums: &mut [[f64; 4]],
-) {
-    pass2_block_body(c, r, force, csum, on_walls, sums)
+fast_or_portable! {
+    /// Pass 2 for the particles `r`: their forces, force sums and wall reactions.
+    fn pass2_block(
+        c: &Pass2Input,
+        r: std::ops::Range<usize>,
+        force: &mut [DVec3],
+        csum: &mut [f64],
+        on_walls: &mut [DVec3],
+        sums: &mut [[f64; 4]],
+    ) = pass2_block_body;
 }
 
 #[inline(always)]
