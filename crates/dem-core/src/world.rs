@@ -110,7 +110,7 @@ pub struct Params {
     /// (rad, at most 0.1) since the modulus and its gradient on the sphere were looked up
     /// (`ModulusTable::lookup_with_gradient`): Ẽ*(n) ≈ Ẽ*(n₀) + ∇Ẽ*(n₀)·(n − n₀). 0 looks up
     /// every step. The error this admits is at most ½ θ² max|∇²Ẽ*| plus θ times the gradient's
-    /// own error: for zirconia and θ = 1e-4 rad below 1e-8 relative, fifty times below the
+    /// own error: for zirconia and θ = 1e-4 rad about 3e-8 relative, twenty times below the
     /// default table's interpolation error (docs/dem.md). A reused value depends on the run's
     /// history, so restarts are bit-identical only with 0.
     pub modulus_refresh_angle: f64,
@@ -172,8 +172,8 @@ const TEAM_MIN_PARTICLES: usize = 2048;
 const PAIR_CHUNK: usize = 64;
 
 /// Per-pair work item: 32 bytes, aligned so a record never straddles two cache lines (pass 2
-/// gathers them through the reverse list and adds each with two packed additions; the overlap,
-/// which it used to carry too, is checked in pass 1 instead).
+/// gathers them through `NeighbourList::gather` and adds each as one four-lane vector; the
+/// overlap, which it used to carry too, is checked in pass 1 instead).
 #[derive(Clone, Copy, Default)]
 #[repr(C, align(32))]
 struct PairForce {
