@@ -88,32 +88,26 @@ fast_or_portable! {
         state: (&mut [DVec3], &mut [DVec3]),
         dt: f64,
         boxes: (&SimBox, &MinimumImage),
-    ) -> (f64, f64) = translate_block_body;
-}
-
-#[inline(always)]
-fn translate_block_body(
-    (force, mass, fixed): Loads,
-    reference: &[DVec3],
-    (velocity, position): (&mut [DVec3], &mut [DVec3]),
-    dt: f64,
-    (bx, image): (&SimBox, &MinimumImage),
-) -> (f64, f64) {
-    let n = force.len();
-    assert!(mass.len() == n && fixed.len() == n && reference.len() == n);
-    assert!(velocity.len() == n && position.len() == n);
-    let (mut d2, mut poison) = (0.0_f64, 0.0_f64);
-    for k in 0..n {
-        let (v, x) = (&mut velocity[k], &mut position[k]);
-        if !fixed[k] {
-            *v += force[k] * (dt / mass[k]);
-            *x = bx.wrap(*x + *v * dt);
+    ) -> (f64, f64) {
+        let (force, mass, fixed) = loads;
+        let (velocity, position) = state;
+        let (bx, image) = boxes;
+        let n = force.len();
+        assert!(mass.len() == n && fixed.len() == n && reference.len() == n);
+        assert!(velocity.len() == n && position.len() == n);
+        let (mut d2, mut poison) = (0.0_f64, 0.0_f64);
+        for k in 0..n {
+            let (v, x) = (&mut velocity[k], &mut position[k]);
+            if !fixed[k] {
+                *v += force[k] * (dt / mass[k]);
+                *x = bx.wrap(*x + *v * dt);
+            }
+            // 0 · (sum of the components) is 0 when all are finite, NaN otherwise.
+            poison += 0.0 * ((x.x + x.y + x.z) + (v.x + v.y + v.z));
+            d2 = d2.max(image.delta(reference[k], *x).length_squared());
         }
-        // 0 · (sum of the components) is 0 when all are finite, NaN otherwise.
-        poison += 0.0 * ((x.x + x.y + x.z) + (v.x + v.y + v.z));
-        d2 = d2.max(image.delta(reference[k], *x).length_squared());
+        (d2, poison)
     }
-    (d2, poison)
 }
 
 /// One orientation step: q ← normalise(q + dt · ½ (0, ω) ⊗ q), eq 52 with the global-frame ω.

@@ -257,13 +257,15 @@ pub(crate) fn fast_cpu() -> bool {
     }
 }
 
-/// `fn name(args) -> ret = body;` defines `name`, which runs `body` (an `#[inline(always)]`
-/// function of the same signature) compiled for AVX2 + FMA when [`fast_cpu`] says so, and
-/// compiled portably otherwise: one source, two compilations, the same bits.
+/// `fn name(args) -> ret { body }` defines `name`, which runs `body` compiled for AVX2 + FMA
+/// when [`fast_cpu`] says so, and compiled portably otherwise: one source, two compilations, the
+/// same bits. (Parameters are plain names; destructure them in the body.)
 macro_rules! fast_or_portable {
-    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? = $body:ident;) => {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
         $(#[$doc])*
         fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[inline(always)]
+            fn body($($arg: $ty),*) $(-> $ret)? $body
             #[cfg(target_arch = "x86_64")]
             {
                 /// `body` compiled for AVX2 + FMA.
@@ -272,14 +274,14 @@ macro_rules! fast_or_portable {
                 /// The CPU must support AVX2 and FMA.
                 #[target_feature(enable = "avx2,fma")]
                 unsafe fn fast($($arg: $ty),*) $(-> $ret)? {
-                    $body($($arg),*)
+                    body($($arg),*)
                 }
                 if $crate::team::fast_cpu() {
                     // SAFETY: the features were detected just above.
                     return unsafe { fast($($arg),*) };
                 }
             }
-            $body($($arg),*)
+            body($($arg),*)
         }
     };
 }

@@ -268,23 +268,16 @@ fast_or_portable! {
         k0: usize,
         out: &mut [PairForce],
         cache: Option<&mut [ModulusCache]>,
-    ) = shared_material_block_body;
-}
-
-#[inline(always)]
-fn shared_material_block_body(
-    c: &ChunkInput,
-    k0: usize,
-    out: &mut [PairForce],
-    mut cache: Option<&mut [ModulusCache]>,
-) {
-    let mut b = Batch::default();
-    for (q, chunk) in out.chunks_mut(PAIR_CHUNK).enumerate() {
-        let off = q * PAIR_CHUNK;
-        let part = cache
-            .as_deref_mut()
-            .map(|cc| &mut cc[off..off + chunk.len()]);
-        shared_material_chunk(c, &mut b, k0 + off, chunk, part);
+    ) {
+        let mut cache = cache;
+        let mut b = Batch::default();
+        for (q, chunk) in out.chunks_mut(PAIR_CHUNK).enumerate() {
+            let off = q * PAIR_CHUNK;
+            let part = cache
+                .as_deref_mut()
+                .map(|cc| &mut cc[off..off + chunk.len()]);
+            shared_material_chunk(c, &mut b, k0 + off, chunk, part);
+        }
     }
 }
 
@@ -434,83 +427,73 @@ fast_or_portable! {
         csum: &mut [f64],
         on_walls: &mut [DVec3],
         sums: &mut [[f64; 4]],
-    ) = pass2_block_body;
-}
-
-#[inline(always)]
-fn pass2_block_body(
-    c: &Pass2Input,
-    r: std::ops::Range<usize>,
-    force: &mut [DVec3],
-    csum: &mut [f64],
-    on_walls: &mut [DVec3],
-    sums: &mut [[f64; 4]],
-) {
-    let Pass2Input {
-        p,
-        list,
-        pair,
-        walls,
-        wall_rt,
-        near,
-        mats,
-        g,
-        gamma,
-        frac,
-        stride,
-        excess,
-    } = *c;
-    let n = p.len();
-    let (go, gather) = (&list.gather_offsets, &list.gather);
-    assert!(go.len() == n + 1 && r.end <= n && pair.len() == list.pairs() + 1);
-    assert!(force.len() == r.len() && csum.len() == r.len() && sums.len() == r.len());
-    assert!(on_walls.len() == r.len() * stride);
-    let entries = &gather[go[r.start] as usize..go[r.end] as usize];
-    // SAFETY: the world's list is private and made only by `NeighbourList::build`, whose gather
-    // ids are pair ids or `pairs()` (the zero record; `pair` has `pairs() + 1`), and in which
-    // each particle's run of entries ends with exactly one flagged last; the block's entries are
-    // exactly its particles' runs, so there are r.len() of them, as `sums` has.
-    unsafe { gather_sums(pair, entries, sums) };
-    // Then walls and gravity, particle by particle.
-    // The block's particles near a wall (see `near_walls`), in increasing order.
-    let mut next = near.partition_point(|&q| (q as usize) < r.start);
-    for (o, i) in r.clone().enumerate() {
-        let [fx, fy, fz, mut sum] = sums[o];
-        let mut f = DVec3::new(fx, fy, fz);
-        if near.get(next) == Some(&(i as u32)) {
-            next += 1;
-            let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
-            let mut worst = 0.0_f64;
-            for (wi, w) in walls.iter().enumerate() {
-                let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
-                if delta <= 0.0 {
-                    on_walls[wi] = DVec3::ZERO;
-                    continue;
-                }
-                worst = worst.max(delta);
-                // Contact normal from the particle (body 1) to the wall (body 2).
-                let nrm = -w.normal;
-                let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                let e = match w.material {
-                    None => e1,
-                    Some((m, _)) => {
-                        let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
-                        e1 * e2 / (e1 + e2)
+    ) {
+        let Pass2Input {
+            p,
+            list,
+            pair,
+            walls,
+            wall_rt,
+            near,
+            mats,
+            g,
+            gamma,
+            frac,
+            stride,
+            excess,
+        } = *c;
+        let n = p.len();
+        let (go, gather) = (&list.gather_offsets, &list.gather);
+        assert!(go.len() == n + 1 && r.end <= n && pair.len() == list.pairs() + 1);
+        assert!(force.len() == r.len() && csum.len() == r.len() && sums.len() == r.len());
+        assert!(on_walls.len() == r.len() * stride);
+        let entries = &gather[go[r.start] as usize..go[r.end] as usize];
+        // SAFETY: the world's list is private and made only by `NeighbourList::build`, whose gather
+        // ids are pair ids or `pairs()` (the zero record; `pair` has `pairs() + 1`), and in which
+        // each particle's run of entries ends with exactly one flagged last; the block's entries are
+        // exactly its particles' runs, so there are r.len() of them, as `sums` has.
+        unsafe { gather_sums(pair, entries, sums) };
+        // Then walls and gravity, particle by particle.
+        // The block's particles near a wall (see `near_walls`), in increasing order.
+        let mut next = near.partition_point(|&q| (q as usize) < r.start);
+        for (o, i) in r.clone().enumerate() {
+            let [fx, fy, fz, mut sum] = sums[o];
+            let mut f = DVec3::new(fx, fy, fz);
+            if near.get(next) == Some(&(i as u32)) {
+                next += 1;
+                let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
+                let mut worst = 0.0_f64;
+                for (wi, w) in walls.iter().enumerate() {
+                    let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                    if delta <= 0.0 {
+                        on_walls[wi] = DVec3::ZERO;
+                        continue;
                     }
-                };
-                let (fe, _) = sphere_force(e, p.radius[i], delta);
-                let delta_dot = p.velocity[i].dot(nrm);
-                let fw = (fe + gamma * delta_dot).max(0.0);
-                f += w.normal * fw;
-                sum += fw;
-                on_walls[wi] = -w.normal * fw;
+                    worst = worst.max(delta);
+                    // Contact normal from the particle (body 1) to the wall (body 2).
+                    let nrm = -w.normal;
+                    let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                    let e = match w.material {
+                        None => e1,
+                        Some((m, _)) => {
+                            let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
+                            e1 * e2 / (e1 + e2)
+                        }
+                    };
+                    let (fe, _) = sphere_force(e, p.radius[i], delta);
+                    let delta_dot = p.velocity[i].dot(nrm);
+                    let fw = (fe + gamma * delta_dot).max(0.0);
+                    f += w.normal * fw;
+                    sum += fw;
+                    on_walls[wi] = -w.normal * fw;
+                }
+                if worst > frac * p.radius[i] {
+                    excess.store(true, std::sync::atomic::Ordering::Relaxed);
+                }
             }
-            if worst > frac * p.radius[i] {
-                excess.store(true, std::sync::atomic::Ordering::Relaxed);
-            }
+            force[o] = f + g * p.mass[i];
+            csum[o] = sum;
         }
-        force[o] = f + g * p.mass[i];
-        csum[o] = sum;
     }
 }
 
