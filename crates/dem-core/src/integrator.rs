@@ -9,15 +9,14 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use crate::neighbours::{MinimumImage, SimBox};
 use crate::particles::Particles;
-use crate::team::{block_range, fast_or_portable, Exec, Shared};
+use crate::team::{block_range, fast_cpu, Exec, Shared};
 
 /// What a translation step reports to the checks after it, gathered in the same pass.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepReport {
     /// Largest squared minimum-image displacement from the reference positions (m²).
     pub max_displacement2: f64,
-    /// Some position or velocity is NaN or infinite (or so large that their sum overflows; the
-    /// caller's exact per-particle check then finds nothing).
+    /// Some component of a position or velocity is NaN or infinite.
     pub non_finite: bool,
 }
 
@@ -79,35 +78,195 @@ pub(crate) fn translate(
 /// Inputs of one block of the translation step: force, mass and whether fixed, per particle.
 type Loads<'a> = (&'a [DVec3], &'a [f64], &'a [bool]);
 
-fast_or_portable! {
-    /// One block of [`translate`]: returns the largest squared displacement from `reference`
-    /// and 0 if the block's state is finite (NaN otherwise).
-    fn translate_block(
-        loads: Loads,
-        reference: &[DVec3],
-        state: (&mut [DVec3], &mut [DVec3]),
-        dt: f64,
-        boxes: (&SimBox, &MinimumImage),
-    ) -> (f64, f64) {
-        let (force, mass, fixed) = loads;
-        let (velocity, position) = state;
-        let (bx, image) = boxes;
-        let n = force.len();
-        assert!(mass.len() == n && fixed.len() == n && reference.len() == n);
-        assert!(velocity.len() == n && position.len() == n);
-        let (mut d2, mut poison) = (0.0_f64, 0.0_f64);
-        for k in 0..n {
-            let (v, x) = (&mut velocity[k], &mut position[k]);
-            if !fixed[k] {
-                *v += force[k] * (dt / mass[k]);
-                *x = bx.wrap(*x + *v * dt);
-            }
-            // 0 · (sum of the components) is 0 when all are finite, NaN otherwise.
-            poison += 0.0 * ((x.x + x.y + x.z) + (v.x + v.y + v.z));
-            d2 = d2.max(image.delta(reference[k], *x).length_squared());
-        }
-        (d2, poison)
+/// One block of [`translate`]: returns the largest squared displacement from `reference` and 0
+/// if the block's state is finite (NaN otherwise). On CPUs with AVX2 and FMA (detected at run
+/// time) four particles at a time ([`translate_avx2`]); both forms give the same bits.
+fn translate_block(
+    loads: Loads,
+    reference: &[DVec3],
+    state: (&mut [DVec3], &mut [DVec3]),
+    dt: f64,
+    boxes: (&SimBox, &MinimumImage),
+) -> (f64, f64) {
+    let (force, mass, fixed) = loads;
+    let (velocity, position) = state;
+    let n = force.len();
+    assert!(mass.len() == n && fixed.len() == n && reference.len() == n);
+    assert!(velocity.len() == n && position.len() == n);
+    let (mut d2, mut finite, mut k0) = (0.0, true, 0);
+    #[cfg(target_arch = "x86_64")]
+    if fast_cpu() {
+        // SAFETY: the features were detected; the lengths were checked above.
+        (d2, finite) = unsafe {
+            translate_avx2(
+                (force, mass, fixed),
+                reference,
+                (velocity, position),
+                dt,
+                boxes,
+            )
+        };
+        k0 = n - n % 4;
     }
+    let (bx, image) = boxes;
+    for k in k0..n {
+        let (v, x) = (&mut velocity[k], &mut position[k]);
+        if !fixed[k] {
+            *v += force[k] * (dt / mass[k]);
+            *x = bx.wrap(*x + *v * dt);
+        }
+        finite &= x.is_finite() & v.is_finite();
+        let dk = image.delta(reference[k], *x).length_squared();
+        // Compare and select (a NaN, caught by `finite`, leaves the maximum as it was).
+        d2 = if dk > d2 { dk } else { d2 };
+    }
+    (d2, if finite { 0.0 } else { f64::NAN })
+}
+
+/// [`translate_block`] for the particles 0..n − n mod 4 (the caller does the rest), four at a
+/// time in AVX2 registers: each group's positions, velocities and forces are three registers of
+/// packed x, y, z (the `DVec3` layout), the per-particle factors dt/m and the fixed flags are
+/// spread over the same lanes, and each lane does the scalar form's operations in its order
+/// (no fused multiply-add), so the results are the same bits. A group where some particle left
+/// the periodic box (rare) is wrapped by the scalar [`SimBox::wrap`] itself. Returns the largest
+/// squared displacement and whether every component stayed finite.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA; all slices have the length of `force`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn translate_avx2(
+    loads: Loads,
+    reference: &[DVec3],
+    state: (&mut [DVec3], &mut [DVec3]),
+    dt: f64,
+    boxes: (&SimBox, &MinimumImage),
+) -> (f64, bool) {
+    use std::arch::x86_64::*;
+    let (force, mass, fixed) = loads;
+    let (velocity, position) = state;
+    let (bx, image) = boxes;
+    let groups = force.len() / 4;
+    let (f, r) = (
+        force.as_ptr() as *const f64,
+        reference.as_ptr() as *const f64,
+    );
+    let (v, x) = (
+        velocity.as_mut_ptr() as *mut f64,
+        position.as_mut_ptr() as *mut f64,
+    );
+    // Per-lane constants for the three registers of a group: lane c of register q holds
+    // component (4q + c) mod 3.
+    let by_component = |c: [f64; 3]| {
+        [
+            _mm256_setr_pd(c[0], c[1], c[2], c[0]),
+            _mm256_setr_pd(c[1], c[2], c[0], c[1]),
+            _mm256_setr_pd(c[2], c[0], c[1], c[2]),
+        ]
+    };
+    // Bounds outside which `SimBox::wrap` changes a position (none when not periodic).
+    let (inf, ninf) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (lo, hi) = if bx.periodic_xy {
+        (
+            by_component([bx.lo.x, bx.lo.y, ninf]),
+            by_component([bx.hi.x, bx.hi.y, inf]),
+        )
+    } else {
+        (by_component([ninf; 3]), by_component([inf; 3]))
+    };
+    // Minimum image: shift by ±len where |d| > half (never along z).
+    let (len, half) = image.lanes();
+    let shift_len = by_component([len[0], len[1], 0.0]);
+    let shift_half = by_component([half[0], half[1], inf]);
+    let dtv = _mm256_set1_pd(dt);
+    let sign = _mm256_set1_pd(-0.0);
+    let infv = _mm256_set1_pd(inf);
+    let (mut d2max, mut all_finite) = (_mm256_setzero_pd(), _mm256_set1_pd(f64::from_bits(!0)));
+    for g in 0..groups {
+        let o = 12 * g;
+        // dt/m of the four particles, then spread to (0 0 0 1), (1 1 2 2), (2 3 3 3).
+        let a = _mm256_div_pd(dtv, _mm256_loadu_pd(mass.as_ptr().add(4 * g)));
+        let spread = |w: __m256d| {
+            [
+                _mm256_permute4x64_pd::<0b01_00_00_00>(w),
+                _mm256_permute4x64_pd::<0b10_10_01_01>(w),
+                _mm256_permute4x64_pd::<0b11_11_11_10>(w),
+            ]
+        };
+        let fac = spread(a);
+        // Fixed flags (bools are 0 or 1) as all-ones lanes, spread likewise.
+        let flags = (fixed.as_ptr().add(4 * g) as *const u32).read_unaligned();
+        let keep = _mm256_castsi256_pd(_mm256_cmpgt_epi64(
+            _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(flags as i32)),
+            _mm256_setzero_si256(),
+        ));
+        let keep = spread(keep);
+        let mut out = 0;
+        let mut xs = [_mm256_setzero_pd(); 3];
+        for q in 0..3 {
+            let (vq, xq) = (
+                _mm256_loadu_pd(v.add(o + 4 * q)),
+                _mm256_loadu_pd(x.add(o + 4 * q)),
+            );
+            let fq = _mm256_loadu_pd(f.add(o + 4 * q));
+            let vn = _mm256_blendv_pd(_mm256_add_pd(vq, _mm256_mul_pd(fq, fac[q])), vq, keep[q]);
+            let xn = _mm256_blendv_pd(_mm256_add_pd(xq, _mm256_mul_pd(vn, dtv)), xq, keep[q]);
+            _mm256_storeu_pd(v.add(o + 4 * q), vn);
+            _mm256_storeu_pd(x.add(o + 4 * q), xn);
+            out |= _mm256_movemask_pd(_mm256_or_pd(
+                _mm256_cmp_pd::<_CMP_GE_OQ>(xn, hi[q]),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(xn, lo[q]),
+            ));
+            // |component| < ∞ is false for ±∞ and NaN.
+            let finite = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, xn), infv),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, vn), infv),
+            );
+            all_finite = _mm256_and_pd(all_finite, finite);
+            xs[q] = xn;
+        }
+        if out != 0 {
+            // A particle crossed the periodic seam (or left the box): the scalar wrap, which
+            // leaves a position inside the box as it is, for the group's free particles.
+            for k in 4 * g..4 * g + 4 {
+                if !fixed[k] {
+                    position[k] = bx.wrap(position[k]);
+                }
+            }
+            for (q, xq) in xs.iter_mut().enumerate() {
+                *xq = _mm256_loadu_pd(x.add(o + 4 * q));
+            }
+        }
+        // Displacements from the reference positions, minimum image as `MinimumImage::delta`:
+        // d − len where d > half, d + len where d < −half (at most one of the two).
+        let mut sq = [_mm256_setzero_pd(); 3];
+        for q in 0..3 {
+            let d = _mm256_sub_pd(xs[q], _mm256_loadu_pd(r.add(o + 4 * q)));
+            let up = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(d, shift_half[q]), shift_len[q]);
+            let nh = _mm256_xor_pd(shift_half[q], sign);
+            let down = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d, nh), shift_len[q]);
+            let d = _mm256_add_pd(_mm256_sub_pd(d, up), down);
+            sq[q] = _mm256_mul_pd(d, d);
+        }
+        // Transpose the squares to x, y, z registers of the four particles, then
+        // (x² + y²) + z² as `DVec3::length_squared`.
+        let [a, b, c] = sq;
+        let p = _mm256_permute2f128_pd::<0x30>(a, b); // x0 y0 x2 y2
+        let q = _mm256_permute2f128_pd::<0x21>(a, c); // z0 x1 z2 x3
+        let rr = _mm256_permute2f128_pd::<0x30>(b, c); // y1 z1 y3 z3
+        let sx = _mm256_blend_pd::<0b1010>(p, q);
+        let sy = _mm256_shuffle_pd::<0b0101>(p, rr);
+        let sz = _mm256_blend_pd::<0b1010>(q, rr);
+        let dk = _mm256_add_pd(_mm256_add_pd(sx, sy), sz);
+        // max(dk, m) is m where dk is NaN, as the scalar compare and select.
+        d2max = _mm256_max_pd(dk, d2max);
+    }
+    let mut lanes = [0.0; 4];
+    _mm256_storeu_pd(lanes.as_mut_ptr(), d2max);
+    let d2 = lanes
+        .iter()
+        .fold(0.0, |m: f64, &l| if l > m { l } else { m });
+    (d2, _mm256_movemask_pd(all_finite) == 0b1111)
 }
 
 /// One orientation step: q ← normalise(q + dt · ½ (0, ω) ⊗ q), eq 52 with the global-frame ω.
@@ -170,6 +329,93 @@ mod tests {
         p.velocity[1].z = 0.0;
         p.position[1].y = f64::INFINITY;
         assert!(semi_implicit_euler(&mut p, &force, dt, &bx, &reference).non_finite);
+    }
+
+    /// The AVX2 translation (four particles at a time) and the portable one give the same bits:
+    /// positions, velocities, the largest displacement and the finiteness flag, with particles
+    /// crossing the periodic seam both ways in x and y (and wrapped), fixed particles (some
+    /// outside the box, which the step must leave there), displacements across the seam, a
+    /// count that leaves every remainder, and a non-finite velocity.
+    #[test]
+    fn fast_and_portable_translations_agree_to_the_bit() {
+        use crate::particles::Sphere;
+        let bx = SimBox {
+            lo: DVec3::new(-0.3, 0.1, 0.0),
+            hi: DVec3::new(0.7, 0.6, 2.0),
+            periodic_xy: true,
+        };
+        let mut seed = 0x1234_5678_9abc_def1u64;
+        let mut u = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let dt = 1e-3;
+        for n in [37, 38, 39, 40] {
+            let mut p = Particles::default();
+            let mut force = vec![];
+            let mut reference = vec![];
+            for k in 0..n {
+                // Near a face of the box, moving across it in one step, every third particle.
+                let mut x = DVec3::new(-0.3 + u(), 0.1 + 0.5 * u(), 2.0 * u());
+                if k % 3 == 0 {
+                    x.x = if k % 2 == 0 { 0.6999 } else { -0.2999 };
+                    x.y = if k % 4 == 0 { 0.1001 } else { 0.5999 };
+                }
+                let mut s = Sphere::new(x, 0.01, 1000.0);
+                s.velocity = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5);
+                if k % 3 == 0 {
+                    s.velocity = DVec3::new(
+                        if k % 2 == 0 { 0.5 } else { -0.5 },
+                        if k % 4 == 0 { -0.5 } else { 0.5 },
+                        0.0,
+                    );
+                }
+                s.fixed = k % 5 == 1;
+                if k == 6 {
+                    // Fixed and outside the box.
+                    s.fixed = true;
+                    s.position.x = 0.9;
+                }
+                p.push(s);
+                force.push(DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 1e-2);
+                // Reference positions on either side of the seam.
+                reference.push(bx.wrap(x + DVec3::new(0.49 * (u() - 0.5), 0.2 * (u() - 0.5), 0.0)));
+            }
+            let step = |portable: bool, p: &mut Particles| {
+                crate::team::tests_use_portable(portable);
+                let r = translate(p, &force, dt, &bx, &reference, Exec::Rayon);
+                crate::team::tests_use_portable(false);
+                r
+            };
+            let (mut a, mut b) = (p.clone(), p.clone());
+            for _ in 0..3 {
+                let (ra, rb) = (step(false, &mut a), step(true, &mut b));
+                assert_eq!(
+                    ra.max_displacement2.to_bits(),
+                    rb.max_displacement2.to_bits()
+                );
+                assert_eq!(ra.non_finite, rb.non_finite);
+                assert!(!ra.non_finite);
+                for k in 0..n {
+                    for (va, vb) in [
+                        (a.position[k], b.position[k]),
+                        (a.velocity[k], b.velocity[k]),
+                    ] {
+                        let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+                        assert_eq!(bits(va), bits(vb), "particle {k} of {n}");
+                    }
+                }
+            }
+            // Some crossed the seam and were wrapped; the fixed one outside stayed there.
+            assert!(a.position.iter().all(|x| x.x < 0.7 || x.x == 0.9));
+            assert_eq!(a.position[6].x, 0.9);
+            a.velocity[n - 5].y = f64::NAN;
+            b.velocity[n - 5].y = f64::NAN;
+            let (ra, rb) = (step(false, &mut a), step(true, &mut b));
+            assert!(ra.non_finite && rb.non_finite);
+        }
     }
 
     #[test]

@@ -69,6 +69,11 @@ impl MinimumImage {
         }
     }
 
+    /// The shift lengths and thresholds along x and y (m; 0 and ∞ along an open axis).
+    pub(crate) fn lanes(&self) -> ([f64; 2], [f64; 2]) {
+        (self.len, self.half)
+    }
+
     /// b − a, shifted by a box length along x and y where that is shorter.
     #[inline(always)]
     pub fn delta(&self, a: DVec3, b: DVec3) -> DVec3 {
