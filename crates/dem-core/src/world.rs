@@ -197,14 +197,24 @@ impl PairForce {
 }
 
 /// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
-/// zeroing per chunk). Slot q < m describes the q-th contact of the chunk.
+/// zeroing per chunk). Slot q < m describes the q-th contact of the chunk. The contacts' numbers
+/// are kept as separate arrays (structure of arrays) so that the square roots and divisions of
+/// the contact geometry and of Hertz's law, which bound the pass when done one contact at a time
+/// (the divider executes one at a time), run four contacts per instruction.
 struct Batch {
     found: Touching<PAIR_CHUNK>,
-    /// Unit normal (i to j).
-    normal: [[f64; 3]; PAIR_CHUNK],
+    /// Squared centre distance (m²), then the centre distance (m).
+    dist: [f64; PAIR_CHUNK],
+    /// Separation x_j − x_i (m), then the unit normal from i to j.
+    normal: [[f64; PAIR_CHUNK]; 3],
+    /// Radii of i and j (m).
+    ri: [f64; PAIR_CHUNK],
+    rj: [f64; PAIR_CHUNK],
     /// Overlap (m).
     overlap: [f64; PAIR_CHUNK],
-    /// Composite modulus of contact q (Pa).
+    /// Composite radius (m).
+    r_eff: [f64; PAIR_CHUNK],
+    /// Composite modulus of contact q (Pa), then its elastic force (N).
     composite: [f64; PAIR_CHUNK],
     /// The crystal-frame normals of contact q: body 1 at q, body 2 at m + q.
     dir: [DVec3; 2 * PAIR_CHUNK],
@@ -215,8 +225,12 @@ impl Default for Batch {
     fn default() -> Self {
         Self {
             found: Touching::default(),
-            normal: [[0.0; 3]; PAIR_CHUNK],
+            dist: [0.0; PAIR_CHUNK],
+            normal: [[0.0; PAIR_CHUNK]; 3],
+            ri: [0.0; PAIR_CHUNK],
+            rj: [0.0; PAIR_CHUNK],
             overlap: [0.0; PAIR_CHUNK],
+            r_eff: [0.0; PAIR_CHUNK],
             composite: [0.0; PAIR_CHUNK],
             dir: [DVec3::ZERO; 2 * PAIR_CHUNK],
             modulus: [0.0; 2 * PAIR_CHUNK],
@@ -327,26 +341,55 @@ fn chunk_with<const MODE: u8>(
     // This also checks every index of the chunk against n, once, for the loops below.
     let m = touching(&c.image, c.position, rad, owners, partners, &mut b.found);
     let f = &b.found;
-    let mut too_deep = false;
+    // Gather each contact's numbers into the chunk's arrays.
     for q in 0..m {
         // SAFETY: q < m ≤ out.len() ≤ PAIR_CHUNK, slots are positions in the chunk, and
         // `touching` checked the chunk's indices against n = rad.len() = rot.len().
         unsafe {
             let l = at(&f.slot, q) as usize;
             let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
-            let dist = at(&f.len2, l).sqrt();
-            let nrm = f.separation(l) / dist;
-            let (ri, rj) = (at(rad, i), at(rad, j));
-            let delta = ri + rj - dist;
-            // (Radii are positive and finite, so the plain select is `min`.)
-            too_deep |= delta > c.max_overlap * if ri < rj { ri } else { rj };
-            b.normal[q] = nrm.to_array();
-            b.overlap[q] = delta;
-            if MODE == TABLE {
-                b.dir[q] = at(rot, i) * nrm;
-                b.dir[m + q] = at(rot, j) * nrm;
+            b.dist[q] = at(&f.len2, l);
+            for (d, s) in b.normal.iter_mut().zip(&f.sep) {
+                d[q] = at(s, l);
             }
+            b.ri[q] = at(rad, i);
+            b.rj[q] = at(rad, j);
         }
+    }
+    // The geometry, four contacts per instruction where the CPU allows (each operation is one
+    // correctly rounded IEEE operation per lane, so every compilation gives the same bits), over
+    // whole groups of four: the last group is padded with two unit spheres two apart, whose
+    // overlap and force are zero.
+    let m4 = m.div_ceil(4) * 4;
+    for q in m..m4 {
+        b.dist[q] = 4.0;
+        for d in &mut b.normal {
+            d[q] = 0.0;
+        }
+        (b.ri[q], b.rj[q]) = (1.0, 1.0);
+    }
+    for g in (0..m4).step_by(4) {
+        let r = g..g + 4;
+        let four = |a: &[f64; PAIR_CHUNK]| -> [f64; 4] { a[r.clone()].try_into().expect("four") };
+        let (ri, rj) = (four(&b.ri), four(&b.rj));
+        let dist = four(&b.dist).map(f64::sqrt);
+        let lanes = |f: &dyn Fn(usize) -> f64| -> [f64; 4] { std::array::from_fn(f) };
+        let overlap = lanes(&|l| ri[l] + rj[l] - dist[l]);
+        let r_eff = lanes(&|l| ri[l] * rj[l] / (ri[l] + rj[l]));
+        // The unit normal: one division, then three products.
+        let inv = dist.map(|d| 1.0 / d);
+        for comp in 0..3 {
+            let x = four(&b.normal[comp]);
+            b.normal[comp][r.clone()].copy_from_slice(&lanes(&|l| x[l] * inv[l]));
+        }
+        b.dist[r.clone()].copy_from_slice(&dist);
+        b.overlap[r.clone()].copy_from_slice(&overlap);
+        b.r_eff[r].copy_from_slice(&r_eff);
+    }
+    let mut too_deep = false;
+    for ((&o, &ri), &rj) in b.overlap[..m].iter().zip(&b.ri[..m]).zip(&b.rj[..m]) {
+        // (Radii are positive and finite, so the plain select is `min`.)
+        too_deep |= o > c.max_overlap * if ri < rj { ri } else { rj };
     }
     if too_deep {
         c.excess.store(true, std::sync::atomic::Ordering::Relaxed);
@@ -355,8 +398,16 @@ fn chunk_with<const MODE: u8>(
         SharedModulus::Table(t) => Some(t),
         SharedModulus::Constant(_) => None,
     };
+    let normal = |b: &Batch, q: usize| DVec3::new(b.normal[0][q], b.normal[1][q], b.normal[2][q]);
     match (MODE, table) {
         (TABLE, Some(t)) => {
+            for q in 0..m {
+                let l = f.slot[q] as usize;
+                let (i, j) = (owners[l] as usize, partners[l] as usize);
+                let nrm = normal(b, q);
+                b.dir[q] = rot[i] * nrm;
+                b.dir[m + q] = rot[j] * nrm;
+            }
             t.lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]);
             for q in 0..m {
                 // Eq 40: the two bodies' compliances add.
@@ -370,7 +421,7 @@ fn chunk_with<const MODE: u8>(
             // refresh angle; look the others up with their gradients (rare, so one at a time).
             for q in 0..m {
                 let l = f.slot[q] as usize;
-                let nrm = DVec3::from_array(b.normal[q]);
+                let nrm = normal(b, q);
                 b.composite[q] = cc[l].reuse(nrm, c.refresh2).unwrap_or_else(|| {
                     let (i, j) = (owners[l] as usize, partners[l] as usize);
                     cc[l] = ModulusCache::fresh(nrm, |at| {
@@ -386,17 +437,23 @@ fn chunk_with<const MODE: u8>(
         // Two bodies of modulus Ẽ* each (computed as the per-pair path does).
         _ => b.composite[..m].fill(e_body * e_body / (e_body + e_body)),
     }
+    // Eq 58's elastic force, four contacts per instruction as above (the padding's modulus is 0).
+    b.composite[m..m4].fill(0.0);
+    for g in (0..m4).step_by(4) {
+        let r = g..g + 4;
+        let four = |a: &[f64; PAIR_CHUNK]| -> [f64; 4] { a[r.clone()].try_into().expect("four") };
+        let (e, re, delta) = (four(&b.composite), four(&b.r_eff), four(&b.overlap));
+        let fe: [f64; 4] = std::array::from_fn(|l| sphere_force(e[l], re[l], delta[l]).0);
+        b.composite[r].copy_from_slice(&fe);
+    }
     for q in 0..m {
         // SAFETY: as above.
         unsafe {
             let l = at(&f.slot, q) as usize;
             let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
-            let e = at(&b.composite, q);
-            let (nrm, delta) = (DVec3::from_array(at(&b.normal, q)), at(&b.overlap, q));
-            let (ri, rj) = (at(rad, i), at(rad, j));
-            let (fe, _) = sphere_force(e, ri * rj / (ri + rj), delta);
+            let nrm = normal(b, q);
             let delta_dot = -(at(vel, j) - at(vel, i)).dot(nrm);
-            let fn_ = (fe + c.gamma * delta_dot).max(0.0);
+            let fn_ = (at(&b.composite, q) + c.gamma * delta_dot).max(0.0);
             *out.get_unchecked_mut(l) = PairForce::new(nrm * fn_, fn_);
         }
     }
@@ -861,7 +918,8 @@ impl World {
             if delta > frac * p.radius[i].min(p.radius[j]) {
                 excess.store(true, std::sync::atomic::Ordering::Relaxed);
             }
-            Some((d / dist, delta))
+            // As the batched pass: one division, then three products.
+            Some((d * (1.0 / dist), delta))
         };
         // Eq 58 with damping (eq 59) for pair k at normal `nrm`, overlap `delta`, modulus `e`.
         let finish = |k: usize, nrm: DVec3, delta: f64, e: f64| -> PairForce {
