@@ -19,7 +19,8 @@ use rayon::prelude::*;
 use crate::error::DemError;
 use crate::integrator;
 use crate::neighbours::{
-    touching, MinimumImage, NeighbourList, SimBox, Touching, GATHER_INDEX, GATHER_LAST, GATHER_OWN,
+    touching, MinimumImage, NeighbourList, SimBox, Touching, GATHER_GROUP, GATHER_INDEX,
+    GATHER_LAST, GATHER_OWN,
 };
 use crate::particles::Particles;
 use crate::team::{block_range, fast_cpu, fast_or_portable, Exec, Shared, Team};
@@ -151,8 +152,6 @@ pub struct World {
     pair_buf: Vec<PairForce>,
     cache_buf: Vec<ModulusCache>,
     wall_buf: Vec<DVec3>,
-    /// Pass 2's per-particle pair sums [f, Σ|f|] (N).
-    sum_buf: Vec<[f64; 4]>,
     /// The particles that may touch a wall before the next list build ([`near_walls`]), by
     /// increasing index, and the walls (point, normal) they were found for.
     near_wall: Vec<u32>,
@@ -483,7 +482,6 @@ fast_or_portable! {
         force: &mut [DVec3],
         csum: &mut [f64],
         on_walls: &mut [DVec3],
-        sums: &mut [[f64; 4]],
     ) {
         let Pass2Input {
             p,
@@ -502,86 +500,103 @@ fast_or_portable! {
         let n = p.len();
         let (go, gather) = (&list.gather_offsets, &list.gather);
         assert!(go.len() == n + 1 && r.end <= n && pair.len() == list.pairs() + 1);
-        assert!(force.len() == r.len() && csum.len() == r.len() && sums.len() == r.len());
+        assert!(force.len() == r.len() && csum.len() == r.len());
         assert!(on_walls.len() == r.len() * stride);
-        let entries = &gather[go[r.start] as usize..go[r.end] as usize];
-        // SAFETY: the world's list is private and made only by `NeighbourList::build`, whose gather
-        // ids are pair ids or `pairs()` (the zero record; `pair` has `pairs() + 1`), and in which
-        // each particle's run of entries ends with exactly one flagged last; the block's entries are
-        // exactly its particles' runs, so there are r.len() of them, as `sums` has.
-        unsafe { gather_sums(pair, entries, sums) };
-        // Then walls and gravity, particle by particle.
         // The block's particles near a wall (see `near_walls`), in increasing order.
         let mut next = near.partition_point(|&q| (q as usize) < r.start);
-        for (o, i) in r.clone().enumerate() {
-            let [fx, fy, fz, mut sum] = sums[o];
-            let mut f = DVec3::new(fx, fy, fz);
-            if near.get(next) == Some(&(i as u32)) {
-                next += 1;
-                let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
-                let mut worst = 0.0_f64;
-                for (wi, w) in walls.iter().enumerate() {
-                    let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
-                    if delta <= 0.0 {
-                        on_walls[wi] = DVec3::ZERO;
-                        continue;
-                    }
-                    worst = worst.max(delta);
-                    // Contact normal from the particle (body 1) to the wall (body 2).
-                    let nrm = -w.normal;
-                    let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                    let e = match w.material {
-                        None => e1,
-                        Some((m, _)) => {
-                            let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
-                            e1 * e2 / (e1 + e2)
+        // The pair sums of `SUMS` particles at a time, in a scratch that stays in the L1 cache.
+        const SUMS: usize = 128;
+        let mut sums = [[0.0f64; 4]; SUMS];
+        for s0 in r.clone().step_by(SUMS) {
+            let s1 = (s0 + SUMS).min(r.end);
+            let entries = &gather[go[s0] as usize..go[s1] as usize];
+            // SAFETY: the world's list is private and made only by `NeighbourList::build`, whose
+            // gather ids are pair ids or `pairs()` (the zero record; `pair` has `pairs() + 1`), and
+            // in which each particle's run of entries is whole groups and ends with exactly one
+            // flagged last; the entries are exactly the particles s0..s1's runs, so there are
+            // s1 − s0 of them.
+            unsafe { gather_sums(pair, entries, &mut sums[..s1 - s0]) };
+            // Then walls and gravity, particle by particle.
+            for (q, i) in (s0..s1).enumerate() {
+                let o = i - r.start;
+                let [fx, fy, fz, mut sum] = sums[q];
+                let mut f = DVec3::new(fx, fy, fz);
+                if near.get(next) == Some(&(i as u32)) {
+                    next += 1;
+                    let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
+                    let mut worst = 0.0_f64;
+                    for (wi, w) in walls.iter().enumerate() {
+                        let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                        if delta <= 0.0 {
+                            on_walls[wi] = DVec3::ZERO;
+                            continue;
                         }
-                    };
-                    let (fe, _) = sphere_force(e, p.radius[i], delta);
-                    let delta_dot = p.velocity[i].dot(nrm);
-                    let fw = (fe + gamma * delta_dot).max(0.0);
-                    f += w.normal * fw;
-                    sum += fw;
-                    on_walls[wi] = -w.normal * fw;
+                        worst = worst.max(delta);
+                        // Contact normal from the particle (body 1) to the wall (body 2).
+                        let nrm = -w.normal;
+                        let e1 =
+                            mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                        let e = match w.material {
+                            None => e1,
+                            Some((m, _)) => {
+                                let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
+                                e1 * e2 / (e1 + e2)
+                            }
+                        };
+                        let (fe, _) = sphere_force(e, p.radius[i], delta);
+                        let delta_dot = p.velocity[i].dot(nrm);
+                        let fw = (fe + gamma * delta_dot).max(0.0);
+                        f += w.normal * fw;
+                        sum += fw;
+                        on_walls[wi] = -w.normal * fw;
+                    }
+                    if worst > frac * p.radius[i] {
+                        excess.store(true, std::sync::atomic::Ordering::Relaxed);
+                    }
                 }
-                if worst > frac * p.radius[i] {
-                    excess.store(true, std::sync::atomic::Ordering::Relaxed);
-                }
+                force[o] = f + g * p.mass[i];
+                csum[o] = sum;
             }
-            force[o] = f + g * p.mass[i];
-            csum[o] = sum;
         }
     }
 }
 
 /// Σ over each particle's gather entries of [f, |f|] of its pair records, an own pair's force
-/// with its sign flipped (exactly a subtraction), into `sums` (one per run of entries). One flat
-/// loop over the entries, which no particle's number of pairs can send down another branch (a
-/// loop per particle mispredicted its exit twice per particle): the running sum is written to the
-/// current particle at every entry, so its last write is its total, and restarts from zero after
-/// an entry flagged last. The AVX2 form (where the CPU has it) does the same additions.
+/// with its sign flipped (exactly a subtraction), into `sums` (one per run of entries): the
+/// records of each group of [`GATHER_GROUP`] entries are added together, then to the running
+/// sum. One flat loop over the groups, which no particle's number of pairs can send down another
+/// branch (a loop per particle mispredicted its exit twice per particle): the running sum is
+/// written to the current particle at every group, so its last write is its total, and restarts
+/// from zero after a group whose last entry is flagged last. The AVX2 form (where the CPU has it)
+/// does the same additions.
 ///
 /// # Safety
-/// Every entry's id is below `pair.len()`, and `entries` holds exactly `sums.len()` entries
-/// flagged [`GATHER_LAST`], the last of them last.
+/// Every entry's id is below `pair.len()`; `entries` is a whole number of groups, exactly
+/// `sums.len()` of whose last entries are flagged [`GATHER_LAST`] (the last of them last) and no
+/// other entry is.
 #[inline(always)]
 unsafe fn gather_sums(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]) {
+    const _: () = assert!(GATHER_GROUP == 2, "the loops below add groups of two");
     #[cfg(target_arch = "x86_64")]
     if fast_cpu() {
         return gather_sums_avx2(pair, entries, sums);
     }
+    let signed = |w: u32| {
+        let rec = at(pair, (w & GATHER_INDEX) as usize).v;
+        let s = if w & GATHER_OWN != 0 { -1.0 } else { 1.0 };
+        // (The sign is exact: a multiplication by ±1 is the negation or nothing.)
+        [s * rec[0], s * rec[1], s * rec[2], rec[3]]
+    };
     let mut acc = [0.0f64; 4];
     let mut o = 0usize;
-    for &w in entries {
-        let rec = at(pair, (w & GATHER_INDEX) as usize).v;
-        let own = w & GATHER_OWN != 0;
-        for c in 0..3 {
-            acc[c] += if own { -rec[c] } else { rec[c] };
+    for g in entries.chunks_exact(2) {
+        let (a, b) = (signed(g[0]), signed(g[1]));
+        for c in 0..4 {
+            acc[c] += a[c] + b[c];
         }
-        acc[3] += rec[3];
         debug_assert!(o < sums.len());
         *sums.get_unchecked_mut(o) = acc;
-        if w & GATHER_LAST != 0 {
+        if g[1] & GATHER_LAST != 0 {
             o += 1;
             acc = [0.0; 4];
         }
@@ -599,20 +614,23 @@ unsafe fn gather_sums(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]
 unsafe fn gather_sums_avx2(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]) {
     use std::arch::x86_64::*;
     let force_lanes = _mm256_setr_epi64x(-1, -1, -1, 0);
-    let mut acc = _mm256_setzero_pd();
-    let mut o = 0usize;
-    let out = sums.as_mut_ptr() as *mut f64;
-    for &w in entries {
+    let signed = |w: u32| {
         let rec = _mm256_load_pd(pair.as_ptr().add((w & GATHER_INDEX) as usize) as *const f64);
         // Bit 31 (own) moved to bit 63, in the three force lanes.
         let flip = _mm256_and_si256(
             _mm256_set1_epi64x((((w & GATHER_OWN) as u64) << 32) as i64),
             force_lanes,
         );
-        acc = _mm256_add_pd(acc, _mm256_xor_pd(rec, _mm256_castsi256_pd(flip)));
+        _mm256_xor_pd(rec, _mm256_castsi256_pd(flip))
+    };
+    let mut acc = _mm256_setzero_pd();
+    let mut o = 0usize;
+    let out = sums.as_mut_ptr() as *mut f64;
+    for g in entries.chunks_exact(2) {
+        acc = _mm256_add_pd(acc, _mm256_add_pd(signed(g[0]), signed(g[1])));
         debug_assert!(o < sums.len());
         _mm256_storeu_pd(out.add(4 * o), acc);
-        let last = ((w & GATHER_LAST) >> 30) as usize;
+        let last = ((g[1] & GATHER_LAST) >> 30) as usize;
         o += last;
         // All ones to keep the sum, zero to restart it.
         let keep = _mm256_set1_epi64x(last as i64 - 1);
@@ -769,7 +787,6 @@ impl World {
             pair_buf: vec![],
             cache_buf: vec![],
             wall_buf: vec![],
-            sum_buf: vec![],
             near_wall: vec![],
             near_wall_of: vec![],
             overlap_excess: false,
@@ -1033,26 +1050,23 @@ impl World {
             stride,
             excess: &excess,
         };
-        self.sum_buf.resize(n, [0.0; 4]);
-        let (force_out, csum_out, walls_out, sums_out) = (
+        let (force_out, csum_out, walls_out) = (
             Shared::new(&mut self.force),
             Shared::new(&mut self.contact_force_sum),
             Shared::new(&mut self.wall_buf),
-            Shared::new(&mut self.sum_buf),
         );
         let particle_blocks = exec.blocks(n, 1024);
         exec.for_each_block(particle_blocks, &|blk| {
             let r = block_range(n, particle_blocks, blk, 1);
             // SAFETY: the blocks' particle ranges are disjoint.
-            let (force, csum, on_walls, sums) = unsafe {
+            let (force, csum, on_walls) = unsafe {
                 (
                     force_out.part(r.clone()),
                     csum_out.part(r.clone()),
                     walls_out.part(r.start * stride..r.end * stride),
-                    sums_out.part(r.clone()),
                 )
             };
-            pass2_block(&input, r, force, csum, on_walls, sums);
+            pass2_block(&input, r, force, csum, on_walls);
         });
         self.overlap_excess = excess.into_inner();
         // Wall reactions, summed in particle order (particles far from every wall add nothing).

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use aniso_elastic::{Material, Quadrature};
 use contact_table::{Law, ModulusTable};
-use dem_core::neighbours::{NeighbourList, GATHER_INDEX, GATHER_LAST, GATHER_OWN};
+use dem_core::neighbours::{NeighbourList, GATHER_GROUP, GATHER_INDEX, GATHER_LAST, GATHER_OWN};
 use dem_core::{
     Checkpoint, DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World,
 };
@@ -530,18 +530,18 @@ proptest! {
         prop_assert_eq!(got, brute_force(&p, &bx, skin));
         // The gather list holds every pair twice, first at its second particle (in increasing
         // order of the first), then flagged as own at its first particle; each particle's run
-        // ends with one entry flagged last, which for a particle without pairs names the zero
-        // record `pairs()`.
+        // is then padded with the zero record `pairs()` to a whole, non-zero number of groups,
+        // and ends with one entry flagged last.
         let (mut rev, mut own) = (0, 0);
         for i in 0..p.len() {
             let run = &list.gather[list.gather_offsets[i] as usize..list.gather_offsets[i + 1] as usize];
-            prop_assert!(!run.is_empty());
+            prop_assert!(!run.is_empty() && run.len() % GATHER_GROUP == 0);
             prop_assert!(run.iter().enumerate().all(|(e, &w)| (w & GATHER_LAST != 0) == (e + 1 == run.len())));
-            let ids: Vec<(bool, usize)> = run.iter().map(|&w| (w & GATHER_OWN != 0, (w & GATHER_INDEX) as usize)).collect();
-            if ids == [(false, list.pairs())] {
-                prop_assert!(list.offsets[i] == list.offsets[i + 1]);
-                continue;
-            }
+            let mut ids: Vec<(bool, usize)> = run.iter().map(|&w| (w & GATHER_OWN != 0, (w & GATHER_INDEX) as usize)).collect();
+            let pad = ids.iter().rev().take_while(|&&x| x == (false, list.pairs())).count();
+            prop_assert!(pad < GATHER_GROUP || pad == ids.len());
+            prop_assert!(ids.len() - pad == (list.offsets[i + 1] - list.offsets[i]) as usize + list.partner.iter().filter(|&&j| j as usize == i).count());
+            ids.truncate(ids.len() - pad);
             let mut prev_owner = None;
             for (e, &(is_own, k)) in ids.iter().enumerate() {
                 if is_own {
