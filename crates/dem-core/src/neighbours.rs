@@ -274,11 +274,6 @@ pub const GATHER_OWN: u32 = 1 << 31;
 pub const GATHER_LAST: u32 = 1 << 30;
 /// In [`NeighbourList::gather`]: the bits of the pair id.
 pub const GATHER_INDEX: u32 = GATHER_LAST - 1;
-/// In [`NeighbourList::gather`]: each particle's run of entries is a whole number of groups of
-/// this many, padded at its end with the zero record `pairs()` (pass 2 adds a group's records
-/// together before adding them to the running sum, so the sum's dependency chain is one addition
-/// per group instead of one per entry).
-pub const GATHER_GROUP: usize = 2;
 
 /// A Verlet list.
 #[derive(Clone, Debug, Default)]
@@ -291,9 +286,11 @@ pub struct NeighbourList {
     /// Each particle's pairs in the order its force sums them (pass 2 of the world): first the
     /// pairs (j, i) with j < i by increasing j, then its own pairs (i, j) by increasing j; as
     /// pair ids (indices into `partner`) with [`GATHER_OWN`] set on its own pairs and
-    /// [`GATHER_LAST`] on its last entry; then, to a whole number of [`GATHER_GROUP`]s (at least
-    /// one), the id `pairs()`, a record that is always zero. So a particle with no pairs has one
-    /// group of zero records, and every particle ends one run of entries.
+    /// [`GATHER_LAST`] on its last entry. A particle with no pairs has one entry, the id
+    /// `pairs()` (a record that is always zero) with [`GATHER_LAST`], so every particle ends one
+    /// run of entries. Each particle's sum runs through its entries in this order, so a zero
+    /// record (a non-touching pair) changes nothing wherever it is: forces do not depend on the
+    /// list, only on the touching pairs.
     pub gather: Vec<u32>,
     /// The first particle of each pair (the owner i of `partner[k]`).
     pub owner: Vec<u32>,
@@ -470,8 +467,7 @@ impl NeighbourList {
             let start = gather.len();
             gather.extend_from_slice(&rev_pair[rev_count[i] as usize..rev_count[i + 1] as usize]);
             gather.extend((offsets[i]..offsets[i + 1]).map(|k| k | GATHER_OWN));
-            // Padded with the zero record to whole groups (at least one).
-            while gather.len() == start || (gather.len() - start) % GATHER_GROUP != 0 {
+            if gather.len() == start {
                 gather.push(partner.len() as u32);
             }
             *gather.last_mut().expect("one entry at least") |= GATHER_LAST;

@@ -19,8 +19,7 @@ use rayon::prelude::*;
 use crate::error::DemError;
 use crate::integrator;
 use crate::neighbours::{
-    touching, MinimumImage, NeighbourList, SimBox, Touching, GATHER_GROUP, GATHER_INDEX,
-    GATHER_LAST, GATHER_OWN,
+    touching, MinimumImage, NeighbourList, SimBox, Touching, GATHER_INDEX, GATHER_LAST, GATHER_OWN,
 };
 use crate::particles::Particles;
 use crate::team::{block_range, fast_cpu, fast_or_portable, Exec, Shared, Team};
@@ -512,9 +511,8 @@ fast_or_portable! {
             let entries = &gather[go[s0] as usize..go[s1] as usize];
             // SAFETY: the world's list is private and made only by `NeighbourList::build`, whose
             // gather ids are pair ids or `pairs()` (the zero record; `pair` has `pairs() + 1`), and
-            // in which each particle's run of entries is whole groups and ends with exactly one
-            // flagged last; the entries are exactly the particles s0..s1's runs, so there are
-            // s1 − s0 of them.
+            // in which each particle's run of entries ends with exactly one flagged last; the
+            // entries are exactly the particles s0..s1's runs, so there are s1 − s0 of them.
             unsafe { gather_sums(pair, entries, &mut sums[..s1 - s0]) };
             // Then walls and gravity, particle by particle.
             for (q, i) in (s0..s1).enumerate() {
@@ -562,41 +560,33 @@ fast_or_portable! {
 }
 
 /// Σ over each particle's gather entries of [f, |f|] of its pair records, an own pair's force
-/// with its sign flipped (exactly a subtraction), into `sums` (one per run of entries): the
-/// records of each group of [`GATHER_GROUP`] entries are added together, then to the running
-/// sum. One flat loop over the groups, which no particle's number of pairs can send down another
-/// branch (a loop per particle mispredicted its exit twice per particle): the running sum is
-/// written to the current particle at every group, so its last write is its total, and restarts
-/// from zero after a group whose last entry is flagged last. The AVX2 form (where the CPU has it)
-/// does the same additions.
+/// with its sign flipped (exactly a subtraction), into `sums` (one per run of entries). One flat
+/// loop over the entries, which no particle's number of pairs can send down another branch (a
+/// loop per particle mispredicted its exit twice per particle): the running sum is written to the
+/// current particle at every entry, so its last write is its total, and restarts from zero after
+/// an entry flagged last. The AVX2 form (where the CPU has it) does the same additions.
 ///
 /// # Safety
-/// Every entry's id is below `pair.len()`; `entries` is a whole number of groups, exactly
-/// `sums.len()` of whose last entries are flagged [`GATHER_LAST`] (the last of them last) and no
-/// other entry is.
+/// Every entry's id is below `pair.len()`, and `entries` holds exactly `sums.len()` entries
+/// flagged [`GATHER_LAST`], the last of them last.
 #[inline(always)]
 unsafe fn gather_sums(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]) {
-    const _: () = assert!(GATHER_GROUP == 2, "the loops below add groups of two");
     #[cfg(target_arch = "x86_64")]
     if fast_cpu() {
         return gather_sums_avx2(pair, entries, sums);
     }
-    let signed = |w: u32| {
-        let rec = at(pair, (w & GATHER_INDEX) as usize).v;
-        let s = if w & GATHER_OWN != 0 { -1.0 } else { 1.0 };
-        // (The sign is exact: a multiplication by ±1 is the negation or nothing.)
-        [s * rec[0], s * rec[1], s * rec[2], rec[3]]
-    };
     let mut acc = [0.0f64; 4];
     let mut o = 0usize;
-    for g in entries.chunks_exact(2) {
-        let (a, b) = (signed(g[0]), signed(g[1]));
-        for c in 0..4 {
-            acc[c] += a[c] + b[c];
+    for &w in entries {
+        let rec = at(pair, (w & GATHER_INDEX) as usize).v;
+        let own = w & GATHER_OWN != 0;
+        for c in 0..3 {
+            acc[c] += if own { -rec[c] } else { rec[c] };
         }
+        acc[3] += rec[3];
         debug_assert!(o < sums.len());
         *sums.get_unchecked_mut(o) = acc;
-        if g[1] & GATHER_LAST != 0 {
+        if w & GATHER_LAST != 0 {
             o += 1;
             acc = [0.0; 4];
         }
@@ -614,23 +604,20 @@ unsafe fn gather_sums(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]
 unsafe fn gather_sums_avx2(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]) {
     use std::arch::x86_64::*;
     let force_lanes = _mm256_setr_epi64x(-1, -1, -1, 0);
-    let signed = |w: u32| {
+    let mut acc = _mm256_setzero_pd();
+    let mut o = 0usize;
+    let out = sums.as_mut_ptr() as *mut f64;
+    for &w in entries {
         let rec = _mm256_load_pd(pair.as_ptr().add((w & GATHER_INDEX) as usize) as *const f64);
         // Bit 31 (own) moved to bit 63, in the three force lanes.
         let flip = _mm256_and_si256(
             _mm256_set1_epi64x((((w & GATHER_OWN) as u64) << 32) as i64),
             force_lanes,
         );
-        _mm256_xor_pd(rec, _mm256_castsi256_pd(flip))
-    };
-    let mut acc = _mm256_setzero_pd();
-    let mut o = 0usize;
-    let out = sums.as_mut_ptr() as *mut f64;
-    for g in entries.chunks_exact(2) {
-        acc = _mm256_add_pd(acc, _mm256_add_pd(signed(g[0]), signed(g[1])));
+        acc = _mm256_add_pd(acc, _mm256_xor_pd(rec, _mm256_castsi256_pd(flip)));
         debug_assert!(o < sums.len());
         _mm256_storeu_pd(out.add(4 * o), acc);
-        let last = ((g[1] & GATHER_LAST) >> 30) as usize;
+        let last = ((w & GATHER_LAST) >> 30) as usize;
         o += last;
         // All ones to keep the sum, zero to restart it.
         let keep = _mm256_set1_epi64x(last as i64 - 1);

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use aniso_elastic::{Material, Quadrature};
 use contact_table::{Law, ModulusTable};
-use dem_core::neighbours::{NeighbourList, GATHER_GROUP, GATHER_INDEX, GATHER_LAST, GATHER_OWN};
+use dem_core::neighbours::{NeighbourList, GATHER_INDEX, GATHER_LAST, GATHER_OWN};
 use dem_core::{
     Checkpoint, DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World,
 };
@@ -394,10 +394,12 @@ fn damped_bed_settles_with_floor_reaction_equal_to_weight() {
     );
 }
 
-/// Results do not depend on the number of threads, and a restart continues bit-identically.
+/// Results do not depend on the number of threads, nor on the Verlet list (its skin, hence
+/// which non-touching pairs it holds and when it is rebuilt), and a restart (which rebuilds the
+/// list at the restored positions) continues bit-identically.
 #[test]
-fn bit_identical_across_threads_and_restarts() {
-    let run = |threads: usize, split: Option<u64>| -> Vec<DVec3> {
+fn bit_identical_across_threads_lists_and_restarts() {
+    let run_with = |threads: usize, split: Option<u64>, skin: f64| -> Vec<DVec3> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -408,7 +410,7 @@ fn bit_identical_across_threads_and_restarts() {
                 dt: 1e-7,
                 gravity: DVec3::new(0.0, 0.0, -9.81),
                 gamma_n: 1.0,
-                skin: 3e-4,
+                skin,
                 allow_unstable_dt: true,
                 max_overlap_fraction: 1.0,
                 ..Params::default()
@@ -431,9 +433,11 @@ fn bit_identical_across_threads_and_restarts() {
             w.particles.position.clone()
         })
     };
+    let run = |threads: usize, split: Option<u64>| run_with(threads, split, 3e-4);
     let a = run(1, None);
     assert_eq!(a, run(2, None), "1 vs 2 threads");
     assert_eq!(a, run(2, Some(137)), "restart at step 137");
+    assert_eq!(a, run_with(1, None, 2e-3), "a list with a wider skin");
     // A corrupted checkpoint is an error.
     let (p, bx) = random_packing(10, 3, false, false);
     let w = World::new(
@@ -454,6 +458,71 @@ fn bit_identical_across_threads_and_restarts() {
         matches!(Checkpoint::from_bytes(&b), Err(DemError::Checkpoint(m)) if m.contains("corrupted"))
     );
     assert!(Checkpoint::from_bytes(&b[..20]).is_err());
+}
+
+/// The forces, hence the trajectory, do not depend on which non-touching pairs the Verlet list
+/// holds, nor on when it is rebuilt: a compressed, jittered cubic lattice (six contacts per
+/// sphere, and with the wide skin the twelve face diagonals as non-touching candidates between
+/// them) runs bit-identically with two skins, isotropic and anisotropic (table) spheres alike.
+/// (A summation order that depended on where the zero records of non-touching pairs fall in a
+/// particle's list would fail this.)
+#[test]
+fn trajectory_does_not_depend_on_the_list() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
+    let d = 0.008;
+    let side: usize = 6;
+    let bx = SimBox {
+        lo: DVec3::ZERO,
+        hi: DVec3::new(side as f64 * 0.98 * d, side as f64 * 0.98 * d, 1.0),
+        periodic_xy: true,
+    };
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut u = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut p = Particles::default();
+    for k in 0..side {
+        for j in 0..side {
+            for i in 0..side {
+                let c = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * (0.98 * d);
+                let jitter = DVec3::new(u(), u(), u()) * (0.004 * d);
+                let mut s = Sphere::new(c + jitter, d, 5680.0);
+                s.velocity = DVec3::new(u(), u(), u()) * 0.05;
+                s.orientation = DQuat::from_xyzw(u(), u(), u(), u()).normalize();
+                p.push(s);
+            }
+        }
+    }
+    for mats in [
+        vec![MaterialModel::Isotropic { e_star: 2e8 }],
+        vec![MaterialModel::Table(table.clone())],
+    ] {
+        let run = |skin: f64| {
+            let params = Params {
+                dt: 2e-7,
+                gamma_n: 0.1,
+                skin,
+                allow_unstable_dt: true,
+                ..Params::default()
+            };
+            let mut w =
+                World::new(p.clone(), mats.clone(), vec![Wall::floor(0.0)], bx, params).unwrap();
+            w.run(200).unwrap();
+            let pairs = w.contact_pairs();
+            (w.particles.position.clone(), w.list_builds(), pairs)
+        };
+        let (narrow, wide) = (run(1e-5), run(4e-3));
+        assert!(narrow.2 > 2 * side.pow(3), "{} contact pairs", narrow.2);
+        assert!(narrow.1 > wide.1, "builds {} vs {}", narrow.1, wide.1);
+        assert!(
+            narrow.0 == wide.0,
+            "the two lists give different trajectories"
+        );
+    }
 }
 
 #[test]
@@ -530,18 +599,18 @@ proptest! {
         prop_assert_eq!(got, brute_force(&p, &bx, skin));
         // The gather list holds every pair twice, first at its second particle (in increasing
         // order of the first), then flagged as own at its first particle; each particle's run
-        // is then padded with the zero record `pairs()` to a whole, non-zero number of groups,
-        // and ends with one entry flagged last.
+        // ends with one entry flagged last, which for a particle without pairs names the zero
+        // record `pairs()`.
         let (mut rev, mut own) = (0, 0);
         for i in 0..p.len() {
             let run = &list.gather[list.gather_offsets[i] as usize..list.gather_offsets[i + 1] as usize];
-            prop_assert!(!run.is_empty() && run.len() % GATHER_GROUP == 0);
+            prop_assert!(!run.is_empty());
             prop_assert!(run.iter().enumerate().all(|(e, &w)| (w & GATHER_LAST != 0) == (e + 1 == run.len())));
-            let mut ids: Vec<(bool, usize)> = run.iter().map(|&w| (w & GATHER_OWN != 0, (w & GATHER_INDEX) as usize)).collect();
-            let pad = ids.iter().rev().take_while(|&&x| x == (false, list.pairs())).count();
-            prop_assert!(pad < GATHER_GROUP || pad == ids.len());
-            prop_assert!(ids.len() - pad == (list.offsets[i + 1] - list.offsets[i]) as usize + list.partner.iter().filter(|&&j| j as usize == i).count());
-            ids.truncate(ids.len() - pad);
+            let ids: Vec<(bool, usize)> = run.iter().map(|&w| (w & GATHER_OWN != 0, (w & GATHER_INDEX) as usize)).collect();
+            if ids == [(false, list.pairs())] {
+                prop_assert!(list.offsets[i] == list.offsets[i + 1]);
+                continue;
+            }
             let mut prev_owner = None;
             for (e, &(is_own, k)) in ids.iter().enumerate() {
                 if is_own {
