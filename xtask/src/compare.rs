@@ -36,8 +36,9 @@ pub struct Args {
     /// Laws of our runs, comma-separated (isotropic, anisotropic).
     #[arg(long, default_value = "isotropic,anisotropic", value_delimiter = ',')]
     laws: Vec<String>,
-    /// Also run the anisotropic law with this modulus reuse angle (rad; the opt-in first-order
-    /// modulus reuse, `Params::modulus_refresh_angle`).
+    /// Also run the anisotropic law with this modulus reuse angle (rad; the first-order modulus
+    /// reuse, `Params::modulus_refresh_angle`, whose default the main runs use; 0 looks the
+    /// moduli up at every step).
     #[arg(long)]
     refresh_angle: Option<f64>,
     /// Print every sample as JSON after the table.
@@ -147,7 +148,7 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
         for &t in &a.threads {
             configs.push((
                 format!("ours {law}, {t} thread{}", plural(t)),
-                Run::Ours(t, law.clone(), 0.0),
+                Run::Ours(t, law.clone(), dem_core::DEFAULT_REFRESH_ANGLE),
             ));
         }
     }

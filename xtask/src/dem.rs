@@ -190,8 +190,9 @@ pub struct BenchArgs {
     #[arg(long = "no-spatial-sort", action = clap::ArgAction::SetFalse)]
     spatial_sort: bool,
     /// Reuse a pair's modulus to first order while its normal turns less than this (rad, at most
-    /// 0.1; error ≤ ½ θ² max|∇² ln Ẽ*| + 2e-4 θ); 0 = look up every step.
-    #[arg(long, default_value_t = 0.0)]
+    /// 0.1; error ≤ ½ θ² max|∇² ln Ẽ*| + 2e-4 θ, 2.6e-8 for zirconia at the default); 0 = look
+    /// up every step.
+    #[arg(long, default_value_t = dem_core::DEFAULT_REFRESH_ANGLE)]
     refresh_angle: f64,
     #[arg(long)]
     json: bool,

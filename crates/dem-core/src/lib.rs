@@ -27,4 +27,6 @@ pub mod world;
 pub use error::DemError;
 pub use neighbours::SimBox;
 pub use particles::{Particles, Sphere};
-pub use world::{Checkpoint, MaterialModel, Params, Wall, World};
+pub use world::{
+    Checkpoint, MaterialModel, Params, SavedModulus, Wall, World, DEFAULT_REFRESH_ANGLE,
+};

@@ -4,9 +4,11 @@
 //! Contact loop: one pass over the candidate pairs of the Verlet list computes each pair's force
 //! once (in parallel, in chunks of 64 pairs when every particle is of one material); a second pass
 //! gives every particle the sum of its pair forces in a fixed order (all partners by increasing
-//! index) plus gravity. A pair's force does not depend on its chunk, block or thread, so results
-//! are bit-identical for any number of threads and across restarts (without the opt-in modulus
-//! cache, which is history). Frictionless spheres feel no torque (footnote 6), so
+//! index) plus gravity. A pair's force does not depend on its chunk, block or thread, nor on
+//! which non-touching pairs the list holds, so results are bit-identical for any number of
+//! threads, any skin and across restarts (the first-order modulus reuse keeps an entry per
+//! touching pair, carried across list rebuilds and saved in checkpoints). Frictionless spheres
+//! feel no torque (footnote 6), so
 //! orientations and angular velocities are not integrated unless `Params::rotations` is set.
 
 use std::sync::Arc;
@@ -109,10 +111,11 @@ pub struct Params {
     /// Reuse a pair's composite modulus to first order while its normal has moved less than this
     /// (rad, at most 0.1) since the modulus and its gradient on the sphere were looked up
     /// (`ModulusTable::lookup_with_gradient`): Ẽ*(n) ≈ Ẽ*(n₀) + ∇Ẽ*(n₀)·(n − n₀). 0 looks up
-    /// every step. The error this admits is at most ½ θ² max|∇²Ẽ*| plus θ times the gradient's
+    /// every step; the default is [`DEFAULT_REFRESH_ANGLE`]. The error this admits is at most ½ θ² max|∇²Ẽ*| plus θ times the gradient's
     /// own error: for zirconia and θ = 1e-4 rad about 3e-8 relative, twenty times below the
-    /// default table's interpolation error (docs/dem.md). A reused value depends on the run's
-    /// history, so restarts are bit-identical only with 0.
+    /// default table's interpolation error (docs/dem.md). A pair's entry lives while the pair
+    /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
+    /// checkpoints, so the trajectory depends neither on the list nor on restarts.
     pub modulus_refresh_angle: f64,
 }
 
@@ -126,10 +129,15 @@ impl Default for Params {
             rotations: false,
             allow_unstable_dt: false,
             max_overlap_fraction: 0.2,
-            modulus_refresh_angle: 0.0,
+            modulus_refresh_angle: DEFAULT_REFRESH_ANGLE,
         }
     }
 }
+
+/// The default [`Params::modulus_refresh_angle`] (rad): its error bound for zirconia, 2.6e-8
+/// relative, is a sixtieth of the default table's interpolation error, and it spares the two
+/// table lookups of almost every contact of a packing (docs/dem.md).
+pub const DEFAULT_REFRESH_ANGLE: f64 = 1e-4;
 
 /// The world.
 pub struct World {
@@ -431,6 +439,13 @@ fn chunk_with<const MODE: u8>(
                     cc[l].value(nrm)
                 });
             }
+            // An entry lives only while its pair touches: the chunk's other entries are zeroed
+            // (all bits, which is `ModulusCache::default()`), without a branch per pair.
+            const _: () = assert!(PAIR_CHUNK <= 64, "a chunk's contacts as one u64 mask");
+            let touching = f.slot[..m].iter().fold(0u64, |a, &l| a | 1 << l);
+            for (l, e) in cc.iter_mut().enumerate() {
+                e.keep_if((touching >> l) & 1 != 0);
+            }
         }
         // Two bodies of modulus Ẽ* each (computed as the per-pair path does).
         _ => b.composite[..m].fill(e_body * e_body / (e_body + e_body)),
@@ -629,7 +644,7 @@ unsafe fn gather_sums_avx2(pair: &[PairForce], entries: &[u32], sums: &mut [[f64
 /// at, in 32 bytes: the normal and the gradient in single precision. The normal is rounded
 /// before the lookups, so the expansion is about the stored point itself and the rounding adds
 /// no error; the gradient's rounding (6e-8 of it) times an angle of 1e-4 rad is negligible.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy, Default, PartialEq)]
 #[repr(C, align(32))]
 struct ModulusCache {
     /// The normal of the lookups (zero: none yet).
@@ -661,6 +676,23 @@ impl ModulusCache {
     fn reuse(&self, n: DVec3, refresh2: f64) -> Option<f64> {
         let d = n - widen(self.n);
         (d.length_squared() < refresh2).then(|| self.e + widen(self.g).dot(d))
+    }
+
+    /// Whether the entry holds a lookup (a zeroed entry holds none).
+    fn is_set(&self) -> bool {
+        self.n != [0.0; 3]
+    }
+
+    /// Leaves the entry as it is if `keep`, zeroes it otherwise: the same as assigning
+    /// `ModulusCache::default()`, whose bits are all zero, but as an and with a mask, without a
+    /// branch.
+    #[inline(always)]
+    fn keep_if(&mut self, keep: bool) {
+        let mask = 0u32.wrapping_sub(keep as u32);
+        let m = |x: f32| f32::from_bits(x.to_bits() & mask);
+        self.n = self.n.map(m);
+        self.g = self.g.map(m);
+        self.e = f64::from_bits(self.e.to_bits() & (mask as u64 | (mask as u64) << 32));
     }
 
     /// The first-order value at normal `n`.
@@ -936,6 +968,10 @@ impl World {
         };
         let pair_force = |k: usize, cache: Option<&mut ModulusCache>| -> PairForce {
             let Some((nrm, delta)) = geometry(k) else {
+                // A cache entry lives only while its pair touches.
+                if let Some(c) = cache {
+                    *c = ModulusCache::default();
+                }
                 return PairForce::default();
             };
             let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
@@ -1284,9 +1320,16 @@ impl World {
     }
 
     /// A new Verlet list at the current positions, and what depends on it: the modulus cache
-    /// (keyed by pair index, which now names other pairs) is cleared and the near-wall list
-    /// found anew.
+    /// (keyed by pair index) carries its entries over to the pairs' new indices, and the
+    /// near-wall list is found anew.
     fn rebuild_list(&mut self) {
+        let entries = self.saved_moduli();
+        self.rebuild_list_with(&entries);
+    }
+
+    /// [`World::rebuild_list`] with the modulus cache set from `entries` (those of pairs that are
+    /// not in the new list are dropped: they were not touching, so their entries were zero).
+    fn rebuild_list_with(&mut self, entries: &[SavedModulus]) {
         self.list = NeighbourList::build(
             &self.bx,
             &self.particles.position,
@@ -1294,7 +1337,42 @@ impl World {
             self.params.skin,
         );
         self.cache_buf.clear();
+        if !entries.is_empty() {
+            let by_pair: std::collections::HashMap<(u32, u32), ModulusCache> = entries
+                .iter()
+                .map(|e| {
+                    let entry = ModulusCache {
+                        n: e.normal,
+                        g: e.gradient,
+                        e: e.modulus,
+                    };
+                    ((e.i, e.j), entry)
+                })
+                .collect();
+            let list = &self.list;
+            self.cache_buf = (0..list.pairs())
+                .map(|k| {
+                    let key = (list.owner[k], list.partner[k]);
+                    by_pair.get(&key).copied().unwrap_or_default()
+                })
+                .collect();
+        }
         self.refresh_near_walls();
+    }
+
+    /// The modulus cache's entries, by pair (empty without reuse).
+    fn saved_moduli(&self) -> Vec<SavedModulus> {
+        let list = &self.list;
+        (self.cache_buf.iter().enumerate())
+            .filter(|(_, c)| c.is_set())
+            .map(|(k, c)| SavedModulus {
+                i: list.owner[k],
+                j: list.partner[k],
+                normal: c.n,
+                gradient: c.g,
+                modulus: c.e,
+            })
+            .collect()
     }
 
     /// The near-wall list for the current walls and list, with every wall reaction zeroed (pass 2
@@ -1320,6 +1398,7 @@ impl World {
             particles: self.particles.clone(),
             time: self.time,
             step: self.step,
+            moduli: self.saved_moduli(),
         }
     }
 
@@ -1336,7 +1415,7 @@ impl World {
         self.particles.refresh_orientations();
         self.time = c.time;
         self.step = c.step;
-        self.rebuild_list();
+        self.rebuild_list_with(&c.moduli);
         self.compute_forces();
         Ok(())
     }
@@ -1377,16 +1456,34 @@ pub struct Checkpoint {
     pub particles: Particles,
     pub time: f64,
     pub step: u64,
+    /// The first-order modulus reuse's entries of the touching pairs
+    /// ([`Params::modulus_refresh_angle`]; empty without it).
+    pub moduli: Vec<SavedModulus>,
+}
+
+/// One touching pair's entry of the first-order modulus reuse: the pair (i < j), the unit normal
+/// of its lookups and the composite modulus Ẽ* (Pa) and its gradient on the sphere (Pa/rad)
+/// there.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SavedModulus {
+    pub i: u32,
+    pub j: u32,
+    pub normal: [f32; 3],
+    pub gradient: [f32; 3],
+    pub modulus: f64,
 }
 
 const CHECKPOINT_MAGIC: &[u8; 8] = b"ANISOCKP";
+/// Version 2 added [`Checkpoint::moduli`].
+const CHECKPOINT_VERSION: u32 = 2;
 
 impl Checkpoint {
-    /// `magic | u64 payload length | bincode payload | u64 FNV-1a`.
+    /// `magic | u32 format version | u64 payload length | bincode payload | u64 FNV-1a`.
     pub fn to_bytes(&self) -> Vec<u8> {
         let payload =
             bincode::serde::encode_to_vec(self, bincode::config::standard()).expect("encodes");
         let mut out = CHECKPOINT_MAGIC.to_vec();
+        out.extend_from_slice(&CHECKPOINT_VERSION.to_le_bytes());
         out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         out.extend_from_slice(&payload);
         out.extend_from_slice(&contact_table::format::fnv1a(&payload).to_le_bytes());
@@ -1395,19 +1492,27 @@ impl Checkpoint {
 
     pub fn from_bytes(b: &[u8]) -> Result<Self, DemError> {
         let bad = |m: &str| DemError::Checkpoint(m.to_string());
-        if b.len() < 16 || &b[..8] != CHECKPOINT_MAGIC {
+        if b.len() < 20 || &b[..8] != CHECKPOINT_MAGIC {
             return Err(bad("not a checkpoint file (bad magic bytes)"));
         }
-        let len = u64::from_le_bytes(b[8..16].try_into().unwrap()) as usize;
-        if b.len() != 16 + len + 8 {
+        let version = u32::from_le_bytes(b[8..12].try_into().unwrap());
+        if version != CHECKPOINT_VERSION {
+            return Err(bad(&format!(
+                "checkpoint format version {version} is not supported (this build reads version \
+                 {CHECKPOINT_VERSION}; files written before it carry no version and read as a \
+                 large number)"
+            )));
+        }
+        let len = u64::from_le_bytes(b[12..20].try_into().unwrap()) as usize;
+        if b.len().checked_sub(28) != Some(len) {
             return Err(bad(&format!(
                 "checkpoint is truncated or padded: {} bytes, expected {}",
                 b.len(),
-                24 + len
+                28 + len
             )));
         }
-        let payload = &b[16..16 + len];
-        let stored = u64::from_le_bytes(b[16 + len..].try_into().unwrap());
+        let payload = &b[20..20 + len];
+        let stored = u64::from_le_bytes(b[20 + len..].try_into().unwrap());
         if contact_table::format::fnv1a(payload) != stored {
             return Err(bad("checkpoint is corrupted (checksum mismatch)"));
         }

@@ -458,14 +458,22 @@ fn bit_identical_across_threads_lists_and_restarts() {
         matches!(Checkpoint::from_bytes(&b), Err(DemError::Checkpoint(m)) if m.contains("corrupted"))
     );
     assert!(Checkpoint::from_bytes(&b[..20]).is_err());
+    // Another format version (bytes 8..12) is refused by name.
+    let mut v = w.checkpoint().to_bytes();
+    v[8] = 1;
+    assert!(
+        matches!(Checkpoint::from_bytes(&v), Err(DemError::Checkpoint(m)) if m.contains("format version 1"))
+    );
 }
 
 /// The forces, hence the trajectory, do not depend on which non-touching pairs the Verlet list
-/// holds, nor on when it is rebuilt: a compressed, jittered cubic lattice (six contacts per
+/// holds, nor on when it is rebuilt, and a restart (which rebuilds the list at the restored
+/// positions) continues bit-identically: a compressed, jittered cubic lattice (six contacts per
 /// sphere, and with the wide skin the twelve face diagonals as non-touching candidates between
-/// them) runs bit-identically with two skins, isotropic and anisotropic (table) spheres alike.
-/// (A summation order that depended on where the zero records of non-touching pairs fall in a
-/// particle's list would fail this.)
+/// them) runs bit-identically with two skins, isotropic and anisotropic (table) spheres alike,
+/// with the first-order modulus reuse too. (A summation order that depended on where the zero
+/// records of non-touching pairs fall in a particle's list would fail this, and so would a reuse
+/// cache cleared at rebuilds or missing from the checkpoint.)
 #[test]
 fn trajectory_does_not_depend_on_the_list() {
     let zr = Material::builtin("zirconia").unwrap();
@@ -497,30 +505,45 @@ fn trajectory_does_not_depend_on_the_list() {
             }
         }
     }
-    for mats in [
-        vec![MaterialModel::Isotropic { e_star: 2e8 }],
-        vec![MaterialModel::Table(table.clone())],
+    for (mats, angle) in [
+        (vec![MaterialModel::Isotropic { e_star: 2e8 }], 0.0),
+        (vec![MaterialModel::Table(table.clone())], 0.0),
+        (vec![MaterialModel::Table(table.clone())], 2e-3),
     ] {
-        let run = |skin: f64| {
+        let world = |skin: f64| {
             let params = Params {
                 dt: 2e-7,
                 gamma_n: 0.1,
                 skin,
                 allow_unstable_dt: true,
+                modulus_refresh_angle: angle,
                 ..Params::default()
             };
-            let mut w =
-                World::new(p.clone(), mats.clone(), vec![Wall::floor(0.0)], bx, params).unwrap();
-            w.run(200).unwrap();
+            World::new(p.clone(), mats.clone(), vec![Wall::floor(0.0)], bx, params).unwrap()
+        };
+        let run = |skin: f64, restart_at: Option<u64>| {
+            let mut w = world(skin);
+            if let Some(k) = restart_at {
+                w.run(k).unwrap();
+                let bytes = w.checkpoint().to_bytes();
+                w = world(skin);
+                w.restore(Checkpoint::from_bytes(&bytes).unwrap()).unwrap();
+            }
+            w.run(200 - restart_at.unwrap_or(0)).unwrap();
             let pairs = w.contact_pairs();
             (w.particles.position.clone(), w.list_builds(), pairs)
         };
-        let (narrow, wide) = (run(1e-5), run(4e-3));
+        let (narrow, wide) = (run(1e-5, None), run(4e-3, None));
         assert!(narrow.2 > 2 * side.pow(3), "{} contact pairs", narrow.2);
         assert!(narrow.1 > wide.1, "builds {} vs {}", narrow.1, wide.1);
         assert!(
             narrow.0 == wide.0,
-            "the two lists give different trajectories"
+            "the two lists give different trajectories ({angle} rad)"
+        );
+        let restarted = run(1e-5, Some(97));
+        assert!(
+            narrow.0 == restarted.0,
+            "a restart changes the trajectory ({angle} rad)"
         );
     }
 }
@@ -905,14 +928,15 @@ fn team_run_equals_single_thread_and_single_steps() {
 }
 
 /// The modulus cache is keyed by pair index, and a Verlet rebuild renumbers the pairs: a cached
-/// modulus must not outlive the list. Eight touching pairs with the same normal (+x) but bodies in
+/// modulus must follow its pair to the new index. Eight touching pairs with the same normal (+x) but bodies in
 /// different orientations (so different moduli), and a ninth sphere drifting towards the first
 /// pair: its arrival triggers a rebuild that inserts a candidate before all the others, shifting
 /// every pair index by one, while each normal stays within the refresh angle of the normal cached
-/// under its old index. With the cache cleared at the rebuild the forces stay within the cache's
-/// bound of the uncached run; a stale cache would hand each pair its neighbour's modulus.
+/// under its old index. With the entries carried over by pair the forces stay within the cache's
+/// bound of the uncached run; a cache left at the old indices would hand each pair its
+/// neighbour's modulus.
 #[test]
-fn modulus_cache_does_not_survive_a_list_rebuild() {
+fn modulus_cache_follows_its_pairs_through_a_list_rebuild() {
     let zr = Material::builtin("zirconia").unwrap();
     let table = truncated_table(&zr);
     let d = 0.004;
