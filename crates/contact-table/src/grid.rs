@@ -369,6 +369,48 @@ impl CubicCells {
         self.eval_with::<true>(n)
     }
 
+    /// The interpolated value at the unit direction `n` ([`CubicCells::eval`], the same bits)
+    /// and its gradient on the sphere (per radian, tangent at `n`), differentiated exactly: the
+    /// cell's polynomial P(t, s) is a function of n through the face coordinates, t = (c/2)(u/k)
+    /// plus a constant and s = (c/2)(v/k) plus a constant (k the pierced axis' component, u and
+    /// v the face's, c the cells per side), so ∇P = (c/2)[P_t (e_u − (u/k) e_k) + P_s (e_v − (v/k) e_k)]/k,
+    /// which is homogeneous of degree −1 and hence orthogonal to n. (Across a cell edge the
+    /// interpolant is continuous but its gradient jumps by the interpolation error over a cell;
+    /// this is the gradient of the cell that `eval` uses.) NaN for a NaN direction.
+    pub fn eval_with_gradient(&self, n: DVec3) -> (f64, DVec3) {
+        let cells = self.cells;
+        let a = n.abs();
+        let x_wins = a.x >= a.y && a.x >= a.z;
+        let z_wins = !x_wins && a.y < a.z;
+        let face = (!x_wins) as usize + z_wins as usize;
+        // (k, u, v) = cyclic (x, y, z) from the face, as in `locate`.
+        let (ki, ui, vi) = [(0, 1, 2), (1, 2, 0), (2, 0, 1)][face];
+        let c = n.to_array();
+        let (k, u, v) = (c[ki], c[ui], c[vi]);
+        let half = 0.5 * cells as f64;
+        let (x, y) = (u * (half / k) + half, v * (half / k) + half);
+        let floor = |z: f64| z.floor().max(0.0).min((cells - 1) as f64);
+        let (xf, yf) = (floor(x), floor(y));
+        let (t, s) = (x - xf, y - yf);
+        let cell = (face * cells + yf as usize) * cells + xf as usize;
+        let Some(poly) = self.polys.get(cell) else {
+            return (f64::NAN, DVec3::splat(f64::NAN));
+        };
+        let c = |p: usize, q: usize| f64::from(poly.0[4 * p + q]);
+        // ∂P/∂t and ∂P/∂s of Σ c[4p + q] tᵖ sᑫ, by Horner: the derivative's coefficients in the
+        // differentiated variable, then the other variable.
+        let dt_row = |q: usize| (3.0 * c(3, q) * t + 2.0 * c(2, q)) * t + c(1, q);
+        let ds_row = |p: usize| (3.0 * c(p, 3) * s + 2.0 * c(p, 2)) * s + c(p, 1);
+        let pt = ((dt_row(3) * s + dt_row(2)) * s + dt_row(1)) * s + dt_row(0);
+        let ps = ((ds_row(3) * t + ds_row(2)) * t + ds_row(1)) * t + ds_row(0);
+        let (dt, ds) = (pt * half / k, ps * half / k);
+        let mut g = [0.0; 3];
+        g[ui] = dt;
+        g[vi] = ds;
+        g[ki] = -(dt * (u / k) + ds * (v / k));
+        (self.eval(n), DVec3::from_array(g))
+    }
+
     /// Cell and local coordinates (t, s) ∈ [0, 1]² of `n`, then the cell's polynomial. `FAST`:
     /// compiled for AVX2 + FMA (floor is one instruction, Horner steps are fused).
     ///
@@ -610,6 +652,45 @@ mod tests {
         }
         assert!(cubic
             .eval_with::<false>(DVec3::new(f64::NAN, 1.0, 0.0))
+            .is_nan());
+    }
+
+    /// The exact gradient of the cell polynomials equals central differences of the interpolant
+    /// itself (step 1e-6 rad, which straddles a cell edge for almost no direction) on a smooth
+    /// synthetic field, is tangent to the sphere, and comes with `eval`'s value to the bit; on
+    /// every face and sign of the pierced axis.
+    #[test]
+    fn cell_gradient_equals_differences_of_the_interpolant() {
+        let cells = 12;
+        let grid = Grid::CubeMap {
+            cells,
+            interp: Interp::Cubic,
+        };
+        let field = |n: DVec3| 2.0 + n.x * n.y + 0.5 * n.z.powi(4) - 0.3 * (n.x * n.z).powi(2);
+        let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
+        let cubic = CubicCells::new(&values, cells);
+        let mut worst = 0.0_f64;
+        for n in aniso_elastic::modulus::fibonacci_sphere(3000, 0.29) {
+            let (e, g) = cubic.eval_with_gradient(n);
+            assert_eq!(e.to_bits(), cubic.eval(n).to_bits());
+            assert!(
+                g.dot(n).abs() < 1e-12 * g.length().max(1.0),
+                "{n}: not tangent"
+            );
+            let (a, b) = n.any_orthonormal_pair();
+            let h = 1e-6_f64;
+            let d = |u: DVec3| {
+                (cubic.eval((n + h * u).normalize()) - cubic.eval((n - h * u).normalize()))
+                    / (2.0 * h.atan())
+            };
+            let fd = a * d(a) + b * d(b);
+            worst = worst.max((g - fd).length() / e);
+        }
+        // Differences of single-precision cell values over 2e-6 rad: rounding ~1e-16 / 2e-6.
+        assert!(worst < 1e-6, "gradient vs differences: {worst:e}");
+        assert!(cubic
+            .eval_with_gradient(DVec3::new(f64::NAN, 0.0, 1.0))
+            .0
             .is_nan());
     }
 

@@ -176,14 +176,17 @@ impl ModulusTable {
     }
 
     /// [`ModulusTable::lookup`] at the unit direction `n` and the gradient of the interpolant on
-    /// the sphere there (Pa per radian; tangent to the sphere, as Ẽ* depends on direction only):
-    /// central differences along two orthonormal tangents with a step of
-    /// [`GRADIENT_STEP`] rad. The truncation error is O(step²) (about 1e-6 of the third
-    /// derivative); a difference across a cell edge also sees the cells' single-precision
-    /// coefficients differ by up to 2e-7 relative, i.e. up to 2e-4 relative per radian in the
-    /// gradient. It serves the DEM's first-order modulus reuse, which multiplies it by angles of
-    /// 1e-4 rad or less.
+    /// the sphere there (Pa per radian; tangent to the sphere, as Ẽ* depends on direction only).
+    /// For the cubic cube map the cell polynomial's exact derivative
+    /// ([`CubicCells::eval_with_gradient`]; one cell read); for the other grids central
+    /// differences along two orthonormal tangents with a step of [`GRADIENT_STEP`] rad, whose
+    /// truncation error is O(step²) (about 1e-6 of the third derivative) and which across a cell
+    /// edge also see the cells differ by their interpolation error. It serves the DEM's
+    /// first-order modulus reuse, which multiplies it by angles of 1e-4 rad or less.
     pub fn lookup_with_gradient(&self, n: DVec3) -> (f64, DVec3) {
+        if let Some(c) = &self.cubic {
+            return c.eval_with_gradient(n);
+        }
         let (a, b) = n.any_orthonormal_pair();
         let h = GRADIENT_STEP;
         let at = |d: DVec3| self.lookup((n + h * d).normalize());
