@@ -158,6 +158,9 @@ pub struct World {
     wall_rt: Vec<DMat3>,
     pair_buf: Vec<PairForce>,
     cache_buf: Vec<ModulusCache>,
+    /// Per chunk of `PAIR_CHUNK` pairs, which of them had a set cache entry (touched) at the
+    /// last force computation (bit l for pair k0 + l); with one material and the cache only.
+    touch_buf: Vec<u64>,
     wall_buf: Vec<DVec3>,
     /// The particles that may touch a wall before the next list build ([`near_walls`]), by
     /// increasing index, and the walls (point, normal) they were found for.
@@ -281,21 +284,22 @@ enum SharedModulus<'a> {
 }
 
 fast_or_portable! {
-    /// Pass 1 for the pairs k0.. k0 + out.len() of one block, chunk by chunk
-    /// ([`shared_material_chunk`]).
+    /// Pass 1 for the pairs k0.. k0 + out.len() of one block (k0 a multiple of `PAIR_CHUNK`),
+    /// chunk by chunk ([`shared_material_chunk`]); with the modulus cache, the block's entries
+    /// and its chunks' masks of touching pairs.
     fn shared_material_block(
         c: &ChunkInput,
         k0: usize,
         out: &mut [PairForce],
-        cache: Option<&mut [ModulusCache]>,
+        cache: Option<(&mut [ModulusCache], &mut [u64])>,
     ) {
         let mut cache = cache;
         let mut b = Batch::default();
         for (q, chunk) in out.chunks_mut(PAIR_CHUNK).enumerate() {
             let off = q * PAIR_CHUNK;
             let part = cache
-                .as_deref_mut()
-                .map(|cc| &mut cc[off..off + chunk.len()]);
+                .as_mut()
+                .map(|(cc, masks)| (&mut cc[off..off + chunk.len()], &mut masks[q]));
             shared_material_chunk(c, &mut b, k0 + off, chunk, part);
         }
     }
@@ -312,7 +316,7 @@ fn shared_material_chunk(
     b: &mut Batch,
     k0: usize,
     out: &mut [PairForce],
-    cache: Option<&mut [ModulusCache]>,
+    cache: Option<(&mut [ModulusCache], &mut u64)>,
 ) {
     // One specialised loop per case, chosen once per chunk.
     match (c.modulus, cache) {
@@ -334,13 +338,13 @@ fn chunk_with<const MODE: u8>(
     b: &mut Batch,
     k0: usize,
     out: &mut [PairForce],
-    cache: Option<&mut [ModulusCache]>,
+    cache: Option<(&mut [ModulusCache], &mut u64)>,
     e_body: f64,
 ) {
     let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
     let n = c.position.len();
     assert!(rad.len() == n && vel.len() == n && rot.len() == n);
-    assert!(cache.as_ref().is_none_or(|cc| cc.len() == out.len()));
+    assert!(cache.as_ref().is_none_or(|(cc, _)| cc.len() == out.len()));
     let ks = k0..k0 + out.len();
     let (owners, partners) = (&c.list.owner[ks.clone()], &c.list.partner[ks]);
     out.fill(PairForce::default());
@@ -422,7 +426,7 @@ fn chunk_with<const MODE: u8>(
             }
         }
         (CACHED, Some(t)) => {
-            let cc = cache.expect("a cache in the cached case");
+            let (cc, was_touching) = cache.expect("a cache in the cached case");
             // Reuse a pair's modulus to first order while its normal has turned less than the
             // refresh angle; look the others up with their gradients (rare, so one at a time).
             for q in 0..m {
@@ -439,13 +443,17 @@ fn chunk_with<const MODE: u8>(
                     cc[l].value(nrm)
                 });
             }
-            // An entry lives only while its pair touches: the chunk's other entries are zeroed
-            // (all bits, which is `ModulusCache::default()`), without a branch per pair.
+            // An entry lives only while its pair touches: the entries of the pairs that touched
+            // at the last step (the chunk's mask) and no longer do are zeroed, and the mask is
+            // renewed. The other entries are not read at all.
             const _: () = assert!(PAIR_CHUNK <= 64, "a chunk's contacts as one u64 mask");
             let touching = f.slot[..m].iter().fold(0u64, |a, &l| a | 1 << l);
-            for (l, e) in cc.iter_mut().enumerate() {
-                e.keep_if((touching >> l) & 1 != 0);
+            let mut ended = *was_touching & !touching;
+            while ended != 0 {
+                cc[ended.trailing_zeros() as usize] = ModulusCache::default();
+                ended &= ended - 1;
             }
+            *was_touching = touching;
         }
         // Two bodies of modulus Ẽ* each (computed as the per-pair path does).
         _ => b.composite[..m].fill(e_body * e_body / (e_body + e_body)),
@@ -683,18 +691,6 @@ impl ModulusCache {
         self.n != [0.0; 3]
     }
 
-    /// Leaves the entry as it is if `keep`, zeroes it otherwise: the same as assigning
-    /// `ModulusCache::default()`, whose bits are all zero, but as an and with a mask, without a
-    /// branch.
-    #[inline(always)]
-    fn keep_if(&mut self, keep: bool) {
-        let mask = 0u32.wrapping_sub(keep as u32);
-        let m = |x: f32| f32::from_bits(x.to_bits() & mask);
-        self.n = self.n.map(m);
-        self.g = self.g.map(m);
-        self.e = f64::from_bits(self.e.to_bits() & (mask as u64 | (mask as u64) << 32));
-    }
-
     /// The first-order value at normal `n`.
     #[inline(always)]
     fn value(&self, n: DVec3) -> f64 {
@@ -805,6 +801,7 @@ impl World {
             wall_force: vec![DVec3::ZERO; walls.len()],
             pair_buf: vec![],
             cache_buf: vec![],
+            touch_buf: vec![],
             wall_buf: vec![],
             near_wall: vec![],
             near_wall_of: vec![],
@@ -1023,17 +1020,30 @@ impl World {
                 refresh2,
                 excess: &excess,
             };
-            // The cache, when on, has one entry per pair (cleared at each list rebuild).
+            // The cache, when on, has one entry per pair (carried over at list rebuilds), and a
+            // mask per chunk of the pairs whose entries are set.
             let use_cache = refresh2 > 0.0 && matches!(modulus, SharedModulus::Table(_));
             self.cache_buf
                 .resize(if use_cache { npairs } else { 0 }, ModulusCache::default());
+            if self.touch_buf.len() != self.cache_buf.len().div_ceil(PAIR_CHUNK) {
+                self.touch_buf = (self.cache_buf.chunks(PAIR_CHUNK))
+                    .map(|c| {
+                        (c.iter().enumerate()).fold(0, |a, (l, e)| a | (e.is_set() as u64) << l)
+                    })
+                    .collect();
+            }
             let cache = Shared::new(&mut self.cache_buf);
+            let masks = Shared::new(&mut self.touch_buf);
             exec.for_each_block(pair_blocks, &|blk| {
                 let ks = block_range(npairs, pair_blocks, blk, PAIR_CHUNK);
                 // SAFETY: the blocks' pair ranges are disjoint.
                 let out = unsafe { pairs_out.part(ks.clone()) };
-                // SAFETY: as above (the cache has one entry per pair).
-                let cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
+                // SAFETY: as above (the cache has one entry per pair, the masks one per chunk, and
+                // blocks start at multiples of PAIR_CHUNK).
+                let cache = use_cache.then(|| unsafe {
+                    let chunks = ks.start / PAIR_CHUNK..ks.end.div_ceil(PAIR_CHUNK);
+                    (cache.part(ks.clone()), masks.part(chunks))
+                });
                 shared_material_block(&ctx, ks.start, out, cache);
             });
         } else if refresh2 > 0.0 {
@@ -1337,6 +1347,8 @@ impl World {
             self.params.skin,
         );
         self.cache_buf.clear();
+        // The masks are found anew from the entries at the next force computation.
+        self.touch_buf.clear();
         if !entries.is_empty() {
             let by_pair: std::collections::HashMap<(u32, u32), ModulusCache> = entries
                 .iter()
