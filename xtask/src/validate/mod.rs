@@ -52,8 +52,10 @@ pub struct Args {
     /// Coarser hemisphere grids (for CI).
     #[arg(long)]
     quick: bool,
-    #[arg(long, default_value = "docs/validation")]
-    out: PathBuf,
+    /// Output directory [default: docs/validation, or target/validate-quick with --quick, so
+    /// that a quick run never overwrites the committed full study].
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// Isotropic E* from the Voigt–Reuss–Hill averages of the bulk and shear moduli (Hill 1952).
@@ -112,7 +114,14 @@ const MAT_COLOUR: [&str; 3] = ["#1f77b4", "#2ca02c", "#d62728"];
 pub fn run(a: Args) -> Result<std::process::ExitCode> {
     let quick = a.quick;
     let (na, nm) = if quick { (16, 6) } else { (48, 16) };
-    let out = a.out.as_path();
+    let out = a.out.unwrap_or_else(|| {
+        PathBuf::from(if quick {
+            "target/validate-quick"
+        } else {
+            "docs/validation"
+        })
+    });
+    let out = out.as_path();
     std::fs::create_dir_all(out)?;
     let start = Instant::now();
     let mut summary = Map::new();
