@@ -471,7 +471,7 @@ fn bit_identical_across_threads_lists_and_restarts() {
 /// positions) continues bit-identically: a compressed, jittered cubic lattice (six contacts per
 /// sphere, and with the wide skin the twelve face diagonals as non-touching candidates between
 /// them) runs bit-identically with two skins, isotropic and anisotropic (table) spheres alike,
-/// with the first-order modulus reuse too. (A summation order that depended on where the zero
+/// with the first-order modulus reuse too, and two materials (the per-pair path). (A summation order that depended on where the zero
 /// records of non-touching pairs fall in a particle's list would fail this, and so would a reuse
 /// cache cleared at rebuilds or missing from the checkpoint.)
 #[test]
@@ -505,11 +505,23 @@ fn trajectory_does_not_depend_on_the_list() {
             }
         }
     }
+    let two = vec![
+        MaterialModel::Table(table.clone()),
+        MaterialModel::Isotropic { e_star: 2e11 },
+    ];
     for (mats, angle) in [
         (vec![MaterialModel::Isotropic { e_star: 2e8 }], 0.0),
         (vec![MaterialModel::Table(table.clone())], 0.0),
         (vec![MaterialModel::Table(table.clone())], 2e-3),
+        // Two materials take the per-pair path, with its own handling of the reuse's entries.
+        (two.clone(), 2e-3),
     ] {
+        let mut p = p.clone();
+        if mats.len() == 2 {
+            for (i, m) in p.material.iter_mut().enumerate() {
+                *m = (i % 2) as u16;
+            }
+        }
         let world = |skin: f64| {
             let params = Params {
                 dt: 2e-7,
