@@ -383,14 +383,14 @@ fn chunk_with<const MODE: u8>(
         let four = |a: &[f64; PAIR_CHUNK]| -> [f64; 4] { a[r.clone()].try_into().expect("four") };
         let (ri, rj) = (four(&b.ri), four(&b.rj));
         let dist = four(&b.dist).map(f64::sqrt);
-        let lanes = |f: &dyn Fn(usize) -> f64| -> [f64; 4] { std::array::from_fn(f) };
-        let overlap = lanes(&|l| ri[l] + rj[l] - dist[l]);
-        let r_eff = lanes(&|l| ri[l] * rj[l] / (ri[l] + rj[l]));
+        let overlap: [f64; 4] = std::array::from_fn(|l| ri[l] + rj[l] - dist[l]);
+        let r_eff: [f64; 4] = std::array::from_fn(|l| ri[l] * rj[l] / (ri[l] + rj[l]));
         // The unit normal: one division, then three products.
         let inv = dist.map(|d| 1.0 / d);
         for comp in 0..3 {
             let x = four(&b.normal[comp]);
-            b.normal[comp][r.clone()].copy_from_slice(&lanes(&|l| x[l] * inv[l]));
+            let unit: [f64; 4] = std::array::from_fn(|l| x[l] * inv[l]);
+            b.normal[comp][r.clone()].copy_from_slice(&unit);
         }
         b.dist[r.clone()].copy_from_slice(&dist);
         b.overlap[r.clone()].copy_from_slice(&overlap);
