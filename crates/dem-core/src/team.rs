@@ -9,9 +9,11 @@
 //! and waking one took about 100 µs on the development VM, against a step of about 1 ms
 //! (docs/dem.md).
 //!
-//! Any thread may run any block and the publishing thread runs whatever is left, so a helper that
-//! never starts (its worker busy elsewhere) costs speed, never progress. Results do not depend on
-//! who runs a block.
+//! Each thread first runs its own share of a phase's blocks (the same share in every phase, so
+//! what it wrote in one phase is in its cache for the next), then takes over blocks the others
+//! have not started. Any thread may run any block and the publishing thread runs whatever is
+//! left, so a helper that never starts (its worker busy elsewhere) costs speed, never progress.
+//! Results do not depend on who runs a block.
 
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicU64, AtomicUsize, Ordering};
@@ -56,8 +58,10 @@ pub(crate) const MAX_BLOCKS: usize = 4096;
 /// The state a team's threads share.
 pub(crate) struct Team {
     threads: usize,
-    /// epoch (32 bits) | blocks of the phase (16) | next unclaimed block (16).
+    /// epoch (32 bits) | blocks of the phase (16) | 0 (16).
     ticket: AtomicU64,
+    /// Per block, the last epoch in which it was claimed (only ever raised).
+    claimed: Vec<AtomicU64>,
     /// The current phase's closure (valid while the phase has unfinished blocks).
     job: AtomicPtr<Job>,
     /// Claimed or unclaimed blocks of the current phase not yet finished.
@@ -78,6 +82,7 @@ impl Team {
         Self {
             threads,
             ticket: AtomicU64::new(0),
+            claimed: (0..MAX_BLOCKS).map(|_| AtomicU64::new(0)).collect(),
             job: AtomicPtr::new(std::ptr::null_mut()),
             remaining: AtomicUsize::new(0),
             panicked: AtomicBool::new(false),
@@ -103,7 +108,7 @@ impl Team {
         // Release: the job and the data the previous phases wrote are visible to claimers.
         self.ticket
             .store(epoch << 32 | (blocks as u64) << 16, Ordering::Release);
-        self.work(epoch);
+        self.work(epoch, 0);
         while self.remaining.load(Ordering::Acquire) != 0 {
             std::hint::spin_loop();
         }
@@ -112,26 +117,31 @@ impl Team {
         }
     }
 
-    /// Claims and runs blocks of phase `epoch` until none is left unclaimed.
-    fn work(&self, epoch: u64) {
-        loop {
-            let t = self.ticket.load(Ordering::Acquire);
-            let (blocks, next) = ((t >> 16) & 0xffff, t & 0xffff);
-            if t >> 32 != epoch || next >= blocks {
-                return;
-            }
-            if self
-                .ticket
-                .compare_exchange_weak(t, t + 1, Ordering::AcqRel, Ordering::Relaxed)
-                .is_err()
-            {
+    /// Claims and runs blocks of phase `epoch` until none is left unclaimed. Thread `me` of the
+    /// team (0 the publisher) starts at block `me · blocks / threads` and goes round: each thread
+    /// first runs the blocks of its own share, which in every phase cover the same particles
+    /// (pair blocks follow the owners' order), so the records, sums and positions a thread writes
+    /// in one phase are in its own cache when it reads them in the next; then it takes over
+    /// whatever the others have not started.
+    fn work(&self, epoch: u64, me: usize) {
+        let t = self.ticket.load(Ordering::Acquire);
+        if t >> 32 != epoch {
+            return;
+        }
+        let blocks = ((t >> 16) & 0xffff) as usize;
+        let start = me * blocks / self.threads;
+        for k in 0..blocks {
+            let b = (start + k) % blocks;
+            // Claim b for this epoch unless someone has (flags only rise: a thread still on an
+            // older epoch finds every flag at or above it and claims nothing).
+            if self.claimed[b].fetch_max(epoch, Ordering::AcqRel) >= epoch {
                 continue;
             }
-            // SAFETY: block `next` of this epoch is claimed and not finished, so the publisher is
+            // SAFETY: block `b` of this epoch is claimed and not finished, so the publisher is
             // still waiting in `run_phase` and the job it published for this epoch is alive (a
             // later phase is published only after this one's blocks are all finished).
             let f = unsafe { &*(*self.job.load(Ordering::Acquire)).f };
-            if catch_unwind(AssertUnwindSafe(|| f(next as usize))).is_err() {
+            if catch_unwind(AssertUnwindSafe(|| f(b))).is_err() {
                 self.panicked.store(true, Ordering::Relaxed);
             }
             // Release: this block's writes are visible to whoever sees the count reach zero.
@@ -140,7 +150,7 @@ impl Team {
     }
 
     /// A helper thread: works on each phase as it is published, until [`Team::stop`].
-    pub fn helper(&self) {
+    pub fn helper(&self, me: usize) {
         // Epoch 0 is before the first phase; a helper that starts late joins the current one.
         let mut seen = 0;
         let mut idle = 0u32;
@@ -148,7 +158,7 @@ impl Team {
             let epoch = self.ticket.load(Ordering::Acquire) >> 32;
             if epoch != seen {
                 seen = epoch;
-                self.work(epoch);
+                self.work(epoch, me);
                 idle = 0;
             } else {
                 idle = idle.wrapping_add(1);
@@ -180,11 +190,12 @@ impl Team {
             }
         }
         rayon::scope(|s| {
-            for _ in 1..threads {
-                s.spawn(|_| team.helper());
+            let team = &team;
+            for me in 1..threads {
+                s.spawn(move |_| team.helper(me));
             }
-            let _stop = StopOnDrop(&team);
-            body(Exec::Team(&team))
+            let _stop = StopOnDrop(team);
+            body(Exec::Team(team))
         })
     }
 }
