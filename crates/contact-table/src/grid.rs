@@ -378,6 +378,24 @@ impl CubicCells {
     /// interpolant is continuous but its gradient jumps by the interpolation error over a cell;
     /// this is the gradient of the cell that `eval` uses.) NaN for a NaN direction.
     pub fn eval_with_gradient(&self, n: DVec3) -> (f64, DVec3) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the target features were detected on this CPU just above.
+            return unsafe { self.eval_with_gradient_fma(n) };
+        }
+        self.eval_with_gradient_with::<false>(n)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn eval_with_gradient_fma(&self, n: DVec3) -> (f64, DVec3) {
+        self.eval_with_gradient_with::<true>(n)
+    }
+
+    /// [`CubicCells::eval_with_gradient`]; `FAST` as in [`CubicCells::eval_with`], whose value
+    /// (same cell, same (t, s), same polynomial evaluation) it returns.
+    #[inline(always)]
+    fn eval_with_gradient_with<const FAST: bool>(&self, n: DVec3) -> (f64, DVec3) {
         let cells = self.cells;
         let a = n.abs();
         let x_wins = a.x >= a.y && a.x >= a.z;
@@ -396,6 +414,7 @@ impl CubicCells {
         let Some(poly) = self.polys.get(cell) else {
             return (f64::NAN, DVec3::splat(f64::NAN));
         };
+        let value = self.poly_at::<FAST>((cell, t, s));
         let c = |p: usize, q: usize| f64::from(poly.0[4 * p + q]);
         // ∂P/∂t and ∂P/∂s of Σ c[4p + q] tᵖ sᑫ, by Horner: the derivative's coefficients in the
         // differentiated variable, then the other variable.
@@ -408,7 +427,7 @@ impl CubicCells {
         g[ui] = dt;
         g[vi] = ds;
         g[ki] = -(dt * (u / k) + ds * (v / k));
-        (self.eval(n), DVec3::from_array(g))
+        (value, DVec3::from_array(g))
     }
 
     /// Cell and local coordinates (t, s) ∈ [0, 1]² of `n`, then the cell's polynomial. `FAST`:
@@ -673,6 +692,9 @@ mod tests {
         for n in aniso_elastic::modulus::fibonacci_sphere(3000, 0.29) {
             let (e, g) = cubic.eval_with_gradient(n);
             assert_eq!(e.to_bits(), cubic.eval(n).to_bits());
+            let (e_portable, g_portable) = cubic.eval_with_gradient_with::<false>(n);
+            assert_eq!(e_portable.to_bits(), cubic.eval_with::<false>(n).to_bits());
+            assert_eq!(g_portable, g);
             assert!(
                 g.dot(n).abs() < 1e-12 * g.length().max(1.0),
                 "{n}: not tangent"
