@@ -111,9 +111,10 @@ pub struct Params {
     /// Reuse a pair's composite modulus to first order while its normal has moved less than this
     /// (rad, at most 0.1) since the modulus and its gradient on the sphere were looked up
     /// (`ModulusTable::lookup_with_gradient`): Ẽ*(n) ≈ Ẽ*(n₀) + ∇Ẽ*(n₀)·(n − n₀). 0 looks up
-    /// every step; the default is [`DEFAULT_REFRESH_ANGLE`]. The error this admits is at most ½ θ² max|∇²Ẽ*| plus θ times the gradient's
-    /// own error: for zirconia and θ = 1e-4 rad about 3e-8 relative, twenty times below the
-    /// default table's interpolation error (docs/dem.md). A pair's entry lives while the pair
+    /// every step; the default is [`DEFAULT_REFRESH_ANGLE`]. The error this admits is at most
+    /// ½ θ² max|∇²Ẽ*| plus θ times the gradient's own error: for zirconia and θ = 1e-4 rad about
+    /// 3e-8 relative, sixty times below the default table's interpolation error (docs/dem.md).
+    /// A pair's entry lives while the pair
     /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
     /// checkpoints, so the trajectory depends neither on the list nor on restarts.
     pub modulus_refresh_angle: f64,
@@ -208,11 +209,10 @@ impl PairForce {
 /// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
 /// zeroing per chunk). Slot q < m describes the q-th contact of the chunk. The contacts' numbers
 /// are kept as separate arrays (structure of arrays) so that the square roots and divisions of
-/// the contact geometry and of Hertz's law, which bound the pass when done one contact at a time
-/// (the divider executes one at a time), run four contacts per instruction.
+/// the contact geometry and of Hertz's law run four contacts per instruction.
 struct Batch {
     found: Touching<PAIR_CHUNK>,
-    /// Squared centre distance (m²), then the centre distance (m).
+    /// Squared centre distance (m²).
     dist: [f64; PAIR_CHUNK],
     /// Separation x_j − x_i (m), then the unit normal from i to j.
     normal: [[f64; PAIR_CHUNK]; 3],
@@ -392,7 +392,6 @@ fn chunk_with<const MODE: u8>(
             let unit: [f64; 4] = std::array::from_fn(|l| x[l] * inv[l]);
             b.normal[comp][r.clone()].copy_from_slice(&unit);
         }
-        b.dist[r.clone()].copy_from_slice(&dist);
         b.overlap[r.clone()].copy_from_slice(&overlap);
         b.r_eff[r].copy_from_slice(&r_eff);
     }
