@@ -344,13 +344,7 @@ mod tests {
             hi: DVec3::new(0.7, 0.6, 2.0),
             periodic_xy: true,
         };
-        let mut seed = 0x1234_5678_9abc_def1u64;
-        let mut u = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = crate::test_support::uniform(0x1234_5678_9abc_def1u64);
         let dt = 1e-3;
         for n in [37, 38, 39, 40] {
             let mut p = Particles::default();

@@ -30,3 +30,18 @@ pub use particles::{Particles, Sphere};
 pub use world::{
     Checkpoint, MaterialModel, Params, SavedModulus, Wall, World, DEFAULT_REFRESH_ANGLE,
 };
+
+/// Test helpers shared by the crate's unit tests.
+#[cfg(test)]
+pub(crate) mod test_support {
+    /// A deterministic uniform generator on [0, 1) (xorshift64, the top 53 bits).
+    pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+}

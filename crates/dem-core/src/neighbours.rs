@@ -495,13 +495,7 @@ mod tests {
     /// pairs across the periodic seams, exactly touching pairs, and an open box.
     #[test]
     fn touching_forms_agree_with_the_direct_test() {
-        let mut seed = 0x1234_5678_9abc_def1u64;
-        let mut u = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = crate::test_support::uniform(0x1234_5678_9abc_def1u64);
         let n = 300;
         let mut position: Vec<DVec3> = (0..n).map(|_| DVec3::new(u(), u(), 0.2 * u())).collect();
         let mut radius: Vec<f64> = (0..n).map(|_| 0.02 + 0.06 * u()).collect();

@@ -1546,13 +1546,8 @@ mod tests {
     /// x and y, with gravity and damping: every kind of contact the hot loops handle.
     fn scene(material: MaterialModel) -> World {
         let (d, rho) = (0.01, 5680.0);
-        let mut seed = 0x853c_49e6_748f_ea9bu64;
-        let mut u = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut uniform = crate::test_support::uniform(0x853c_49e6_748f_ea9bu64);
+        let mut u = move || uniform() - 0.5;
         let mut p = Particles::default();
         let a = 0.995 * d;
         for k in 0..8 {
