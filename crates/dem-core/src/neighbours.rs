@@ -4,9 +4,9 @@
 //! least the largest interaction range 2 r_max + skin).
 //!
 //! The list is a half list in CSR form: for each particle i its candidates j > i in increasing
-//! order, and the reverse list of the candidates j < i, also increasing. Summing each particle's
-//! pair forces in that order (all partners by increasing index) makes the result independent of
-//! the thread count and of when the list was last rebuilt.
+//! order, so that a pass over the pairs in list order meets each particle's pairs by increasing
+//! partner index (the world sums pair forces in that order, which makes the result independent of
+//! the thread count and of when the list was last rebuilt).
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -268,30 +268,12 @@ unsafe fn touching_avx2<const N: usize>(
     )
 }
 
-/// In [`NeighbourList::gather`]: the entry is one of the particle's own pairs (i, j), j > i.
-pub const GATHER_OWN: u32 = 1 << 31;
-/// In [`NeighbourList::gather`]: the particle's last entry.
-pub const GATHER_LAST: u32 = 1 << 30;
-/// In [`NeighbourList::gather`]: the bits of the pair id.
-pub const GATHER_INDEX: u32 = GATHER_LAST - 1;
-
 /// A Verlet list.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     /// CSR offsets into `partner` for each particle's j > i candidates.
     pub offsets: Vec<u32>,
     pub partner: Vec<u32>,
-    /// CSR offsets into `gather` for each particle.
-    pub gather_offsets: Vec<u32>,
-    /// Each particle's pairs in the order its force sums them (pass 2 of the world): first the
-    /// pairs (j, i) with j < i by increasing j, then its own pairs (i, j) by increasing j; as
-    /// pair ids (indices into `partner`) with [`GATHER_OWN`] set on its own pairs and
-    /// [`GATHER_LAST`] on its last entry. A particle with no pairs has one entry, the id
-    /// `pairs()` (a record that is always zero) with [`GATHER_LAST`], so every particle ends one
-    /// run of entries. Each particle's sum runs through its entries in this order, so a zero
-    /// record (a non-touching pair) changes nothing wherever it is: forces do not depend on the
-    /// list, only on the touching pairs.
-    pub gather: Vec<u32>,
     /// The first particle of each pair (the owner i of `partner[k]`).
     pub owner: Vec<u32>,
     /// Positions at the last build.
@@ -428,25 +410,8 @@ impl NeighbourList {
         let mut partner = Vec::new();
         for l in &lists {
             partner.extend_from_slice(l);
-            offsets.push(partner.len() as u32);
-        }
-        // Reverse list: pairs (j, i) with j < i, for each i by increasing j (j ascending because
-        // pairs are visited with j = the owner in increasing order).
-        let mut rev_count = vec![0u32; n + 1];
-        for &p in &partner {
-            rev_count[p as usize + 1] += 1;
-        }
-        for k in 0..n {
-            rev_count[k + 1] += rev_count[k];
-        }
-        let mut rev_fill = rev_count.clone();
-        let mut rev_pair = vec![0u32; partner.len()];
-        for owner in 0..n {
-            for k in offsets[owner]..offsets[owner + 1] {
-                let i = partner[k as usize] as usize;
-                rev_pair[rev_fill[i] as usize] = k;
-                rev_fill[i] += 1;
-            }
+            let len = u32::try_from(partner.len());
+            offsets.push(len.expect("at most 2^32 − 1 candidate pairs are supported"));
         }
         let mut owner = vec![0u32; partner.len()];
         for i in 0..n {
@@ -454,31 +419,10 @@ impl NeighbourList {
                 owner[k as usize] = i as u32;
             }
         }
-        // Pass 2's gather list: the reverse pairs, then the own pairs, flagged.
-        assert!(
-            partner.len() < GATHER_INDEX as usize,
-            "{} candidate pairs: at most 2^30 − 1 are supported",
-            partner.len()
-        );
-        let mut gather = Vec::with_capacity(2 * partner.len() + n);
-        let mut gather_offsets = Vec::with_capacity(n + 1);
-        gather_offsets.push(0u32);
-        for i in 0..n {
-            let start = gather.len();
-            gather.extend_from_slice(&rev_pair[rev_count[i] as usize..rev_count[i + 1] as usize]);
-            gather.extend((offsets[i]..offsets[i + 1]).map(|k| k | GATHER_OWN));
-            if gather.len() == start {
-                gather.push(partner.len() as u32);
-            }
-            *gather.last_mut().expect("one entry at least") |= GATHER_LAST;
-            gather_offsets.push(gather.len() as u32);
-        }
         NeighbourList {
             offsets,
             owner,
             partner,
-            gather_offsets,
-            gather,
             built_at: position.to_vec(),
             skin,
             builds: 1,

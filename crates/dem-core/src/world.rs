@@ -1,15 +1,16 @@
 //! The DEM world (§6.1, Appendices G–H): particles, materials, walls, gravity, the contact loop
 //! (eqs 56–59 with the table-based normal law, eq 58) and the semi-implicit Euler step.
 //!
-//! Contact loop: one pass over the candidate pairs of the Verlet list computes each pair's force
-//! once (in parallel, in chunks of 64 pairs when every particle is of one material); a second pass
-//! gives every particle the sum of its pair forces in a fixed order (all partners by increasing
-//! index) plus gravity. A pair's force does not depend on its chunk, block or thread, nor on
-//! which non-touching pairs the list holds, so results are bit-identical for any number of
-//! threads, any skin and across restarts (the first-order modulus reuse keeps an entry per
-//! touching pair, carried across list rebuilds and saved in checkpoints). Frictionless spheres
-//! feel no torque (footnote 6), so
-//! orientations and angular velocities are not integrated unless `Params::rotations` is set.
+//! Contact loop: one pass over the candidate pairs of the Verlet list, in parallel by segments of
+//! particles ([`Segments`]; in chunks of 64 pairs when every particle is of one material), computes
+//! each touching pair's force once and adds it to both particles' running sums in a fixed order
+//! (all partners by increasing index); a second pass completes each particle's sum with the
+//! spills of earlier segments, walls and gravity. A pair's force does not depend on its chunk,
+//! segment or thread, nor on which non-touching pairs the list holds, so results are
+//! bit-identical for any number of threads, any skin and across restarts (the first-order modulus
+//! reuse keeps an entry per touching pair, carried across list rebuilds and saved in
+//! checkpoints). Frictionless spheres feel no torque (footnote 6), so orientations and angular
+//! velocities are not integrated unless `Params::rotations` is set.
 
 use std::sync::Arc;
 
@@ -20,11 +21,9 @@ use rayon::prelude::*;
 
 use crate::error::DemError;
 use crate::integrator;
-use crate::neighbours::{
-    touching, MinimumImage, NeighbourList, SimBox, Touching, GATHER_INDEX, GATHER_LAST, GATHER_OWN,
-};
+use crate::neighbours::{touching, MinimumImage, NeighbourList, SimBox, Touching};
 use crate::particles::Particles;
-use crate::team::{block_range, fast_cpu, fast_or_portable, Exec, Shared, Team};
+use crate::team::{block_range, fast_or_portable, Exec, Shared, Team};
 
 /// How a material answers "what is your contact modulus along n".
 #[derive(Clone, Debug)]
@@ -157,7 +156,13 @@ pub struct World {
     pub contact_force_sum: Vec<f64>,
     list: NeighbourList,
     wall_rt: Vec<DMat3>,
-    pair_buf: Vec<PairForce>,
+    /// Pass 1's split of the particles and the list ([`Segments`]), its sums per particle and
+    /// its spills.
+    segments: Segments,
+    own_buf: Vec<Sum4>,
+    spill_buf: Vec<Sum4>,
+    /// Pairs with a positive force at the last force computation.
+    positive_pairs: usize,
     cache_buf: Vec<ModulusCache>,
     /// Per chunk of `PAIR_CHUNK` pairs, which of them had a set cache entry (touched) at the
     /// last force computation (bit l for pair k0 + l); with one material and the cache only.
@@ -181,28 +186,106 @@ const TEAM_MIN_PARTICLES: usize = 2048;
 /// at most 256, the range of the u8 slot index).
 const PAIR_CHUNK: usize = 64;
 
-/// Per-pair work item: 32 bytes, aligned so a record never straddles two cache lines (pass 2
-/// gathers them through `NeighbourList::gather` and adds each as one four-lane vector; the
-/// overlap, which it used to carry too, is checked in pass 1 instead).
-#[derive(Clone, Copy, Default)]
-#[repr(C, align(32))]
-struct PairForce {
-    /// The force on the partner j, x, y, z (N; the force on i is its negative), then its
-    /// magnitude (N).
-    v: [f64; 4],
+/// A particle's running sums: the force x, y, z (N), then Σ|F_ij| (N).
+type Sum4 = [f64; 4];
+
+/// Where pass 1 adds a segment's pair forces ([`Segments`]): the running sums of the segment's
+/// own particles `p0..p1` and its spill, the sums of later particles `p1..` that its pairs reach.
+struct Sink<'a> {
+    own: &'a mut [Sum4],
+    spill: &'a mut [Sum4],
+    p0: usize,
+    p1: usize,
 }
 
-impl PairForce {
+impl Sink<'_> {
+    /// Adds pair (i, j)'s force `f` on j (N; −f on i) and its magnitude `mag` to both particles'
+    /// sums; i is one of the segment's particles (pairs belong to their first particle), j > i.
+    /// Pairs arrive in the list's order, so each particle receives its pairs by increasing
+    /// partner index: the reverse pairs (j, i) by increasing j, then its own.
     #[inline(always)]
-    fn new(f: DVec3, mag: f64) -> Self {
+    fn add(&mut self, i: usize, j: usize, f: DVec3, mag: f64) {
+        let a = &mut self.own[i - self.p0];
+        a[0] -= f.x;
+        a[1] -= f.y;
+        a[2] -= f.z;
+        a[3] += mag;
+        let b = if j < self.p1 {
+            &mut self.own[j - self.p0]
+        } else {
+            &mut self.spill[j - self.p1]
+        };
+        b[0] += f.x;
+        b[1] += f.y;
+        b[2] += f.z;
+        b[3] += mag;
+    }
+}
+
+/// Segments run pass 1 with fewer than this many particles only when the world has fewer.
+const SEGMENT_MIN: usize = 64;
+/// At most this many segments.
+const SEGMENTS_MAX: usize = 16;
+
+/// The split of pass 1 into segments, which run in parallel. Segment s owns the particles
+/// `first[s]..first[s + 1]` (a split that depends on the number of particles only, never on the
+/// threads or the list) and their pairs (i, j), i in the segment; it adds each pair's force to the
+/// running sums of i and j ([`Sink`]) where j is its own, and to its spill where j is beyond it.
+/// A particle's force is then the sum, in segment order, of the spills that reach it, plus its
+/// own sum: every partial sum runs over the touching pairs in the list's order, non-touching pairs
+/// add nothing, and so the result depends neither on the threads nor on the list.
+#[derive(Clone, Debug, Default)]
+struct Segments {
+    first: Vec<usize>,
+    /// Segment s's mask chunks (its pairs cut into `PAIR_CHUNK`s from its first pair) are
+    /// `chunk0[s]..chunk0[s + 1]`.
+    chunk0: Vec<usize>,
+    /// Segment s's spill is `spill0[s]..spill0[s + 1]` of the spill buffer, for the particles
+    /// from `first[s + 1]` on.
+    spill0: Vec<usize>,
+    /// The earlier segments whose spills reach segment t: `reach[reach0[t]..reach0[t + 1]]`,
+    /// increasing.
+    reach: Vec<usize>,
+    reach0: Vec<usize>,
+}
+
+impl Segments {
+    fn of(list: &NeighbourList) -> Self {
+        let n = list.offsets.len() - 1;
+        let count = (n / SEGMENT_MIN).clamp(1, SEGMENTS_MAX);
+        let first: Vec<usize> = (0..=count).map(|s| s * n / count).collect();
+        let pairs = |s: usize| list.offsets[first[s]] as usize..list.offsets[first[s + 1]] as usize;
+        let (mut chunk0, mut spill0) = (vec![0], vec![0]);
+        for s in 0..count {
+            chunk0.push(chunk0[s] + pairs(s).len().div_ceil(PAIR_CHUNK));
+            let reach = list.partner[pairs(s)]
+                .iter()
+                .map(|&j| (j as usize + 1).saturating_sub(first[s + 1]))
+                .max()
+                .unwrap_or(0);
+            spill0.push(spill0[s] + reach);
+        }
+        let (mut reach, mut reach0) = (vec![], vec![0]);
+        for t in 0..count {
+            reach.extend((0..t).filter(|&s| first[s + 1] + (spill0[s + 1] - spill0[s]) > first[t]));
+            reach0.push(reach.len());
+        }
         Self {
-            v: [f.x, f.y, f.z, mag],
+            first,
+            chunk0,
+            spill0,
+            reach,
+            reach0,
         }
     }
 
-    #[inline(always)]
-    fn mag(&self) -> f64 {
-        self.v[3]
+    fn count(&self) -> usize {
+        self.first.len() - 1
+    }
+
+    /// The pairs of segment s (list indices).
+    fn pairs(&self, list: &NeighbourList, s: usize) -> std::ops::Range<usize> {
+        list.offsets[self.first[s]] as usize..list.offsets[self.first[s + 1]] as usize
     }
 }
 
@@ -264,6 +347,69 @@ struct ChunkInput<'a> {
     excess: &'a std::sync::atomic::AtomicBool,
 }
 
+/// The law one pair at a time, for particles of several materials (pass 1) and for
+/// [`World::pair_forces`]: the same operations as the batched pass, so the same values.
+struct PairLaw<'a> {
+    p: &'a Particles,
+    list: &'a NeighbourList,
+    mats: &'a [MaterialModel],
+    image: MinimumImage,
+    gamma: f64,
+    /// Largest sane overlap as a fraction of the smaller radius.
+    frac: f64,
+    refresh2: f64,
+    excess: &'a std::sync::atomic::AtomicBool,
+}
+
+impl PairLaw<'_> {
+    /// Pair k's force on its partner j (N; −f on its owner i) and the force's magnitude, or None
+    /// when the pair does not touch (its cache entry, if any, is then zeroed: an entry lives only
+    /// while its pair touches). Eq 40 for the composite modulus, eq 58 with damping (eq 59).
+    fn force(&self, k: usize, cache: Option<&mut ModulusCache>) -> Option<(DVec3, f64)> {
+        let (p, mats) = (self.p, self.mats);
+        let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
+        let d = self.image.delta(p.position[i], p.position[j]);
+        let dist2 = d.length_squared();
+        let rsum = p.radius[i] + p.radius[j];
+        if dist2 >= rsum * rsum {
+            if let Some(c) = cache {
+                *c = ModulusCache::default();
+            }
+            return None;
+        }
+        let dist = dist2.sqrt();
+        let delta = rsum - dist;
+        if delta > self.frac * p.radius[i].min(p.radius[j]) {
+            self.excess
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        // As the batched pass: one division, then three products.
+        let nrm = d * (1.0 / dist);
+        let (m1, m2) = (&mats[p.material[i] as usize], &mats[p.material[j] as usize]);
+        let (r1, r2) = (&p.crystal_from_global[i], &p.crystal_from_global[j]);
+        let e = match cache {
+            None => {
+                let (e1, e2) = (m1.modulus(r1, nrm), m2.modulus(r2, nrm));
+                e1 * e2 / (e1 + e2)
+            }
+            Some(c) => c.reuse(nrm, self.refresh2).unwrap_or_else(|| {
+                *c = ModulusCache::fresh(nrm, |at| {
+                    (
+                        m1.modulus_and_gradient(r1, at),
+                        m2.modulus_and_gradient(r2, at),
+                    )
+                });
+                c.value(nrm)
+            }),
+        };
+        let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+        let (fe, _) = sphere_force(e, r_eff, delta);
+        let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
+        let f = (fe + self.gamma * delta_dot).max(0.0);
+        Some((nrm * f, f))
+    }
+}
+
 /// `s[i]` without the bounds check, for indices validated once per chunk.
 ///
 /// # Safety
@@ -284,45 +430,48 @@ enum SharedModulus<'a> {
 }
 
 fast_or_portable! {
-    /// Pass 1 for the pairs k0.. k0 + out.len() of one block (k0 a multiple of `PAIR_CHUNK`),
-    /// chunk by chunk ([`shared_material_chunk`]); with the modulus cache, the block's entries
-    /// and its chunks' masks of touching pairs.
+    /// Pass 1 for the pairs `ks` of one segment, chunk by chunk ([`shared_material_chunk`]),
+    /// added to the segment's sums; with the modulus cache, the segment's entries and its chunks'
+    /// masks of touching pairs. Returns the number of pairs with a positive force.
     fn shared_material_block(
         c: &ChunkInput,
-        k0: usize,
-        out: &mut [PairForce],
+        ks: std::ops::Range<usize>,
+        sink: &mut Sink,
         cache: Option<(&mut [ModulusCache], &mut [u64])>,
-    ) {
+    ) -> usize {
         let mut cache = cache;
         let mut b = Batch::default();
-        for (q, chunk) in out.chunks_mut(PAIR_CHUNK).enumerate() {
-            let off = q * PAIR_CHUNK;
+        let mut positive = 0;
+        for (q, k0) in ks.clone().step_by(PAIR_CHUNK).enumerate() {
+            let len = PAIR_CHUNK.min(ks.end - k0);
             let part = cache
                 .as_mut()
-                .map(|(cc, masks)| (&mut cc[off..off + chunk.len()], &mut masks[q]));
-            shared_material_chunk(c, &mut b, k0 + off, chunk, part);
+                .map(|(cc, masks)| (&mut cc[k0 - ks.start..k0 - ks.start + len], &mut masks[q]));
+            positive += shared_material_chunk(c, &mut b, k0..k0 + len, sink, part);
         }
+        positive
     }
 }
 
-/// Pass 1 for the pairs k0.. k0 + out.len() when every particle is of one material: the contacts
-/// among the candidates ([`touching`], which also gives their separations), their normals and
-/// overlaps, for a table both crystal-frame normals looked up together
+/// Pass 1 for the pairs `ks` (at most `PAIR_CHUNK`) when every particle is of one material: the
+/// contacts among the candidates ([`touching`], which also gives their separations), their
+/// normals and overlaps, for a table both crystal-frame normals looked up together
 /// ([`ModulusTable::lookup_many`]), then eq 40 (the two bodies' compliances add) and eq 58 with
-/// damping (eq 59). Pairs not in contact get a zero record.
+/// damping (eq 59), added to both particles' sums in the pairs' order. Pairs not in contact add
+/// nothing. Returns the number of pairs with a positive force.
 #[inline(always)]
 fn shared_material_chunk(
     c: &ChunkInput,
     b: &mut Batch,
-    k0: usize,
-    out: &mut [PairForce],
+    ks: std::ops::Range<usize>,
+    sink: &mut Sink,
     cache: Option<(&mut [ModulusCache], &mut u64)>,
-) {
+) -> usize {
     // One specialised loop per case, chosen once per chunk.
     match (c.modulus, cache) {
-        (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT>(c, b, k0, out, None, e),
-        (SharedModulus::Table(_), None) => chunk_with::<TABLE>(c, b, k0, out, None, 0.0),
-        (SharedModulus::Table(_), Some(cc)) => chunk_with::<CACHED>(c, b, k0, out, Some(cc), 0.0),
+        (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT>(c, b, ks, sink, None, e),
+        (SharedModulus::Table(_), None) => chunk_with::<TABLE>(c, b, ks, sink, None, 0.0),
+        (SharedModulus::Table(_), Some(cc)) => chunk_with::<CACHED>(c, b, ks, sink, Some(cc), 0.0),
     }
 }
 
@@ -336,18 +485,16 @@ const CACHED: u8 = 2;
 fn chunk_with<const MODE: u8>(
     c: &ChunkInput,
     b: &mut Batch,
-    k0: usize,
-    out: &mut [PairForce],
+    ks: std::ops::Range<usize>,
+    sink: &mut Sink,
     cache: Option<(&mut [ModulusCache], &mut u64)>,
     e_body: f64,
-) {
+) -> usize {
     let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
     let n = c.position.len();
     assert!(rad.len() == n && vel.len() == n && rot.len() == n);
-    assert!(cache.as_ref().is_none_or(|(cc, _)| cc.len() == out.len()));
-    let ks = k0..k0 + out.len();
+    assert!(cache.as_ref().is_none_or(|(cc, _)| cc.len() == ks.len()));
     let (owners, partners) = (&c.list.owner[ks.clone()], &c.list.partner[ks]);
-    out.fill(PairForce::default());
     // This also checks every index of the chunk against n, once, for the loops below.
     let m = touching(&c.image, c.position, rad, owners, partners, &mut b.found);
     let f = &b.found;
@@ -428,19 +575,29 @@ fn chunk_with<const MODE: u8>(
             let (cc, was_touching) = cache.expect("a cache in the cached case");
             // Reuse a pair's modulus to first order while its normal has turned less than the
             // refresh angle; look the others up with their gradients (rare, so one at a time).
+            // First every contact's first-order value and whether it is stale, without a
+            // branch, so that the entries' loads (often cache misses in large scenes) overlap;
+            // then the refreshes, which replace the stale values.
+            let mut stale = 0u64;
             for q in 0..m {
+                let (value, fresh_enough) =
+                    cc[f.slot[q] as usize].first_order(normal(b, q), c.refresh2);
+                b.composite[q] = value;
+                stale |= (!fresh_enough as u64) << q;
+            }
+            while stale != 0 {
+                let q = stale.trailing_zeros() as usize;
+                stale &= stale - 1;
                 let l = f.slot[q] as usize;
                 let nrm = normal(b, q);
-                b.composite[q] = cc[l].reuse(nrm, c.refresh2).unwrap_or_else(|| {
-                    let (i, j) = (owners[l] as usize, partners[l] as usize);
-                    cc[l] = ModulusCache::fresh(nrm, |at| {
-                        (
-                            table_modulus_and_gradient(t, &rot[i], at),
-                            table_modulus_and_gradient(t, &rot[j], at),
-                        )
-                    });
-                    cc[l].value(nrm)
+                let (i, j) = (owners[l] as usize, partners[l] as usize);
+                cc[l] = ModulusCache::fresh(nrm, |at| {
+                    (
+                        table_modulus_and_gradient(t, &rot[i], at),
+                        table_modulus_and_gradient(t, &rot[j], at),
+                    )
                 });
+                b.composite[q] = cc[l].value(nrm);
             }
             // An entry lives only while its pair touches: the entries of the pairs that touched
             // at the last step (the chunk's mask) and no longer do are zeroed, and the mask is
@@ -466,6 +623,7 @@ fn chunk_with<const MODE: u8>(
         let fe: [f64; 4] = std::array::from_fn(|l| sphere_force(e[l], re[l], delta[l]).0);
         b.composite[r].copy_from_slice(&fe);
     }
+    let mut positive = 0;
     for q in 0..m {
         // SAFETY: as above.
         unsafe {
@@ -474,16 +632,19 @@ fn chunk_with<const MODE: u8>(
             let nrm = normal(b, q);
             let delta_dot = -(at(vel, j) - at(vel, i)).dot(nrm);
             let fn_ = (at(&b.composite, q) + c.gamma * delta_dot).max(0.0);
-            *out.get_unchecked_mut(l) = PairForce::new(nrm * fn_, fn_);
+            positive += (fn_ > 0.0) as usize;
+            sink.add(i, j, nrm * fn_, fn_);
         }
     }
+    positive
 }
 
-/// What pass 2 reads: the state, the list and its pair records, the walls.
+/// What pass 2 reads: the state, pass 1's sums and spills, the walls.
 struct Pass2Input<'a> {
     p: &'a Particles,
-    list: &'a NeighbourList,
-    pair: &'a [PairForce],
+    segments: &'a Segments,
+    own: &'a [Sum4],
+    spill: &'a [Sum4],
     walls: &'a [Wall],
     wall_rt: &'a [DMat3],
     near: &'a [u32],
@@ -506,8 +667,9 @@ fast_or_portable! {
     ) {
         let Pass2Input {
             p,
-            list,
-            pair,
+            segments,
+            own,
+            spill,
             walls,
             wall_rt,
             near,
@@ -519,131 +681,72 @@ fast_or_portable! {
             excess,
         } = *c;
         let n = p.len();
-        let (go, gather) = (&list.gather_offsets, &list.gather);
-        assert!(go.len() == n + 1 && r.end <= n && pair.len() == list.pairs() + 1);
+        assert!(own.len() == n && r.end <= n && segments.first.last() == Some(&n));
         assert!(force.len() == r.len() && csum.len() == r.len());
         assert!(on_walls.len() == r.len() * stride);
         // The block's particles near a wall (see `near_walls`), in increasing order.
         let mut next = near.partition_point(|&q| (q as usize) < r.start);
-        // The pair sums of `SUMS` particles at a time, in a scratch that stays in the L1 cache.
-        const SUMS: usize = 128;
-        let mut sums = [[0.0f64; 4]; SUMS];
-        for s0 in r.clone().step_by(SUMS) {
-            let s1 = (s0 + SUMS).min(r.end);
-            let entries = &gather[go[s0] as usize..go[s1] as usize];
-            // SAFETY: the world's list is private and made only by `NeighbourList::build`, whose
-            // gather ids are pair ids or `pairs()` (the zero record; `pair` has `pairs() + 1`), and
-            // in which each particle's run of entries ends with exactly one flagged last; the
-            // entries are exactly the particles s0..s1's runs, so there are s1 − s0 of them.
-            unsafe { gather_sums(pair, entries, &mut sums[..s1 - s0]) };
-            // Then walls and gravity, particle by particle.
-            for (q, i) in (s0..s1).enumerate() {
-                let o = i - r.start;
-                let [fx, fy, fz, mut sum] = sums[q];
-                let mut f = DVec3::new(fx, fy, fz);
-                if near.get(next) == Some(&(i as u32)) {
-                    next += 1;
-                    let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
-                    let mut worst = 0.0_f64;
-                    for (wi, w) in walls.iter().enumerate() {
-                        let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
-                        if delta <= 0.0 {
-                            on_walls[wi] = DVec3::ZERO;
-                            continue;
-                        }
-                        worst = worst.max(delta);
-                        // Contact normal from the particle (body 1) to the wall (body 2).
-                        let nrm = -w.normal;
-                        let e1 =
-                            mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                        let e = match w.material {
-                            None => e1,
-                            Some((m, _)) => {
-                                let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
-                                e1 * e2 / (e1 + e2)
-                            }
-                        };
-                        let (fe, _) = sphere_force(e, p.radius[i], delta);
-                        let delta_dot = p.velocity[i].dot(nrm);
-                        let fw = (fe + gamma * delta_dot).max(0.0);
-                        f += w.normal * fw;
-                        sum += fw;
-                        on_walls[wi] = -w.normal * fw;
-                    }
-                    if worst > frac * p.radius[i] {
-                        excess.store(true, std::sync::atomic::Ordering::Relaxed);
+        let seg = &segments;
+        // The segment of the block's first particle.
+        let mut t = seg.first.partition_point(|&f| f <= r.start).saturating_sub(1);
+        // Pass 1's sums, then walls and gravity, particle by particle.
+        for i in r.clone() {
+            let o = i - r.start;
+            while i >= seg.first[t + 1] {
+                t += 1;
+            }
+            // The spills that reach i, in segment order, then its own segment's sum.
+            let mut sums: Sum4 = [0.0; 4];
+            for &sg in &seg.reach[seg.reach0[t]..seg.reach0[t + 1]] {
+                let at = i - seg.first[sg + 1];
+                if at < seg.spill0[sg + 1] - seg.spill0[sg] {
+                    let v = spill[seg.spill0[sg] + at];
+                    for (a, b) in sums.iter_mut().zip(v) {
+                        *a += b;
                     }
                 }
-                force[o] = f + g * p.mass[i];
-                csum[o] = sum;
             }
+            for (a, b) in sums.iter_mut().zip(own[i]) {
+                *a += b;
+            }
+            let [fx, fy, fz, mut sum] = sums;
+            let mut f = DVec3::new(fx, fy, fz);
+            if near.get(next) == Some(&(i as u32)) {
+                next += 1;
+                let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
+                let mut worst = 0.0_f64;
+                for (wi, w) in walls.iter().enumerate() {
+                    let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                    if delta <= 0.0 {
+                        on_walls[wi] = DVec3::ZERO;
+                        continue;
+                    }
+                    worst = worst.max(delta);
+                    // Contact normal from the particle (body 1) to the wall (body 2).
+                    let nrm = -w.normal;
+                    let e1 =
+                        mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                    let e = match w.material {
+                        None => e1,
+                        Some((m, _)) => {
+                            let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
+                            e1 * e2 / (e1 + e2)
+                        }
+                    };
+                    let (fe, _) = sphere_force(e, p.radius[i], delta);
+                    let delta_dot = p.velocity[i].dot(nrm);
+                    let fw = (fe + gamma * delta_dot).max(0.0);
+                    f += w.normal * fw;
+                    sum += fw;
+                    on_walls[wi] = -w.normal * fw;
+                }
+                if worst > frac * p.radius[i] {
+                    excess.store(true, std::sync::atomic::Ordering::Relaxed);
+                }
+            }
+            force[o] = f + g * p.mass[i];
+            csum[o] = sum;
         }
-    }
-}
-
-/// Σ over each particle's gather entries of [f, |f|] of its pair records, an own pair's force
-/// with its sign flipped (exactly a subtraction), into `sums` (one per run of entries). One flat
-/// loop over the entries, which no particle's number of pairs can send down another branch (a
-/// loop per particle mispredicted its exit twice per particle): the running sum is written to the
-/// current particle at every entry, so its last write is its total, and restarts from zero after
-/// an entry flagged last. The AVX2 form (where the CPU has it) does the same additions.
-///
-/// # Safety
-/// Every entry's id is below `pair.len()`, and `entries` holds exactly `sums.len()` entries
-/// flagged [`GATHER_LAST`], the last of them last.
-#[inline(always)]
-unsafe fn gather_sums(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]) {
-    #[cfg(target_arch = "x86_64")]
-    if fast_cpu() {
-        return gather_sums_avx2(pair, entries, sums);
-    }
-    let mut acc = [0.0f64; 4];
-    let mut o = 0usize;
-    for &w in entries {
-        let rec = at(pair, (w & GATHER_INDEX) as usize).v;
-        let own = w & GATHER_OWN != 0;
-        for c in 0..3 {
-            acc[c] += if own { -rec[c] } else { rec[c] };
-        }
-        acc[3] += rec[3];
-        debug_assert!(o < sums.len());
-        *sums.get_unchecked_mut(o) = acc;
-        if w & GATHER_LAST != 0 {
-            o += 1;
-            acc = [0.0; 4];
-        }
-    }
-}
-
-/// [`gather_sums`] with the running sum in one AVX2 register: the sign flip is an xor of the
-/// sign bits of the force lanes, the restart an and with a mask, the particle's position an
-/// integer add, none of them a branch.
-///
-/// # Safety
-/// As [`gather_sums`]; the CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn gather_sums_avx2(pair: &[PairForce], entries: &[u32], sums: &mut [[f64; 4]]) {
-    use std::arch::x86_64::*;
-    let force_lanes = _mm256_setr_epi64x(-1, -1, -1, 0);
-    let mut acc = _mm256_setzero_pd();
-    let mut o = 0usize;
-    let out = sums.as_mut_ptr() as *mut f64;
-    for &w in entries {
-        let rec = _mm256_load_pd(pair.as_ptr().add((w & GATHER_INDEX) as usize) as *const f64);
-        // Bit 31 (own) moved to bit 63, in the three force lanes.
-        let flip = _mm256_and_si256(
-            _mm256_set1_epi64x((((w & GATHER_OWN) as u64) << 32) as i64),
-            force_lanes,
-        );
-        acc = _mm256_add_pd(acc, _mm256_xor_pd(rec, _mm256_castsi256_pd(flip)));
-        debug_assert!(o < sums.len());
-        _mm256_storeu_pd(out.add(4 * o), acc);
-        let last = ((w & GATHER_LAST) >> 30) as usize;
-        o += last;
-        // All ones to keep the sum, zero to restart it.
-        let keep = _mm256_set1_epi64x(last as i64 - 1);
-        acc = _mm256_and_pd(acc, _mm256_castsi256_pd(keep));
     }
 }
 
@@ -681,8 +784,17 @@ impl ModulusCache {
     /// (`refresh2` its square) from the entry's.
     #[inline(always)]
     fn reuse(&self, n: DVec3, refresh2: f64) -> Option<f64> {
+        let (value, fresh_enough) = self.first_order(n, refresh2);
+        fresh_enough.then_some(value)
+    }
+
+    /// The first-order value at normal `n` and whether `n` is still within the refresh angle
+    /// (`refresh2` its square) of the entry's normal (false for NaN); [`ModulusCache::reuse`]
+    /// without the branch.
+    #[inline(always)]
+    fn first_order(&self, n: DVec3, refresh2: f64) -> (f64, bool) {
         let d = n - widen(self.n);
-        (d.length_squared() < refresh2).then(|| self.e + widen(self.g).dot(d))
+        (self.e + widen(self.g).dot(d), d.length_squared() < refresh2)
     }
 
     /// Whether the entry holds a lookup (a zeroed entry holds none).
@@ -798,7 +910,10 @@ impl World {
             force: vec![DVec3::ZERO; n],
             contact_force_sum: vec![0.0; n],
             wall_force: vec![DVec3::ZERO; walls.len()],
-            pair_buf: vec![],
+            segments: Segments::default(),
+            own_buf: vec![],
+            spill_buf: vec![],
+            positive_pairs: 0,
             cache_buf: vec![],
             touch_buf: vec![],
             wall_buf: vec![],
@@ -895,7 +1010,7 @@ impl World {
 
     /// Number of pairs in contact at the last force computation (walls excluded).
     pub fn contact_pairs(&self) -> usize {
-        self.pair_buf.iter().filter(|p| p.mag() > 0.0).count()
+        self.positive_pairs
     }
 
     /// Number of Verlet-list builds so far.
@@ -916,82 +1031,23 @@ impl World {
         if walls_moved || self.wall_buf.len() != self.particles.len() * self.walls.len().max(1) {
             self.refresh_near_walls();
         }
+        if self.segments.first.last() != Some(&self.particles.len()) {
+            self.segments = Segments::of(&self.list);
+        }
         let p = &self.particles;
         let list = &self.list;
-        let bx = self.bx;
+        let seg = &self.segments;
         let gamma = self.params.gamma_n;
         let mats = &self.materials;
         let n = p.len();
         let nw = self.walls.len();
         let refresh2 = self.params.modulus_refresh_angle.powi(2);
-        // After a list (re)build the record buffer is resized here; the modulus cache was cleared
-        // where the list was rebuilt (pair indices then name other pairs).
-        // One record per pair, then the zero record that pass 2 reads for a particle without
-        // pairs (a stale one would survive a list that shrank).
-        self.pair_buf.resize(list.pairs() + 1, PairForce::default());
-        self.pair_buf[list.pairs()] = PairForce::default();
         // One slot per wall and particle (one unused slot when there are no walls), sized above.
         let stride = nw.max(1);
         let frac = self.params.max_overlap_fraction;
         let excess = std::sync::atomic::AtomicBool::new(false);
-        // Pass 1: each candidate pair once.
-        // Overlap and unit normal (from i to j) of pair k, or None when apart.
-        let image = MinimumImage::of(&bx);
-        let geometry = |k: usize| -> Option<(DVec3, f64)> {
-            let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
-            let d = image.delta(p.position[i], p.position[j]);
-            let dist2 = d.length_squared();
-            let rsum = p.radius[i] + p.radius[j];
-            if dist2 >= rsum * rsum {
-                return None;
-            }
-            let dist = dist2.sqrt();
-            let delta = rsum - dist;
-            if delta > frac * p.radius[i].min(p.radius[j]) {
-                excess.store(true, std::sync::atomic::Ordering::Relaxed);
-            }
-            // As the batched pass: one division, then three products.
-            Some((d * (1.0 / dist), delta))
-        };
-        // Eq 58 with damping (eq 59) for pair k at normal `nrm`, overlap `delta`, modulus `e`.
-        let finish = |k: usize, nrm: DVec3, delta: f64, e: f64| -> PairForce {
-            let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
-            let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
-            let (fe, _) = sphere_force(e, r_eff, delta);
-            let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
-            let f = (fe + gamma * delta_dot).max(0.0);
-            PairForce::new(nrm * f, f)
-        };
-        let pair_force = |k: usize, cache: Option<&mut ModulusCache>| -> PairForce {
-            let Some((nrm, delta)) = geometry(k) else {
-                // A cache entry lives only while its pair touches.
-                if let Some(c) = cache {
-                    *c = ModulusCache::default();
-                }
-                return PairForce::default();
-            };
-            let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
-            let lookup = || {
-                let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                let e2 = mats[p.material[j] as usize].modulus(&p.crystal_from_global[j], nrm);
-                e1 * e2 / (e1 + e2)
-            };
-            let e = match cache {
-                None => lookup(),
-                Some(c) => c.reuse(nrm, refresh2).unwrap_or_else(|| {
-                    let m1 = &mats[p.material[i] as usize];
-                    let m2 = &mats[p.material[j] as usize];
-                    *c = ModulusCache::fresh(nrm, |at| {
-                        (
-                            m1.modulus_and_gradient(&p.crystal_from_global[i], at),
-                            m2.modulus_and_gradient(&p.crystal_from_global[j], at),
-                        )
-                    });
-                    c.value(nrm)
-                }),
-            };
-            finish(k, nrm, delta, e)
-        };
+        let positive = std::sync::atomic::AtomicUsize::new(0);
+        let image = MinimumImage::of(&self.bx);
         // One material for every particle (the common case): pairs in chunks, contacts found four
         // at a time and their crystal-frame normals looked up together. A pair's result does not
         // depend on its chunk or thread, so neither does the run.
@@ -1003,75 +1059,108 @@ impl World {
             _ => None,
         };
         let npairs = list.pairs();
-        let pair_blocks = exec.blocks(npairs, 4096);
-        let pairs_out = Shared::new(&mut self.pair_buf);
-        if let Some(modulus) = shared {
-            let ctx = ChunkInput {
-                position: &p.position,
-                radius: &p.radius,
-                velocity: &p.velocity,
-                crystal_from_global: &p.crystal_from_global,
-                list,
-                image,
-                modulus,
-                gamma,
-                max_overlap: frac,
-                refresh2,
-                excess: &excess,
-            };
-            // The cache, when on, has one entry per pair (carried over at list rebuilds), and a
-            // mask per chunk of the pairs whose entries are set.
-            let use_cache = refresh2 > 0.0 && matches!(modulus, SharedModulus::Table(_));
-            self.cache_buf
-                .resize(if use_cache { npairs } else { 0 }, ModulusCache::default());
-            if self.touch_buf.len() != self.cache_buf.len().div_ceil(PAIR_CHUNK) {
-                self.touch_buf = (self.cache_buf.chunks(PAIR_CHUNK))
-                    .map(|c| {
-                        (c.iter().enumerate()).fold(0, |a, (l, e)| a | (e.is_set() as u64) << l)
-                    })
-                    .collect();
-            }
-            let cache = Shared::new(&mut self.cache_buf);
-            let masks = Shared::new(&mut self.touch_buf);
-            exec.for_each_block(pair_blocks, &|blk| {
-                let ks = block_range(npairs, pair_blocks, blk, PAIR_CHUNK);
-                // SAFETY: the blocks' pair ranges are disjoint.
-                let out = unsafe { pairs_out.part(ks.clone()) };
-                // SAFETY: as above (the cache has one entry per pair, the masks one per chunk, and
-                // blocks start at multiples of PAIR_CHUNK).
-                let cache = use_cache.then(|| unsafe {
-                    let chunks = ks.start / PAIR_CHUNK..ks.end.div_ceil(PAIR_CHUNK);
-                    (cache.part(ks.clone()), masks.part(chunks))
-                });
-                shared_material_block(&ctx, ks.start, out, cache);
-            });
-        } else if refresh2 > 0.0 {
-            self.cache_buf.resize(npairs, ModulusCache::default());
-            let cache = Shared::new(&mut self.cache_buf);
-            exec.for_each_block(pair_blocks, &|blk| {
-                let ks = block_range(npairs, pair_blocks, blk, PAIR_CHUNK);
-                // SAFETY: as above.
-                let (out, cache) = unsafe { (pairs_out.part(ks.clone()), cache.part(ks.clone())) };
-                for ((k, o), c) in ks.zip(out).zip(cache) {
-                    *o = pair_force(k, Some(c));
-                }
-            });
+        // The cache, when on, has one entry per pair (carried over at list rebuilds); in the
+        // one-material case also a mask per chunk of the pairs whose entries are set.
+        let use_cache = refresh2 > 0.0 && !matches!(shared, Some(SharedModulus::Constant(_)));
+        self.cache_buf
+            .resize(if use_cache { npairs } else { 0 }, ModulusCache::default());
+        let use_masks = use_cache && shared.is_some();
+        let chunks = if use_masks {
+            seg.chunk0[seg.count()]
         } else {
-            exec.for_each_block(pair_blocks, &|blk| {
-                let ks = block_range(npairs, pair_blocks, blk, PAIR_CHUNK);
-                // SAFETY: as above.
-                let out = unsafe { pairs_out.part(ks.clone()) };
-                for (k, o) in ks.zip(out) {
-                    *o = pair_force(k, None);
-                }
-            });
+            0
+        };
+        if self.touch_buf.len() != chunks {
+            self.touch_buf = (0..seg.count())
+                .flat_map(|s| {
+                    seg.pairs(list, s)
+                        .step_by(PAIR_CHUNK)
+                        .map(move |k0| (s, k0))
+                })
+                .map(|(s, k0)| {
+                    let entries = &self.cache_buf[k0..seg.pairs(list, s).end.min(k0 + PAIR_CHUNK)];
+                    (entries.iter().enumerate()).fold(0, |a, (l, e)| a | (e.is_set() as u64) << l)
+                })
+                .take(chunks)
+                .collect();
         }
-        // Pass 2: per particle, the pairs (j, i) with j < i in increasing j, and apart from them
-        // the pairs (i, j) with j > i in increasing j, then walls, then gravity.
-        let input = Pass2Input {
+        self.own_buf.resize(n, [0.0; 4]);
+        self.spill_buf.resize(seg.spill0[seg.count()], [0.0; 4]);
+        let (own_out, spill_out) = (
+            Shared::new(&mut self.own_buf),
+            Shared::new(&mut self.spill_buf),
+        );
+        let cache = Shared::new(&mut self.cache_buf);
+        let masks = Shared::new(&mut self.touch_buf);
+        let ctx = ChunkInput {
+            position: &p.position,
+            radius: &p.radius,
+            velocity: &p.velocity,
+            crystal_from_global: &p.crystal_from_global,
+            list,
+            image,
+            modulus: shared.unwrap_or(SharedModulus::Constant(0.0)),
+            gamma,
+            max_overlap: frac,
+            refresh2,
+            excess: &excess,
+        };
+        let law = PairLaw {
             p,
             list,
-            pair: &self.pair_buf,
+            mats,
+            image,
+            gamma,
+            frac,
+            refresh2,
+            excess: &excess,
+        };
+        // Pass 1: each candidate pair once, segment by segment, into the particles' sums.
+        exec.for_each_block(seg.count(), &|s| {
+            let ks = seg.pairs(list, s);
+            let (p0, p1) = (seg.first[s], seg.first[s + 1]);
+            // SAFETY: the segments' particle ranges, spills, pair ranges and chunk ranges are
+            // disjoint.
+            let mut sink = unsafe {
+                Sink {
+                    own: own_out.part(p0..p1),
+                    spill: spill_out.part(seg.spill0[s]..seg.spill0[s + 1]),
+                    p0,
+                    p1,
+                }
+            };
+            sink.own.fill([0.0; 4]);
+            sink.spill.fill([0.0; 4]);
+            let count = if shared.is_some() {
+                // SAFETY: as above.
+                let cache = use_cache.then(|| unsafe {
+                    (
+                        cache.part(ks.clone()),
+                        masks.part(seg.chunk0[s]..seg.chunk0[s + 1]),
+                    )
+                });
+                shared_material_block(&ctx, ks, &mut sink, cache)
+            } else {
+                // SAFETY: as above.
+                let mut cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
+                let mut count = 0;
+                for k in ks.clone() {
+                    let entry = cache.as_mut().map(|c| &mut c[k - ks.start]);
+                    if let Some((f, mag)) = law.force(k, entry) {
+                        count += (mag > 0.0) as usize;
+                        sink.add(list.owner[k] as usize, list.partner[k] as usize, f, mag);
+                    }
+                }
+                count
+            };
+            positive.fetch_add(count, std::sync::atomic::Ordering::Relaxed);
+        });
+        // Pass 2: per particle, the spills and sums of pass 1, then walls, then gravity.
+        let input = Pass2Input {
+            p,
+            segments: seg,
+            own: &self.own_buf,
+            spill: &self.spill_buf,
             walls: &self.walls,
             wall_rt: &self.wall_rt,
             near: &self.near_wall,
@@ -1101,6 +1190,7 @@ impl World {
             pass2_block(&input, r, force, csum, on_walls);
         });
         self.overlap_excess = excess.into_inner();
+        self.positive_pairs = positive.into_inner();
         // Wall reactions, summed in particle order (particles far from every wall add nothing).
         for wi in 0..nw {
             self.wall_force[wi] = self
@@ -1119,13 +1209,33 @@ impl World {
             .collect()
     }
 
-    /// Normal force magnitude of each candidate pair at the last step (N).
+    /// Normal force magnitude of each candidate pair at the last force computation (N),
+    /// recomputed from the state (the force loop adds pair forces to the particles' sums without
+    /// storing them): the same operations as the force loop, on a copy of the pair's modulus
+    /// cache entry, so the same values.
     pub fn pair_forces(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-        (0..self.list.pairs()).map(|k| {
+        let excess = std::sync::atomic::AtomicBool::new(false);
+        let law = PairLaw {
+            p: &self.particles,
+            list: &self.list,
+            mats: &self.materials,
+            image: MinimumImage::of(&self.bx),
+            gamma: self.params.gamma_n,
+            frac: self.params.max_overlap_fraction,
+            refresh2: self.params.modulus_refresh_angle.powi(2),
+            excess: &excess,
+        };
+        let forces: Vec<f64> = (0..self.list.pairs())
+            .map(|k| {
+                let mut entry = self.cache_buf.get(k).copied();
+                law.force(k, entry.as_mut()).map_or(0.0, |(_, mag)| mag)
+            })
+            .collect();
+        forces.into_iter().enumerate().map(|(k, f)| {
             (
                 self.list.owner[k] as usize,
                 self.list.partner[k] as usize,
-                self.pair_buf[k].mag(),
+                f,
             )
         })
     }
@@ -1345,6 +1455,7 @@ impl World {
             &self.particles.radius,
             self.params.skin,
         );
+        self.segments = Segments::of(&self.list);
         self.cache_buf.clear();
         // The masks are found anew from the entries at the next force computation.
         self.touch_buf.clear();

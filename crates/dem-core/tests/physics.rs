@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use aniso_elastic::{Material, Quadrature};
 use contact_table::{Law, ModulusTable};
-use dem_core::neighbours::{NeighbourList, GATHER_INDEX, GATHER_LAST, GATHER_OWN};
+use dem_core::neighbours::NeighbourList;
 use dem_core::{
     Checkpoint, DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World,
 };
@@ -322,6 +322,100 @@ fn momentum_is_conserved_in_a_dense_packing() {
     );
 }
 
+/// Every particle's force and Σ|F_ij| equal a brute-force O(N²) sum of Hertz's law with damping
+/// (eq 41 with eq 59, from the positions and velocities directly) in a dense random packing, on
+/// one thread and on two, for one material (the batched pass) and two (the per-pair pass). With
+/// 400 particles in random order the force loop runs in several segments whose pairs reach
+/// particles of every later segment, so this checks the spills too. The contact list
+/// (`World::pair_forces`) gives the same magnitudes and the contact count is the brute force's.
+#[test]
+fn forces_equal_a_brute_force_sum_of_pair_forces() {
+    let (p, bx) = random_packing(400, 5, true, true);
+    assert_eq!(p.len(), 400);
+    let (gamma, g) = (5.0, DVec3::new(0.0, 0.0, -9.81));
+    let e_body = [2e8, 3.5e8];
+    for materials in [1usize, 2] {
+        let mut p = p.clone();
+        for (i, m) in p.material.iter_mut().enumerate() {
+            *m = (i % materials) as u16;
+        }
+        // The brute force: every pair once, the closed-form Hertz force 4/3 E* R^½ δ^{3/2}.
+        let n = p.len();
+        let mut force: Vec<DVec3> = p.mass.iter().map(|&m| g * m).collect();
+        let (mut sum, mut touching) = (vec![0.0; n], 0);
+        for i in 0..n {
+            for j in i + 1..n {
+                let d = bx.delta(p.position[i], p.position[j]);
+                let (dist, rsum) = (d.length(), p.radius[i] + p.radius[j]);
+                if dist >= rsum {
+                    continue;
+                }
+                let (e1, e2) = (
+                    e_body[p.material[i] as usize],
+                    e_body[p.material[j] as usize],
+                );
+                let e_star = e1 * e2 / (e1 + e2);
+                let r_eff = p.radius[i] * p.radius[j] / rsum;
+                let nrm = d / dist;
+                let delta = rsum - dist;
+                let elastic = 4.0 / 3.0 * e_star * r_eff.sqrt() * delta.powf(1.5);
+                let rate = -(p.velocity[j] - p.velocity[i]).dot(nrm);
+                let f = (elastic + gamma * rate).max(0.0);
+                touching += (f > 0.0) as usize;
+                force[j] += nrm * f;
+                force[i] -= nrm * f;
+                sum[i] += f;
+                sum[j] += f;
+            }
+        }
+        let fmax = sum.iter().cloned().fold(0.0, f64::max);
+        assert!(touching > 100, "{touching} contacts");
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let w = pool.install(|| {
+                let params = Params {
+                    dt: 1e-7,
+                    gravity: g,
+                    gamma_n: gamma,
+                    skin: 5e-4,
+                    allow_unstable_dt: true,
+                    max_overlap_fraction: 1.0,
+                    ..Params::default()
+                };
+                let mats = e_body[..materials]
+                    .iter()
+                    .map(|&e_star| MaterialModel::Isotropic { e_star })
+                    .collect();
+                World::new(p.clone(), mats, vec![], bx, params).unwrap()
+            });
+            for i in 0..n {
+                assert!(
+                    (w.force[i] - force[i]).length() <= 1e-12 * fmax,
+                    "{materials} material(s), {threads} thread(s), particle {i}: {:?} vs {:?}",
+                    w.force[i],
+                    force[i]
+                );
+                assert!((w.contact_force_sum[i] - sum[i]).abs() <= 1e-12 * fmax);
+            }
+            assert_eq!(w.contact_pairs(), touching);
+            let mut listed = vec![0.0; n];
+            for (i, j, f) in w.pair_forces() {
+                listed[i] += f;
+                listed[j] += f;
+            }
+            for i in 0..n {
+                assert!(
+                    (listed[i] - sum[i]).abs() <= 1e-12 * fmax,
+                    "contact list, particle {i}"
+                );
+            }
+        }
+    }
+}
+
 /// A damped two-layer periodic bed settles; the floor reaction equals the weight to 1e-6.
 #[test]
 fn damped_bed_settles_with_floor_reaction_equal_to_weight() {
@@ -612,11 +706,6 @@ fn brute_force(p: &Particles, bx: &SimBox, skin: f64) -> Vec<(u32, u32)> {
     v
 }
 
-/// How many own entries precede entry e of a gather run.
-fn own_before(ids: &[(bool, usize)], e: usize) -> usize {
-    ids[..e].iter().filter(|x| x.0).count()
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(40))]
 
@@ -632,37 +721,6 @@ proptest! {
             }
         }
         prop_assert_eq!(got, brute_force(&p, &bx, skin));
-        // The gather list holds every pair twice, first at its second particle (in increasing
-        // order of the first), then flagged as own at its first particle; each particle's run
-        // ends with one entry flagged last, which for a particle without pairs names the zero
-        // record `pairs()`.
-        let (mut rev, mut own) = (0, 0);
-        for i in 0..p.len() {
-            let run = &list.gather[list.gather_offsets[i] as usize..list.gather_offsets[i + 1] as usize];
-            prop_assert!(!run.is_empty());
-            prop_assert!(run.iter().enumerate().all(|(e, &w)| (w & GATHER_LAST != 0) == (e + 1 == run.len())));
-            let ids: Vec<(bool, usize)> = run.iter().map(|&w| (w & GATHER_OWN != 0, (w & GATHER_INDEX) as usize)).collect();
-            if ids == [(false, list.pairs())] {
-                prop_assert!(list.offsets[i] == list.offsets[i + 1]);
-                continue;
-            }
-            let mut prev_owner = None;
-            for (e, &(is_own, k)) in ids.iter().enumerate() {
-                if is_own {
-                    prop_assert_eq!(k, list.offsets[i] as usize + own_before(&ids, e));
-                    own += 1;
-                } else {
-                    prop_assert!(ids[..e].iter().all(|x| !x.0), "reverse pairs come first");
-                    prop_assert_eq!(list.partner[k] as usize, i);
-                    let owner = list.owner[k];
-                    prop_assert!(prev_owner.is_none_or(|o| o < owner));
-                    prev_owner = Some(owner);
-                    rev += 1;
-                }
-            }
-        }
-        prop_assert_eq!(rev, list.pairs());
-        prop_assert_eq!(own, list.pairs());
     }
 }
 
