@@ -194,6 +194,10 @@ pub struct BenchArgs {
     /// up every step.
     #[arg(long, default_value_t = dem_core::DEFAULT_REFRESH_ANGLE)]
     refresh_angle: f64,
+    /// Verlet skin (m); in.bench's `neighbor 0.001` by default. The trajectory does not depend on
+    /// it (test `trajectory_does_not_depend_on_the_list`); only the speed does.
+    #[arg(long, default_value_t = 1e-3)]
+    skin: f64,
     #[arg(long)]
     json: bool,
 }
@@ -258,7 +262,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
     let params = Params {
         dt: 1e-6,
         gamma_n: 10.0,
-        skin: 1e-3,
+        skin: a.skin,
         modulus_refresh_angle: a.refresh_angle,
         ..Params::default()
     };
