@@ -643,8 +643,10 @@ fn chunk_with<const MODE: u8>(
 struct Pass2Input<'a> {
     p: &'a Particles,
     segments: &'a Segments,
-    own: &'a [Sum4],
-    spill: &'a [Sum4],
+    /// Pass 1's sums and spills, which pass 2 reads once each and leaves zeroed for the next
+    /// step (every entry belongs to one particle, so blocks of particles take disjoint entries).
+    own: &'a Shared<'a, Sum4>,
+    spill: &'a Shared<'a, Sum4>,
     walls: &'a [Wall],
     wall_rt: &'a [DMat3],
     near: &'a [u32],
@@ -681,7 +683,7 @@ fast_or_portable! {
             excess,
         } = *c;
         let n = p.len();
-        assert!(own.len() == n && r.end <= n && segments.first.last() == Some(&n));
+        assert!(r.end <= n && segments.first.last() == Some(&n));
         assert!(force.len() == r.len() && csum.len() == r.len());
         assert!(on_walls.len() == r.len() * stride);
         // The block's particles near a wall (see `near_walls`), in increasing order.
@@ -700,13 +702,15 @@ fast_or_portable! {
             for &sg in &seg.reach[seg.reach0[t]..seg.reach0[t + 1]] {
                 let at = i - seg.first[sg + 1];
                 if at < seg.spill0[sg + 1] - seg.spill0[sg] {
-                    let v = spill[seg.spill0[sg] + at];
+                    // SAFETY: this entry is particle i's, and i is in this block only.
+                    let v = unsafe { spill.take(seg.spill0[sg] + at) };
                     for (a, b) in sums.iter_mut().zip(v) {
                         *a += b;
                     }
                 }
             }
-            for (a, b) in sums.iter_mut().zip(own[i]) {
+            // SAFETY: as above.
+            for (a, b) in sums.iter_mut().zip(unsafe { own.take(i) }) {
                 *a += b;
             }
             let [fx, fy, fz, mut sum] = sums;
@@ -1033,6 +1037,7 @@ impl World {
         }
         if self.segments.first.last() != Some(&self.particles.len()) {
             self.segments = Segments::of(&self.list);
+            self.spill_buf.clear();
         }
         let p = &self.particles;
         let list = &self.list;
@@ -1084,8 +1089,11 @@ impl World {
                 .take(chunks)
                 .collect();
         }
-        self.own_buf.resize(n, [0.0; 4]);
-        self.spill_buf.resize(seg.spill0[seg.count()], [0.0; 4]);
+        // Pass 1 adds to zeroed sums: pass 2 leaves them zeroed, and a new layout starts zeroed.
+        if self.own_buf.len() != n || self.spill_buf.len() != seg.spill0[seg.count()] {
+            self.own_buf = vec![[0.0; 4]; n];
+            self.spill_buf = vec![[0.0; 4]; seg.spill0[seg.count()]];
+        }
         let (own_out, spill_out) = (
             Shared::new(&mut self.own_buf),
             Shared::new(&mut self.spill_buf),
@@ -1129,8 +1137,6 @@ impl World {
                     p1,
                 }
             };
-            sink.own.fill([0.0; 4]);
-            sink.spill.fill([0.0; 4]);
             let count = if shared.is_some() {
                 // SAFETY: as above.
                 let cache = use_cache.then(|| unsafe {
@@ -1159,8 +1165,8 @@ impl World {
         let input = Pass2Input {
             p,
             segments: seg,
-            own: &self.own_buf,
-            spill: &self.spill_buf,
+            own: &own_out,
+            spill: &spill_out,
             walls: &self.walls,
             wall_rt: &self.wall_rt,
             near: &self.near_wall,
@@ -1456,6 +1462,8 @@ impl World {
             self.params.skin,
         );
         self.segments = Segments::of(&self.list);
+        // (Zeroed sums in the new layout at the next force computation.)
+        self.spill_buf.clear();
         self.cache_buf.clear();
         // The masks are found anew from the entries at the next force computation.
         self.touch_buf.clear();
