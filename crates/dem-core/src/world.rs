@@ -115,8 +115,24 @@ pub struct Params {
     /// 3e-8 relative, sixty times below the default table's interpolation error (docs/dem.md).
     /// A pair's entry lives while the pair
     /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
-    /// checkpoints, so the trajectory depends neither on the list nor on restarts.
+    /// checkpoints, so the trajectory depends neither on the list nor on restarts. Off (lookups
+    /// every step) when `rotations` is set: the reuse follows the normal, not the bodies'
+    /// orientations.
     pub modulus_refresh_angle: f64,
+}
+
+impl Params {
+    /// The square of the refresh angle the modulus reuse runs with (rad²; 0: lookups every step):
+    /// [`Params::modulus_refresh_angle`], but 0 when orientations are integrated, since a body's
+    /// modulus along a fixed normal then changes as it turns, which the reuse (keyed by the
+    /// global normal) does not follow.
+    pub fn reuse_refresh2(&self) -> f64 {
+        if self.rotations {
+            0.0
+        } else {
+            self.modulus_refresh_angle.powi(2)
+        }
+    }
 }
 
 impl Default for Params {
@@ -1046,7 +1062,7 @@ impl World {
         let mats = &self.materials;
         let n = p.len();
         let nw = self.walls.len();
-        let refresh2 = self.params.modulus_refresh_angle.powi(2);
+        let refresh2 = self.params.reuse_refresh2();
         // One slot per wall and particle (one unused slot when there are no walls), sized above.
         let stride = nw.max(1);
         let frac = self.params.max_overlap_fraction;
@@ -1228,7 +1244,7 @@ impl World {
             image: MinimumImage::of(&self.bx),
             gamma: self.params.gamma_n,
             frac: self.params.max_overlap_fraction,
-            refresh2: self.params.modulus_refresh_angle.powi(2),
+            refresh2: self.params.reuse_refresh2(),
             excess: &excess,
         };
         let forces: Vec<f64> = (0..self.list.pairs())

@@ -654,6 +654,53 @@ fn trajectory_does_not_depend_on_the_list() {
     }
 }
 
+/// With orientations integrated, a body's modulus along an unchanged normal changes as it turns,
+/// which the first-order reuse (keyed by the global normal) would not see: the reuse is then off,
+/// and a spinning zirconia sphere pressed against a fixed one moves exactly as with lookups at
+/// every step. (With the reuse on, the stale modulus would change the force by about the angle
+/// turned, 2e-2 rad here, times |∇ ln Ẽ*|.)
+#[test]
+fn modulus_reuse_is_off_while_bodies_turn() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
+    let d = 0.01;
+    let run = |angle: f64| {
+        let mut p = Particles::default();
+        let mut fixed = Sphere::new(DVec3::ZERO, d, 5680.0);
+        fixed.fixed = true;
+        fixed.orientation = DQuat::from_rotation_y(0.4);
+        p.push(fixed);
+        let mut spinning = Sphere::new(DVec3::new(0.999 * d, 0.0, 0.0), d, 5680.0);
+        spinning.orientation = DQuat::from_rotation_z(0.3);
+        p.push(spinning);
+        p.angular_velocity[1] = DVec3::new(0.0, 1500.0, 1500.0);
+        let params = Params {
+            dt: 1e-7,
+            gravity: DVec3::ZERO,
+            rotations: true,
+            allow_unstable_dt: true,
+            modulus_refresh_angle: angle,
+            ..Params::default()
+        };
+        let bx = open_box();
+        let mut w = World::new(
+            p,
+            vec![MaterialModel::Table(table.clone())],
+            vec![],
+            bx,
+            params,
+        )
+        .unwrap();
+        let q0 = w.particles.orientation[1];
+        w.run(100).unwrap();
+        assert!(w.contact_pairs() == 1, "still in contact");
+        let turned = q0.angle_between(w.particles.orientation[1]);
+        assert!(turned > 0.02, "turned {turned} rad");
+        (w.particles.position[1], w.particles.velocity[1])
+    };
+    assert_eq!(run(dem_core::DEFAULT_REFRESH_ANGLE), run(0.0));
+}
+
 #[test]
 fn unstable_step_is_refused_and_divergence_is_diagnosed() {
     let mut p = Particles::default();
