@@ -234,19 +234,6 @@ impl<'a, T> Shared<'a, T> {
         );
         std::slice::from_raw_parts_mut(self.ptr.add(r.start), r.len())
     }
-
-    /// Element i, leaving `T::default()` in its place.
-    ///
-    /// # Safety
-    /// No other thread accesses element i meanwhile.
-    #[inline(always)]
-    pub unsafe fn take(&self, i: usize) -> T
-    where
-        T: Default,
-    {
-        assert!(i < self.len, "element {i} of {}", self.len);
-        std::ptr::replace(self.ptr.add(i), T::default())
-    }
 }
 
 /// The part b of `blocks` equal parts of 0..n, aligned to multiples of `align`.

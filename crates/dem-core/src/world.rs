@@ -705,67 +705,79 @@ fast_or_portable! {
         // The block's particles near a wall (see `near_walls`), in increasing order.
         let mut next = near.partition_point(|&q| (q as usize) < r.start);
         let seg = &segments;
-        // The segment of the block's first particle.
-        let mut t = seg.first.partition_point(|&f| f <= r.start).saturating_sub(1);
-        // Pass 1's sums, then walls and gravity, particle by particle.
-        for i in r.clone() {
-            let o = i - r.start;
-            while i >= seg.first[t + 1] {
-                t += 1;
+        // Pass 1's sums a run of particles at a time (within one segment, in a scratch that stays
+        // in the L1 cache): the spills that reach the run, in segment order, then the run's own
+        // sums, each entry left zeroed; then walls and gravity, particle by particle.
+        const SUMS: usize = 128;
+        let mut sums = [[0.0f64; 4]; SUMS];
+        let add_and_clear = |run: &mut [Sum4], src: &mut [Sum4]| {
+            for (d, v) in run.iter_mut().zip(src) {
+                for (a, b) in d.iter_mut().zip(*v) {
+                    *a += b;
+                }
+                *v = [0.0; 4];
             }
-            // The spills that reach i, in segment order, then its own segment's sum.
-            let mut sums: Sum4 = [0.0; 4];
+        };
+        let mut s0 = r.start;
+        while s0 < r.end {
+            let t = seg.first.partition_point(|&f| f <= s0) - 1;
+            let s1 = r.end.min(seg.first[t + 1]).min(s0 + SUMS);
+            let run = &mut sums[..s1 - s0];
+            run.fill([0.0; 4]);
             for &sg in &seg.reach[seg.reach0[t]..seg.reach0[t + 1]] {
-                let at = i - seg.first[sg + 1];
-                if at < seg.spill0[sg + 1] - seg.spill0[sg] {
-                    // SAFETY: this entry is particle i's, and i is in this block only.
-                    let v = unsafe { spill.take(seg.spill0[sg] + at) };
-                    for (a, b) in sums.iter_mut().zip(v) {
-                        *a += b;
-                    }
+                let (start, base) = (seg.first[sg + 1], seg.spill0[sg]);
+                let len = seg.spill0[sg + 1] - base;
+                let (a, b) = (s0.max(start), s1.min(start + len));
+                if a < b {
+                    // SAFETY: these spill entries are those of the particles a..b, which are in
+                    // this block only.
+                    let src = unsafe { spill.part(base + a - start..base + b - start) };
+                    add_and_clear(&mut run[a - s0..b - s0], src);
                 }
             }
             // SAFETY: as above.
-            for (a, b) in sums.iter_mut().zip(unsafe { own.take(i) }) {
-                *a += b;
-            }
-            let [fx, fy, fz, mut sum] = sums;
-            let mut f = DVec3::new(fx, fy, fz);
-            if near.get(next) == Some(&(i as u32)) {
-                next += 1;
-                let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
-                let mut worst = 0.0_f64;
-                for (wi, w) in walls.iter().enumerate() {
-                    let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
-                    if delta <= 0.0 {
-                        on_walls[wi] = DVec3::ZERO;
-                        continue;
-                    }
-                    worst = worst.max(delta);
-                    // Contact normal from the particle (body 1) to the wall (body 2).
-                    let nrm = -w.normal;
-                    let e1 =
-                        mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                    let e = match w.material {
-                        None => e1,
-                        Some((m, _)) => {
-                            let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
-                            e1 * e2 / (e1 + e2)
+            add_and_clear(run, unsafe { own.part(s0..s1) });
+            for (q, i) in (s0..s1).enumerate() {
+                let o = i - r.start;
+                let [fx, fy, fz, mut sum] = run[q];
+                let mut f = DVec3::new(fx, fy, fz);
+                if near.get(next) == Some(&(i as u32)) {
+                    next += 1;
+                    let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
+                    let mut worst = 0.0_f64;
+                    for (wi, w) in walls.iter().enumerate() {
+                        let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                        if delta <= 0.0 {
+                            on_walls[wi] = DVec3::ZERO;
+                            continue;
                         }
-                    };
-                    let (fe, _) = sphere_force(e, p.radius[i], delta);
-                    let delta_dot = p.velocity[i].dot(nrm);
-                    let fw = (fe + gamma * delta_dot).max(0.0);
-                    f += w.normal * fw;
-                    sum += fw;
-                    on_walls[wi] = -w.normal * fw;
+                        worst = worst.max(delta);
+                        // Contact normal from the particle (body 1) to the wall (body 2).
+                        let nrm = -w.normal;
+                        let e1 =
+                            mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+                        let e = match w.material {
+                            None => e1,
+                            Some((m, _)) => {
+                                let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
+                                e1 * e2 / (e1 + e2)
+                            }
+                        };
+                        let (fe, _) = sphere_force(e, p.radius[i], delta);
+                        let delta_dot = p.velocity[i].dot(nrm);
+                        let fw = (fe + gamma * delta_dot).max(0.0);
+                        f += w.normal * fw;
+                        sum += fw;
+                        on_walls[wi] = -w.normal * fw;
+                    }
+                    if worst > frac * p.radius[i] {
+                        excess.store(true, std::sync::atomic::Ordering::Relaxed);
+                    }
                 }
-                if worst > frac * p.radius[i] {
-                    excess.store(true, std::sync::atomic::Ordering::Relaxed);
-                }
+                force[o] = f + g * p.mass[i];
+                csum[o] = sum;
             }
-            force[o] = f + g * p.mass[i];
-            csum[o] = sum;
+            s0 = s1;
         }
     }
 }
