@@ -177,6 +177,8 @@ pub struct World {
     segments: Segments,
     own_buf: Vec<Sum4>,
     spill_buf: Vec<Sum4>,
+    /// Pass 1's scratch, one per segment (kept, not zeroed, from step to step).
+    batches: Vec<Box<Batch>>,
     /// Pairs with a positive force at the last force computation.
     positive_pairs: usize,
     cache_buf: Vec<ModulusCache>,
@@ -451,19 +453,19 @@ fast_or_portable! {
     /// masks of touching pairs. Returns the number of pairs with a positive force.
     fn shared_material_block(
         c: &ChunkInput,
+        b: &mut Batch,
         ks: std::ops::Range<usize>,
         sink: &mut Sink,
         cache: Option<(&mut [ModulusCache], &mut [u64])>,
     ) -> usize {
         let mut cache = cache;
-        let mut b = Batch::default();
         let mut positive = 0;
         for (q, k0) in ks.clone().step_by(PAIR_CHUNK).enumerate() {
             let len = PAIR_CHUNK.min(ks.end - k0);
             let part = cache
                 .as_mut()
                 .map(|(cc, masks)| (&mut cc[k0 - ks.start..k0 - ks.start + len], &mut masks[q]));
-            positive += shared_material_chunk(c, &mut b, k0..k0 + len, sink, part);
+            positive += shared_material_chunk(c, b, k0..k0 + len, sink, part);
         }
         positive
     }
@@ -945,6 +947,7 @@ impl World {
             segments: Segments::default(),
             own_buf: vec![],
             spill_buf: vec![],
+            batches: vec![],
             positive_pairs: 0,
             cache_buf: vec![],
             touch_buf: vec![],
@@ -1128,6 +1131,10 @@ impl World {
         );
         let cache = Shared::new(&mut self.cache_buf);
         let masks = Shared::new(&mut self.touch_buf);
+        if shared.is_some() && self.batches.len() != seg.count() {
+            self.batches = (0..seg.count()).map(|_| Box::default()).collect();
+        }
+        let batches = Shared::new(&mut self.batches);
         let ctx = ChunkInput {
             position: &p.position,
             radius: &p.radius,
@@ -1173,7 +1180,9 @@ impl World {
                         masks.part(seg.chunk0[s]..seg.chunk0[s + 1]),
                     )
                 });
-                shared_material_block(&ctx, ks, &mut sink, cache)
+                // SAFETY: as above (one scratch per segment).
+                let batch = unsafe { &mut batches.part(s..s + 1)[0] };
+                shared_material_block(&ctx, batch, ks, &mut sink, cache)
             } else {
                 // SAFETY: as above.
                 let mut cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
