@@ -154,11 +154,35 @@ pub fn touching<const N: usize>(
         .zip(partners)
         .fold(0u32, |m, (&a, &b)| m.max(a).max(b));
     assert!(len == 0 || hi < n, "pair index out of range");
+    // SAFETY: checked just above.
+    unsafe { touching_unchecked(image, position, radius, owners, partners, out) }
+}
+
+/// [`touching`] without its checks, for a list whose indices are known to be in range (the
+/// world's own list, checked once per step against its largest index, [`NeighbourList::top`]).
+///
+/// # Safety
+/// `owners.len() = partners.len() ≤ N ≤ 256`, `position.len() = radius.len()`, and every index is
+/// below `position.len()`.
+#[inline]
+pub(crate) unsafe fn touching_unchecked<const N: usize>(
+    image: &MinimumImage,
+    position: &[DVec3],
+    radius: &[f64],
+    owners: &[u32],
+    partners: &[u32],
+    out: &mut Touching<N>,
+) -> usize {
+    debug_assert!(partners.len() == owners.len() && owners.len() <= N && N <= 256);
+    debug_assert!(owners
+        .iter()
+        .chain(partners)
+        .all(|&i| (i as usize) < position.len()));
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && position.len() < (i32::MAX / 3) as usize {
-        // SAFETY: AVX2 was detected; every index is below position.len() (checked above), and
-        // 3 · index fits an i32.
-        return unsafe { touching_avx2(image, position, radius, owners, partners, out) };
+        // SAFETY: AVX2 was detected; every index is below position.len() (the caller's
+        // contract), and 3 · index fits an i32.
+        return touching_avx2(image, position, radius, owners, partners, out);
     }
     touching_portable(image, position, radius, (owners, partners), out, 0, 0)
 }
@@ -276,6 +300,8 @@ pub struct NeighbourList {
     pub partner: Vec<u32>,
     /// The first particle of each pair (the owner i of `partner[k]`).
     pub owner: Vec<u32>,
+    /// The largest index in the list (the largest partner; 0 without pairs).
+    pub top: u32,
     /// Positions at the last build.
     pub(crate) built_at: Vec<DVec3>,
     pub skin: f64,
@@ -420,6 +446,7 @@ impl NeighbourList {
             }
         }
         NeighbourList {
+            top: partner.iter().copied().max().unwrap_or(0),
             offsets,
             owner,
             partner,

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 
 use crate::error::DemError;
 use crate::integrator;
-use crate::neighbours::{touching, MinimumImage, NeighbourList, SimBox, Touching};
+use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, SimBox, Touching};
 use crate::particles::Particles;
 use crate::team::{block_range, fast_or_portable, Exec, Shared, Team};
 
@@ -513,13 +513,16 @@ fn chunk_with<const MODE: u8>(
     assert!(rad.len() == n && vel.len() == n && rot.len() == n);
     assert!(cache.as_ref().is_none_or(|(cc, _)| cc.len() == ks.len()));
     let (owners, partners) = (&c.list.owner[ks.clone()], &c.list.partner[ks]);
-    // This also checks every index of the chunk against n, once, for the loops below.
-    let m = touching(&c.image, c.position, rad, owners, partners, &mut b.found);
+    assert!(owners.len() <= PAIR_CHUNK && c.position.len() == n);
+    // SAFETY: the list's indices are below n (`compute_forces_with` checks its largest index
+    // against n once per step), which the unchecked loads below rely on too.
+    let m =
+        unsafe { touching_unchecked(&c.image, c.position, rad, owners, partners, &mut b.found) };
     let f = &b.found;
     // Gather each contact's numbers into the chunk's arrays.
     for q in 0..m {
-        // SAFETY: q < m ≤ out.len() ≤ PAIR_CHUNK, slots are positions in the chunk, and
-        // `touching` checked the chunk's indices against n = rad.len() = rot.len().
+        // SAFETY: q < m ≤ the chunk's length ≤ PAIR_CHUNK, slots are positions in the chunk, and
+        // the list's indices are below n = rad.len() = rot.len() (checked once per step).
         unsafe {
             let l = at(&f.slot, q) as usize;
             let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
@@ -1072,6 +1075,13 @@ impl World {
         }
         let p = &self.particles;
         let list = &self.list;
+        // Pass 1's unchecked loads rely on this (the particles are public; the list is not).
+        assert!(
+            list.pairs() == 0 || (list.top as usize) < p.len(),
+            "the Verlet list names particle {}, but there are {}",
+            list.top,
+            p.len()
+        );
         let seg = &self.segments;
         let gamma = self.params.gamma_n;
         let mats = &self.materials;

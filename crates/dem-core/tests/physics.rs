@@ -701,6 +701,25 @@ fn modulus_reuse_is_off_while_bodies_turn() {
     assert_eq!(run(dem_core::DEFAULT_REFRESH_ANGLE), run(0.0));
 }
 
+/// The force loop reads positions by the list's indices without a check per pair; particles
+/// removed behind the world's back (its fields are public) are caught once per step by name.
+#[test]
+#[should_panic(expected = "the Verlet list names particle 1, but there are 1")]
+fn a_list_for_removed_particles_is_refused() {
+    let mut p = Particles::default();
+    p.push(Sphere::new(DVec3::new(0.0, 0.0, 0.0), 0.01, RHO));
+    p.push(Sphere::new(DVec3::new(0.0099, 0.0, 0.0), 0.01, RHO));
+    let params = Params {
+        gravity: DVec3::ZERO,
+        allow_unstable_dt: true,
+        ..Params::default()
+    };
+    let mats = vec![MaterialModel::Isotropic { e_star: E_STEEL }];
+    let mut w = World::new(p, mats, vec![], open_box(), params).unwrap();
+    w.particles.position.truncate(1);
+    w.compute_forces();
+}
+
 #[test]
 fn unstable_step_is_refused_and_divergence_is_diagnosed() {
     let mut p = Particles::default();
