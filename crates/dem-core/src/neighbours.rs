@@ -210,6 +210,26 @@ fn touching_portable<const N: usize>(
     m
 }
 
+/// For each 4-bit mask of touching lanes, their lane numbers in increasing order as the bytes of
+/// a little-endian u32 (the remaining bytes zero).
+#[cfg(target_arch = "x86_64")]
+const SLOTS: [u32; 16] = {
+    let mut t = [0u32; 16];
+    let mut mask = 0;
+    while mask < 16 {
+        let (mut lane, mut k) = (0, 0);
+        while lane < 4 {
+            if mask >> lane & 1 == 1 {
+                t[mask] |= (lane as u32) << (8 * k);
+                k += 1;
+            }
+            lane += 1;
+        }
+        mask += 1;
+    }
+    t
+};
+
 /// [`touching`] four pairs at a time in AVX2 lanes (positions and radii gathered).
 ///
 /// # Safety
@@ -276,10 +296,12 @@ unsafe fn touching_avx2<const N: usize>(
             _mm256_i32gather_pd::<8>(r, pj),
         );
         let hit = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, _mm256_mul_pd(rsum, rsum)));
-        for lane in 0..4 {
-            *out.slot.get_unchecked_mut(m) = (l0 + lane) as u8;
-            m += ((hit >> lane) & 1) as usize;
-        }
+        // The touching lanes' positions, in order, as four bytes from a table (l0 + 3 < 256, so
+        // adding l0 to every byte carries nothing), stored at slot m (m ≤ l0, so m + 4 ≤ N);
+        // the bytes beyond the hits are overwritten later or ignored.
+        let slots = SLOTS[hit as usize] + (l0 as u32) * 0x0101_0101;
+        std::ptr::write_unaligned(out.slot.as_mut_ptr().add(m) as *mut u32, slots.to_le());
+        m += hit.count_ones() as usize;
     }
     touching_portable(
         image,

@@ -221,22 +221,32 @@ impl Sink<'_> {
     /// sums; i is one of the segment's particles (pairs belong to their first particle), j > i.
     /// Pairs arrive in the list's order, so each particle receives its pairs by increasing
     /// partner index: the reverse pairs (j, i) by increasing j, then its own.
+    ///
+    /// Each sum gains one four-lane vector, [−f, |f|] or [f, |f|] (x − y is x + (−y) exactly).
+    /// The indices are the world's list's: i in `p0..p1` (its pairs belong to the segment) and j
+    /// below `p1` plus the spill's length (the spill reaches the segment's largest partner);
+    /// checked in debug builds.
+    ///
+    /// # Safety
+    /// (i, j) is a pair of the segment's range of the world's list.
     #[inline(always)]
-    fn add(&mut self, i: usize, j: usize, f: DVec3, mag: f64) {
-        let a = &mut self.own[i - self.p0];
-        a[0] -= f.x;
-        a[1] -= f.y;
-        a[2] -= f.z;
-        a[3] += mag;
-        let b = if j < self.p1 {
-            &mut self.own[j - self.p0]
-        } else {
-            &mut self.spill[j - self.p1]
-        };
-        b[0] += f.x;
-        b[1] += f.y;
-        b[2] += f.z;
-        b[3] += mag;
+    unsafe fn add(&mut self, i: usize, j: usize, f: DVec3, mag: f64) {
+        let on_j = [f.x, f.y, f.z, mag];
+        let on_i = [-f.x, -f.y, -f.z, mag];
+        debug_assert!(i >= self.p0 && i < self.p1 && j > i);
+        // SAFETY: the caller's pair; `Segments::of` sizes the spill to the segment's largest
+        // partner.
+        unsafe {
+            let a = self.own.get_unchecked_mut(i - self.p0);
+            *a = std::array::from_fn(|k| a[k] + on_i[k]);
+            let b = if j < self.p1 {
+                self.own.get_unchecked_mut(j - self.p0)
+            } else {
+                debug_assert!(j - self.p1 < self.spill.len());
+                self.spill.get_unchecked_mut(j - self.p1)
+            };
+            *b = std::array::from_fn(|k| b[k] + on_j[k]);
+        }
     }
 }
 
@@ -1201,7 +1211,10 @@ impl World {
                     let entry = cache.as_mut().map(|c| &mut c[k - ks.start]);
                     if let Some((f, mag)) = law.force(k, entry) {
                         count += (mag > 0.0) as usize;
-                        sink.add(list.owner[k] as usize, list.partner[k] as usize, f, mag);
+                        // SAFETY: k is one of segment s's pairs.
+                        unsafe {
+                            sink.add(list.owner[k] as usize, list.partner[k] as usize, f, mag)
+                        };
                     }
                 }
                 count
