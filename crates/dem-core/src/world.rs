@@ -190,6 +190,11 @@ pub struct World {
     /// increasing index, and the walls (point, normal) they were found for.
     near_wall: Vec<u32>,
     near_wall_of: Vec<(DVec3, DVec3)>,
+    /// The composite modulus of each near particle and wall (Pa; `stride` per particle), found
+    /// anew at the first force computation of every public call and, when orientations are
+    /// integrated, at every step: a frictionless sphere's orientation is otherwise constant.
+    near_wall_e: Vec<f64>,
+    near_wall_e_valid: bool,
     /// Some pair or wall contact overlapped beyond `max_overlap_fraction` of a radius at the last
     /// force computation (`check_state` then finds and names the particle).
     overlap_excess: bool,
@@ -679,9 +684,10 @@ struct Pass2Input<'a> {
     own: &'a Shared<'a, Sum4>,
     spill: &'a Shared<'a, Sum4>,
     walls: &'a [Wall],
-    wall_rt: &'a [DMat3],
     near: &'a [u32],
-    mats: &'a [MaterialModel],
+    /// The composite modulus of each near particle and wall (`near_wall_modulus`), by near
+    /// particle then wall (Pa).
+    near_e: &'a [f64],
     g: DVec3,
     gamma: f64,
     frac: f64,
@@ -704,9 +710,8 @@ fast_or_portable! {
             own,
             spill,
             walls,
-            wall_rt,
             near,
-            mats,
+            near_e,
             g,
             gamma,
             frac,
@@ -769,15 +774,7 @@ fast_or_portable! {
                         worst = worst.max(delta);
                         // Contact normal from the particle (body 1) to the wall (body 2).
                         let nrm = -w.normal;
-                        let e1 =
-                            mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-                        let e = match w.material {
-                            None => e1,
-                            Some((m, _)) => {
-                                let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
-                                e1 * e2 / (e1 + e2)
-                            }
-                        };
+                        let e = near_e[(next - 1) * stride + wi];
                         let (fe, _) = sphere_force(e, p.radius[i], delta);
                         let delta_dot = p.velocity[i].dot(nrm);
                         let fw = (fe + gamma * delta_dot).max(0.0);
@@ -967,6 +964,8 @@ impl World {
             wall_buf: vec![],
             near_wall: vec![],
             near_wall_of: vec![],
+            near_wall_e: vec![],
+            near_wall_e_valid: false,
             overlap_excess: false,
             particles,
             materials,
@@ -1069,6 +1068,7 @@ impl World {
     /// Forces (eqs 56–59) into `force`, the pair forces, `wall_force`, `contact_force_sum`. No
     /// allocation once the buffers have the list's size.
     pub fn compute_forces(&mut self) {
+        self.near_wall_e_valid = false;
         self.compute_forces_with(Exec::Rayon);
     }
 
@@ -1078,6 +1078,16 @@ impl World {
             || (self.walls.iter().zip(&self.near_wall_of)).any(|(w, k)| (w.point, w.normal) != *k);
         if walls_moved || self.wall_buf.len() != self.particles.len() * self.walls.len().max(1) {
             self.refresh_near_walls();
+        }
+        if !self.near_wall_e_valid || self.params.rotations {
+            self.near_wall_e = near_wall_modulus(
+                &self.particles,
+                &self.materials,
+                &self.walls,
+                &self.wall_rt,
+                &self.near_wall,
+            );
+            self.near_wall_e_valid = true;
         }
         if self.segments.first.last() != Some(&self.particles.len()) {
             self.segments = Segments::of(&self.list);
@@ -1228,9 +1238,8 @@ impl World {
             own: &own_out,
             spill: &spill_out,
             walls: &self.walls,
-            wall_rt: &self.wall_rt,
             near: &self.near_wall,
-            mats,
+            near_e: &self.near_wall_e,
             g: self.params.gravity,
             gamma,
             frac,
@@ -1310,6 +1319,7 @@ impl World {
     /// orientations if enabled) from the new velocities; then the forces at the new state. Errors
     /// (with the particle and step) on a non-finite state or an overlap beyond the sane fraction.
     pub fn advance(&mut self) -> Result<(), DemError> {
+        self.near_wall_e_valid = false;
         self.advance_with(Exec::Rayon)
     }
 
@@ -1345,12 +1355,14 @@ impl World {
     /// `TEAM_MIN_PARTICLES`, the other threads stay in a spinning team for the whole call instead
     /// of sleeping between the phases of each step (`team`); results are the same either way.
     pub fn run(&mut self, steps: u64) -> Result<(), DemError> {
+        // The caller may have changed orientations, materials or walls since the last call.
+        self.near_wall_e_valid = false;
         if steps < 2
             || self.particles.len() < TEAM_MIN_PARTICLES
             || rayon::current_num_threads() < 2
         {
             for _ in 0..steps {
-                self.advance()?;
+                self.advance_with(Exec::Rayon)?;
             }
             return Ok(());
         }
@@ -1576,6 +1588,7 @@ impl World {
             self.list.skin,
         );
         self.near_wall_of = self.walls.iter().map(|w| (w.point, w.normal)).collect();
+        self.near_wall_e_valid = false;
         let stride = self.walls.len().max(1);
         self.wall_buf.clear();
         self.wall_buf
@@ -1638,6 +1651,35 @@ fn near_walls(
         })
         .map(|i| i as u32)
         .collect()
+}
+
+/// The composite modulus (eq 40, the wall as body 2; a rigid wall adds no compliance) of each
+/// near particle `near[k]` and wall `wi`, at `k · max(walls, 1) + wi` (Pa), along the contact
+/// normal from the particle to the wall.
+fn near_wall_modulus(
+    p: &Particles,
+    mats: &[MaterialModel],
+    walls: &[Wall],
+    wall_rt: &[DMat3],
+    near: &[u32],
+) -> Vec<f64> {
+    let stride = walls.len().max(1);
+    let mut out = vec![0.0; near.len() * stride];
+    for (k, &i) in near.iter().enumerate() {
+        let i = i as usize;
+        for (wi, w) in walls.iter().enumerate() {
+            let nrm = -w.normal;
+            let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+            out[k * stride + wi] = match w.material {
+                None => e1,
+                Some((m, _)) => {
+                    let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
+                    e1 * e2 / (e1 + e2)
+                }
+            };
+        }
+    }
+    out
 }
 
 /// A saved state.

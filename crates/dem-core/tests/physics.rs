@@ -1199,3 +1199,62 @@ fn far_particles_reach_walls_and_moved_walls_are_seen() {
     );
     assert!(((w.wall_force[0].z + hertz) / hertz).abs() < 1e-9);
 }
+
+/// A zirconia sphere pressed into a rigid floor feels F = 4/3 Ẽ*_B(n) √R δ^{3/2} + γ_n δ̇ (Johnson
+/// 1985, eq 4.22 with R* = R and a rigid body 2, eq 40; eq 59) with Ẽ*_B along the floor's normal in its crystal
+/// frame, looked up here directly: while it spins with rotations integrated (the wall modulus
+/// then follows it every step), and after the caller turns it by hand between calls without
+/// rotations (the world finds the wall moduli anew at every public call).
+#[test]
+fn wall_contacts_follow_the_sphere_orientation() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
+    let (d, rho, gamma) = (0.01, 5680.0, 5.0);
+    let expected = |w: &World| {
+        let p = &w.particles;
+        let delta = 0.5 * d - p.position[0].z;
+        let crystal_from_global = glam::DMat3::from_quat(p.orientation[0]).transpose();
+        let e = table.lookup(crystal_from_global * DVec3::NEG_Z);
+        let elastic = 4.0 / 3.0 * e * (0.5 * d).sqrt() * delta.powf(1.5);
+        (elastic + gamma * -p.velocity[0].z).max(0.0)
+    };
+    for rotations in [true, false] {
+        let mut p = Particles::default();
+        let mut s = Sphere::new(DVec3::new(0.0, 0.0, 0.5 * d - 7e-6), d, rho);
+        s.orientation = DQuat::from_rotation_x(0.7);
+        p.push(s);
+        p.angular_velocity[0] = DVec3::new(2e4, 0.0, 1e4);
+        let params = Params {
+            dt: 1e-7,
+            // Strong gravity keeps the contact (about 7 µm deep) through the run.
+            gravity: DVec3::new(0.0, 0.0, -1e5),
+            gamma_n: gamma,
+            rotations,
+            allow_unstable_dt: true,
+            ..Params::default()
+        };
+        let mats = vec![MaterialModel::Table(table.clone())];
+        let mut w = World::new(p, mats, vec![Wall::floor(0.0)], open_box(), params).unwrap();
+        let q0 = w.particles.orientation[0];
+        for _ in 0..3 {
+            w.run(40).unwrap();
+            if !rotations {
+                // Turned by hand between calls.
+                w.particles.orientation[0] =
+                    DQuat::from_rotation_y(0.9) * w.particles.orientation[0];
+                w.particles.refresh_orientations();
+                w.run(1).unwrap();
+            }
+            let f = w.wall_force[0].length();
+            let want = expected(&w);
+            assert!(
+                want > 0.0 && (f - want).abs() <= 1e-12 * want,
+                "{rotations}: {f} vs {want}"
+            );
+        }
+        assert!(
+            q0.angle_between(w.particles.orientation[0]) > 0.2,
+            "it turned"
+        );
+    }
+}
