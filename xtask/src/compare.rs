@@ -64,6 +64,17 @@ fn lammps_rate(log: &str) -> Result<f64> {
     Ok(num(11)? * num(8)? / num(3)? / 1e6)
 }
 
+/// The median (the mean of the middle two for an even count); NaN for none.
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    match s.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => s[n / 2],
+        n => 0.5 * (s[n / 2 - 1] + s[n / 2]),
+    }
+}
+
 /// One configuration: LAMMPS on some ranks, or ours on (threads, law, refresh angle).
 enum Run {
     Lammps(usize),
@@ -188,15 +199,44 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
         let cells: Vec<String> = s.iter().map(|r| format!("{r:.2}")).collect();
         println!("| {label} | {} |", cells.join(" | "));
     }
+    // Each of our runs against LAMMPS's best (of one and two ranks) in the same repetition, the
+    // machine's drift being mostly common to the runs of one repetition.
+    let lammps_best: Vec<f64> = (0..a.reps)
+        .map(|rep| {
+            (configs.iter().zip(&samples))
+                .filter(|((_, run), _)| matches!(run, Run::Lammps(_)))
+                .map(|(_, s)| s[rep])
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let ratios: Vec<(String, Vec<f64>)> = (configs.iter().zip(&samples))
+        .filter(|((_, run), _)| matches!(run, Run::Ours(..)))
+        .map(|((label, _), s)| {
+            (
+                label.clone(),
+                (0..a.reps).map(|r| s[r] / lammps_best[r]).collect(),
+            )
+        })
+        .collect();
+    println!("\nOver LAMMPS's best in the same repetition:\n");
+    println!("| | {} | median |", head.join(" | "));
+    println!("|---|{}---|", "---|".repeat(a.reps));
+    for (label, r) in &ratios {
+        let cells: Vec<String> = r.iter().map(|x| format!("{x:.2}")).collect();
+        println!("| {label} | {} | {:.2} |", cells.join(" | "), median(r));
+    }
     if a.json {
         let rows: Vec<_> = configs
             .iter()
             .zip(&samples)
             .map(|((label, _), s)| json!({"run": label, "million_particle_steps_per_s": s}))
             .collect();
+        let over: Vec<_> = (ratios.iter())
+            .map(|(label, r)| json!({"run": label, "over_lammps_best": r}))
+            .collect();
         println!(
             "{}",
-            json!({"steps": a.steps, "data": a.data, "runs": rows})
+            json!({"steps": a.steps, "data": a.data, "runs": rows, "ratios": over})
         );
     }
     Ok(std::process::ExitCode::SUCCESS)
@@ -213,5 +253,12 @@ mod tests {
         assert!((lammps_rate(log).unwrap() - 8.0).abs() < 1e-12);
         assert!(lammps_rate("no timing here").is_err());
         assert!(lammps_rate("Loop time of x on 1 procs for 2 steps with 3 atoms").is_err());
+    }
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(median(&[]).is_nan());
     }
 }
