@@ -190,8 +190,8 @@ pub struct World {
     /// increasing index, and the walls (point, normal) they were found for.
     near_wall: Vec<u32>,
     near_wall_of: Vec<(DVec3, DVec3)>,
-    /// The composite modulus of each near particle and wall (Pa; `stride` per particle), found
-    /// anew at the first force computation of every public call and, when orientations are
+    /// The composite modulus of each near particle and wall (Pa; `stride` per particle), NaN
+    /// until a contact needs it, forgotten at every public call and, when orientations are
     /// integrated, at every step: a frictionless sphere's orientation is otherwise constant.
     near_wall_e: Vec<f64>,
     near_wall_e_valid: bool,
@@ -684,10 +684,12 @@ struct Pass2Input<'a> {
     own: &'a Shared<'a, Sum4>,
     spill: &'a Shared<'a, Sum4>,
     walls: &'a [Wall],
+    wall_rt: &'a [DMat3],
     near: &'a [u32],
-    /// The composite modulus of each near particle and wall (`near_wall_modulus`), by near
-    /// particle then wall (Pa).
-    near_e: &'a [f64],
+    mats: &'a [MaterialModel],
+    /// The composite modulus of each near particle and wall ([`wall_modulus`]), by near particle
+    /// then wall (Pa), or NaN until a contact needs it (each entry belongs to one particle).
+    near_e: &'a Shared<'a, f64>,
     g: DVec3,
     gamma: f64,
     frac: f64,
@@ -710,7 +712,9 @@ fast_or_portable! {
             own,
             spill,
             walls,
+            wall_rt,
             near,
+            mats,
             near_e,
             g,
             gamma,
@@ -774,7 +778,13 @@ fast_or_portable! {
                         worst = worst.max(delta);
                         // Contact normal from the particle (body 1) to the wall (body 2).
                         let nrm = -w.normal;
-                        let e = near_e[(next - 1) * stride + wi];
+                        let slot = (next - 1) * stride + wi;
+                        // SAFETY: the entry is particle i's, and i is in this block only.
+                        let known = unsafe { near_e.part(slot..slot + 1) };
+                        if known[0].is_nan() {
+                            known[0] = wall_modulus(p, mats, w, &wall_rt[wi], i);
+                        }
+                        let e = known[0];
                         let (fe, _) = sphere_force(e, p.radius[i], delta);
                         let delta_dot = p.velocity[i].dot(nrm);
                         let fw = (fe + gamma * delta_dot).max(0.0);
@@ -1080,13 +1090,9 @@ impl World {
             self.refresh_near_walls();
         }
         if !self.near_wall_e_valid || self.params.rotations {
-            self.near_wall_e = near_wall_modulus(
-                &self.particles,
-                &self.materials,
-                &self.walls,
-                &self.wall_rt,
-                &self.near_wall,
-            );
+            self.near_wall_e.clear();
+            let len = self.near_wall.len() * self.walls.len().max(1);
+            self.near_wall_e.resize(len, f64::NAN);
             self.near_wall_e_valid = true;
         }
         if self.segments.first.last() != Some(&self.particles.len()) {
@@ -1188,8 +1194,10 @@ impl World {
             refresh2,
             excess: &excess,
         };
-        // Pass 1: each candidate pair once, segment by segment, into the particles' sums.
-        exec.for_each_block(seg.count(), &|s| {
+        // Pass 1: each candidate pair once, segment by segment, into the particles' sums. A block
+        // runs a run of segments (a segment's result does not depend on its block): on a team one
+        // or two segments per block, for rayon about 4096 pairs per task (small scenes need one).
+        let pass1_segment = |s: usize| {
             let ks = seg.pairs(list, s);
             let (p0, p1) = (seg.first[s], seg.first[s + 1]);
             // SAFETY: the segments' particle ranges, spills, pair ranges and chunk ranges are
@@ -1230,16 +1238,25 @@ impl World {
                 count
             };
             positive.fetch_add(count, std::sync::atomic::Ordering::Relaxed);
+        };
+        let groups = exec.blocks(npairs, 4096).min(seg.count());
+        exec.for_each_block(groups, &|g| {
+            for s in block_range(seg.count(), groups, g, 1) {
+                pass1_segment(s);
+            }
         });
         // Pass 2: per particle, the spills and sums of pass 1, then walls, then gravity.
+        let near_e = Shared::new(&mut self.near_wall_e);
         let input = Pass2Input {
             p,
             segments: seg,
             own: &own_out,
             spill: &spill_out,
             walls: &self.walls,
+            wall_rt: &self.wall_rt,
             near: &self.near_wall,
-            near_e: &self.near_wall_e,
+            mats,
+            near_e: &near_e,
             g: self.params.gravity,
             gamma,
             frac,
@@ -1653,33 +1670,19 @@ fn near_walls(
         .collect()
 }
 
-/// The composite modulus (eq 40, the wall as body 2; a rigid wall adds no compliance) of each
-/// near particle `near[k]` and wall `wi`, at `k · max(walls, 1) + wi` (Pa), along the contact
-/// normal from the particle to the wall.
-fn near_wall_modulus(
-    p: &Particles,
-    mats: &[MaterialModel],
-    walls: &[Wall],
-    wall_rt: &[DMat3],
-    near: &[u32],
-) -> Vec<f64> {
-    let stride = walls.len().max(1);
-    let mut out = vec![0.0; near.len() * stride];
-    for (k, &i) in near.iter().enumerate() {
-        let i = i as usize;
-        for (wi, w) in walls.iter().enumerate() {
-            let nrm = -w.normal;
-            let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
-            out[k * stride + wi] = match w.material {
-                None => e1,
-                Some((m, _)) => {
-                    let e2 = mats[m as usize].modulus(&wall_rt[wi], nrm);
-                    e1 * e2 / (e1 + e2)
-                }
-            };
+/// The composite modulus (eq 40, the wall as body 2; a rigid wall adds no compliance) of particle
+/// i against wall `w` (`wall_rt` its crystal-from-global rotation), along the contact normal from
+/// the particle to the wall (Pa).
+fn wall_modulus(p: &Particles, mats: &[MaterialModel], w: &Wall, wall_rt: &DMat3, i: usize) -> f64 {
+    let nrm = -w.normal;
+    let e1 = mats[p.material[i] as usize].modulus(&p.crystal_from_global[i], nrm);
+    match w.material {
+        None => e1,
+        Some((m, _)) => {
+            let e2 = mats[m as usize].modulus(wall_rt, nrm);
+            e1 * e2 / (e1 + e2)
         }
     }
-    out
 }
 
 /// A saved state.

@@ -244,9 +244,16 @@ pub fn run(
     let mut history = vec![];
     let mut settled = false;
     while w.step < cfg.max_steps {
-        for _ in 0..500 {
-            w.advance()?;
-            if w.step % cfg.record_every == 0 {
+        // 500 steps, recording every `record_every`-th; between records the world runs on its
+        // own (`World::run`, which keeps its per-call caches; the same trajectory as single
+        // steps).
+        let every = cfg.record_every.max(1);
+        let mut done = 0;
+        while done < 500 {
+            let k = (every - w.step % every).min(500 - done);
+            w.run(k)?;
+            done += k;
+            if w.step % every == 0 {
                 history.push((w.time, w.contact_force_sum.iter().map(|f| f / mg).collect()));
             }
         }
