@@ -117,7 +117,9 @@ pub struct Params {
     /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
     /// checkpoints, so the trajectory depends neither on the list nor on restarts. Off (lookups
     /// every step) when `rotations` is set: the reuse follows the normal, not the bodies'
-    /// orientations.
+    /// orientations. For the same reason, orientations changed by hand between calls are not seen
+    /// by the entries already held (the walls' moduli are found anew at every call): set this to
+    /// 0 for one step after such a change.
     pub modulus_refresh_angle: f64,
 }
 
