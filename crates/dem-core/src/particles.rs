@@ -5,7 +5,7 @@
 use glam::{DMat3, DQuat, DVec3};
 
 /// All particles of a scene.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     pub position: Vec<DVec3>,
     pub velocity: Vec<DVec3>,
@@ -20,7 +20,29 @@ pub struct Particles {
     /// Rᵀ of each orientation (global → crystal), derived from `orientation`.
     #[serde(skip)]
     pub(crate) crystal_from_global: Vec<DMat3>,
+    /// Which [`Particles::refresh_orientations`] call made `crystal_from_global` (unique across
+    /// all particle sets; 0 for none), so the world can tell when orientations were set anew.
+    #[serde(skip)]
+    pub(crate) orientation_epoch: u64,
 }
+
+/// Equal state: the stored fields, not which refresh made the derived matrices.
+impl PartialEq for Particles {
+    fn eq(&self, o: &Self) -> bool {
+        self.position == o.position
+            && self.velocity == o.velocity
+            && self.radius == o.radius
+            && self.mass == o.mass
+            && self.material == o.material
+            && self.orientation == o.orientation
+            && self.angular_velocity == o.angular_velocity
+            && self.fixed == o.fixed
+            && self.crystal_from_global == o.crystal_from_global
+    }
+}
+
+/// The source of [`Particles::orientation_epoch`].
+static ORIENTATION_EPOCH: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// One particle, for building scenes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,12 +103,16 @@ impl Particles {
         0.4 * self.mass[i] * self.radius[i] * self.radius[i]
     }
 
-    /// Recomputes the derived rotation matrices (after deserialising or rotating).
+    /// Recomputes the derived rotation matrices (after deserialising or rotating). A world whose
+    /// particles' orientations were refreshed since its last step drops what it derived from
+    /// them (the modulus reuse's entries and the walls' moduli).
     pub fn refresh_orientations(&mut self) {
         self.crystal_from_global = self
             .orientation
             .iter()
             .map(|q| DMat3::from_quat(*q).transpose())
             .collect();
+        self.orientation_epoch =
+            ORIENTATION_EPOCH.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
     }
 }

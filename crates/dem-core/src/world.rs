@@ -117,9 +117,8 @@ pub struct Params {
     /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
     /// checkpoints, so the trajectory depends neither on the list nor on restarts. Off (lookups
     /// every step) when `rotations` is set: the reuse follows the normal, not the bodies'
-    /// orientations. For the same reason, orientations changed by hand between calls are not seen
-    /// by the entries already held (the walls' moduli are found anew at every call): set this to
-    /// 0 for one step after such a change.
+    /// orientations. Orientations set by hand (then `Particles::refresh_orientations`, which the
+    /// lookups need anyway) make the world drop its entries at the next step.
     pub modulus_refresh_angle: f64,
 }
 
@@ -197,6 +196,8 @@ pub struct World {
     /// integrated, at every step: a frictionless sphere's orientation is otherwise constant.
     near_wall_e: Vec<f64>,
     near_wall_e_valid: bool,
+    /// The particles' `orientation_epoch` the derived caches were made with.
+    seen_orientations: u64,
     /// Some pair or wall contact overlapped beyond `max_overlap_fraction` of a radius at the last
     /// force computation (`check_state` then finds and names the particle).
     overlap_excess: bool,
@@ -978,6 +979,7 @@ impl World {
             near_wall_of: vec![],
             near_wall_e: vec![],
             near_wall_e_valid: false,
+            seen_orientations: 0,
             overlap_excess: false,
             particles,
             materials,
@@ -1090,6 +1092,14 @@ impl World {
             || (self.walls.iter().zip(&self.near_wall_of)).any(|(w, k)| (w.point, w.normal) != *k);
         if walls_moved || self.wall_buf.len() != self.particles.len() * self.walls.len().max(1) {
             self.refresh_near_walls();
+        }
+        // Orientations set anew (by the caller, or by the integrator when rotations are on):
+        // the reuse's entries and the walls' moduli were found with the old ones.
+        if self.particles.orientation_epoch != self.seen_orientations {
+            self.seen_orientations = self.particles.orientation_epoch;
+            self.cache_buf.clear();
+            self.touch_buf.clear();
+            self.near_wall_e_valid = false;
         }
         if !self.near_wall_e_valid || self.params.rotations {
             self.near_wall_e.clear();
@@ -1635,6 +1645,8 @@ impl World {
         }
         self.particles = c.particles;
         self.particles.refresh_orientations();
+        // The checkpoint's reuse entries belong to these orientations.
+        self.seen_orientations = self.particles.orientation_epoch;
         self.time = c.time;
         self.step = c.step;
         self.rebuild_list_with(&c.moduli);

@@ -1258,3 +1258,36 @@ fn wall_contacts_follow_the_sphere_orientation() {
         );
     }
 }
+
+/// Orientations set by hand between calls (then `refresh_orientations`) reach the modulus
+/// reuse: after a zirconia sphere pressed against a fixed one is turned, the next step's forces
+/// are those of a new world built at that state (which looks every modulus up afresh), bit for
+/// bit; with the reuse's stale entries they would differ by about |∇ ln Ẽ*| times the turn.
+#[test]
+fn orientations_set_by_hand_reach_the_modulus_reuse() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
+    let d = 0.01;
+    let mut p = Particles::default();
+    let mut fixed = Sphere::new(DVec3::ZERO, d, 5680.0);
+    fixed.fixed = true;
+    p.push(fixed);
+    let mut free = Sphere::new(DVec3::new(0.9995 * d, 0.0, 0.0), d, 5680.0);
+    free.orientation = DQuat::from_rotation_z(0.3);
+    p.push(free);
+    let params = Params {
+        dt: 1e-8,
+        gravity: DVec3::ZERO,
+        allow_unstable_dt: true,
+        ..Params::default()
+    };
+    let mats = vec![MaterialModel::Table(table.clone())];
+    let mut w = World::new(p, mats.clone(), vec![], open_box(), params.clone()).unwrap();
+    w.run(10).unwrap();
+    w.particles.orientation[1] = DQuat::from_rotation_y(0.8) * w.particles.orientation[1];
+    w.particles.refresh_orientations();
+    w.run(1).unwrap();
+    assert_eq!(w.contact_pairs(), 1);
+    let fresh = World::new(w.particles.clone(), mats, vec![], open_box(), params).unwrap();
+    assert_eq!(w.force, fresh.force);
+}
