@@ -654,6 +654,20 @@ fn trajectory_does_not_depend_on_the_list() {
     }
 }
 
+/// A fixed zirconia sphere of diameter `d` at the origin (in orientation `fixed_orientation`) and
+/// a free one at `gap · d` along x, turned by 0.3 rad about z: a pair pressed together.
+fn pressed_pair(d: f64, gap: f64, fixed_orientation: DQuat) -> Particles {
+    let mut p = Particles::default();
+    let mut fixed = Sphere::new(DVec3::ZERO, d, 5680.0);
+    fixed.fixed = true;
+    fixed.orientation = fixed_orientation;
+    p.push(fixed);
+    let mut free = Sphere::new(DVec3::new(gap * d, 0.0, 0.0), d, 5680.0);
+    free.orientation = DQuat::from_rotation_z(0.3);
+    p.push(free);
+    p
+}
+
 /// With orientations integrated, a body's modulus along an unchanged normal changes as it turns,
 /// which the first-order reuse (keyed by the global normal) would not see: the reuse is then off,
 /// and a spinning zirconia sphere pressed against a fixed one moves exactly as with lookups at
@@ -665,14 +679,7 @@ fn modulus_reuse_is_off_while_bodies_turn() {
     let table = truncated_table(&zr);
     let d = 0.01;
     let run = |angle: f64| {
-        let mut p = Particles::default();
-        let mut fixed = Sphere::new(DVec3::ZERO, d, 5680.0);
-        fixed.fixed = true;
-        fixed.orientation = DQuat::from_rotation_y(0.4);
-        p.push(fixed);
-        let mut spinning = Sphere::new(DVec3::new(0.999 * d, 0.0, 0.0), d, 5680.0);
-        spinning.orientation = DQuat::from_rotation_z(0.3);
-        p.push(spinning);
+        let mut p = pressed_pair(d, 0.999, DQuat::from_rotation_y(0.4));
         p.angular_velocity[1] = DVec3::new(0.0, 1500.0, 1500.0);
         let params = Params {
             dt: 1e-7,
@@ -1268,13 +1275,7 @@ fn orientations_set_by_hand_reach_the_modulus_reuse() {
     let zr = Material::builtin("zirconia").unwrap();
     let table = truncated_table(&zr);
     let d = 0.01;
-    let mut p = Particles::default();
-    let mut fixed = Sphere::new(DVec3::ZERO, d, 5680.0);
-    fixed.fixed = true;
-    p.push(fixed);
-    let mut free = Sphere::new(DVec3::new(0.9995 * d, 0.0, 0.0), d, 5680.0);
-    free.orientation = DQuat::from_rotation_z(0.3);
-    p.push(free);
+    let p = pressed_pair(d, 0.9995, DQuat::IDENTITY);
     let params = Params {
         dt: 1e-8,
         gravity: DVec3::ZERO,
