@@ -192,8 +192,8 @@ pub struct World {
     near_wall: Vec<u32>,
     near_wall_of: Vec<(DVec3, DVec3)>,
     /// The composite modulus of each near particle and wall (Pa; `stride` per particle), NaN
-    /// until a contact needs it, forgotten at every public call and, when orientations are
-    /// integrated, at every step: a frictionless sphere's orientation is otherwise constant.
+    /// until a contact needs it, forgotten at every public call and whenever the orientations are
+    /// refreshed (every step when they are integrated): a frictionless sphere does not turn.
     near_wall_e: Vec<f64>,
     near_wall_e_valid: bool,
     /// The particles' `orientation_epoch` the derived caches were made with.
@@ -1101,7 +1101,8 @@ impl World {
             self.touch_buf.clear();
             self.near_wall_e_valid = false;
         }
-        if !self.near_wall_e_valid || self.params.rotations {
+        // (Integrated rotations refresh the orientations, hence the epoch, every step.)
+        if !self.near_wall_e_valid {
             self.near_wall_e.clear();
             let len = self.near_wall.len() * self.walls.len().max(1);
             self.near_wall_e.resize(len, f64::NAN);
