@@ -21,6 +21,7 @@ pub mod lammps;
 pub mod neighbours;
 pub mod observe;
 pub mod particles;
+mod reuse;
 mod team;
 pub mod world;
 

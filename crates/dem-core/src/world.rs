@@ -23,6 +23,7 @@ use crate::error::DemError;
 use crate::integrator;
 use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, SimBox, Touching};
 use crate::particles::Particles;
+use crate::reuse::ModulusCache;
 use crate::team::{block_range, fast_or_portable, Exec, Shared, Team};
 
 /// How a material answers "what is your contact modulus along n".
@@ -111,8 +112,10 @@ pub struct Params {
     /// (rad, at most 0.1) since the modulus and its gradient on the sphere were looked up
     /// (`ModulusTable::lookup_with_gradient`): Ẽ*(n) ≈ Ẽ*(n₀) + ∇Ẽ*(n₀)·(n − n₀). 0 looks up
     /// every step; the default is [`DEFAULT_REFRESH_ANGLE`]. The error this admits is at most
-    /// ½ θ² max|∇²Ẽ*| plus θ times the gradient's own error: for zirconia and θ = 1e-4 rad about
-    /// 3e-8 relative, sixty times below the default table's interpolation error (docs/dem.md).
+    /// ½ (θ + ε)² max|∇² ln Ẽ*| plus θ times the gradient's error plus the stored modulus'
+    /// rounding (ε = 2.6e-5 and the roundings are those of the 16-byte entries, docs/dem.md):
+    /// for zirconia and θ = 1e-4 rad 4.4e-8 relative, forty times below the default table's
+    /// interpolation error.
     /// A pair's entry lives while the pair
     /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
     /// checkpoints, so the trajectory depends neither on the list nor on restarts. Off (lookups
@@ -423,19 +426,22 @@ impl PairLaw<'_> {
         let nrm = d * (1.0 / dist);
         let (m1, m2) = (&mats[p.material[i] as usize], &mats[p.material[j] as usize]);
         let (r1, r2) = (&p.crystal_from_global[i], &p.crystal_from_global[j]);
-        let e = match cache {
+        // Two isotropic bodies need no reuse (and their modulus is exact without it).
+        let isotropic = |m: &MaterialModel| matches!(m, MaterialModel::Isotropic { .. });
+        let e = match cache.filter(|_| !(isotropic(m1) && isotropic(m2))) {
             None => {
                 let (e1, e2) = (m1.modulus(r1, nrm), m2.modulus(r2, nrm));
                 e1 * e2 / (e1 + e2)
             }
             Some(c) => c.reuse(nrm, self.refresh2).unwrap_or_else(|| {
-                *c = ModulusCache::fresh(nrm, |at| {
+                let value;
+                (*c, value) = ModulusCache::fresh(nrm, |at| {
                     (
                         m1.modulus_and_gradient(r1, at),
                         m2.modulus_and_gradient(r2, at),
                     )
                 });
-                c.value(nrm)
+                value
             }),
         };
         let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
@@ -630,13 +636,12 @@ fn chunk_with<const MODE: u8>(
                 let l = f.slot[q] as usize;
                 let nrm = normal(b, q);
                 let (i, j) = (owners[l] as usize, partners[l] as usize);
-                cc[l] = ModulusCache::fresh(nrm, |at| {
+                (cc[l], b.composite[q]) = ModulusCache::fresh(nrm, |at| {
                     (
                         table_modulus_and_gradient(t, &rot[i], at),
                         table_modulus_and_gradient(t, &rot[j], at),
                     )
                 });
-                b.composite[q] = cc[l].value(nrm);
             }
             // An entry lives only while its pair touches: the entries of the pairs that touched
             // at the last step (the chunk's mask) and no longer do are zeroed, and the mask is
@@ -805,70 +810,6 @@ fast_or_portable! {
             s0 = s1;
         }
     }
-}
-
-/// A pair's cached composite modulus, its gradient on the sphere and the normal it was looked up
-/// at, in 32 bytes: the normal and the gradient in single precision. The normal is rounded
-/// before the lookups, so the expansion is about the stored point itself and the rounding adds
-/// no error; the gradient's rounding (6e-8 of it) times an angle of 1e-4 rad is negligible.
-#[derive(Clone, Copy, Default, PartialEq)]
-#[repr(C, align(32))]
-struct ModulusCache {
-    /// The normal of the lookups (zero: none yet).
-    n: [f32; 3],
-    /// ∂Ẽ*/∂n in the global frame (Pa per radian), tangent at `n`.
-    g: [f32; 3],
-    e: f64,
-}
-
-impl ModulusCache {
-    /// The entry for normal `n`: `lookups(at)` gives both bodies' moduli and global-frame
-    /// gradients at `at`, the unit vector along n rounded to single precision. Eq 40 for two
-    /// bodies and its gradient: Ẽ* = e₁e₂/(e₁ + e₂), ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)².
-    fn fresh(n: DVec3, lookups: impl FnOnce(DVec3) -> ((f64, DVec3), (f64, DVec3))) -> Self {
-        let n32 = [n.x as f32, n.y as f32, n.z as f32];
-        let ((e1, g1), (e2, g2)) = lookups(widen(n32).normalize());
-        let s = e1 + e2;
-        let g = (g1 * (e2 * e2) + g2 * (e1 * e1)) / (s * s);
-        Self {
-            n: n32,
-            g: [g.x as f32, g.y as f32, g.z as f32],
-            e: e1 * e2 / s,
-        }
-    }
-
-    /// The first-order value at normal `n`, or None once `n` has turned by the refresh angle
-    /// (`refresh2` its square) from the entry's.
-    #[inline(always)]
-    fn reuse(&self, n: DVec3, refresh2: f64) -> Option<f64> {
-        let (value, fresh_enough) = self.first_order(n, refresh2);
-        fresh_enough.then_some(value)
-    }
-
-    /// The first-order value at normal `n` and whether `n` is still within the refresh angle
-    /// (`refresh2` its square) of the entry's normal (false for NaN); [`ModulusCache::reuse`]
-    /// without the branch.
-    #[inline(always)]
-    fn first_order(&self, n: DVec3, refresh2: f64) -> (f64, bool) {
-        let d = n - widen(self.n);
-        (self.e + widen(self.g).dot(d), d.length_squared() < refresh2)
-    }
-
-    /// Whether the entry holds a lookup (a zeroed entry holds none).
-    fn is_set(&self) -> bool {
-        self.n != [0.0; 3]
-    }
-
-    /// The first-order value at normal `n`.
-    #[inline(always)]
-    fn value(&self, n: DVec3) -> f64 {
-        self.e + widen(self.g).dot(n - widen(self.n))
-    }
-}
-
-#[inline(always)]
-fn widen(v: [f32; 3]) -> DVec3 {
-    DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
 }
 
 impl World {
@@ -1570,15 +1511,15 @@ impl World {
         // The masks are found anew from the entries at the next force computation.
         self.touch_buf.clear();
         if !entries.is_empty() {
+            // An entry that does not decode (from another encoding) is dropped: the pair is then
+            // looked up afresh, which is exact.
+            let widen = |v: [f32; 3]| DVec3::from_array(v.map(f64::from));
             let by_pair: std::collections::HashMap<(u32, u32), ModulusCache> = entries
                 .iter()
-                .map(|e| {
-                    let entry = ModulusCache {
-                        n: e.normal,
-                        g: e.gradient,
-                        e: e.modulus,
-                    };
-                    ((e.i, e.j), entry)
+                .filter_map(|e| {
+                    let entry =
+                        ModulusCache::from_physical(widen(e.normal), e.modulus, widen(e.gradient))?;
+                    Some(((e.i, e.j), entry))
                 })
                 .collect();
             let list = &self.list;
@@ -1597,12 +1538,15 @@ impl World {
         let list = &self.list;
         (self.cache_buf.iter().enumerate())
             .filter(|(_, c)| c.is_set())
-            .map(|(k, c)| SavedModulus {
-                i: list.owner[k],
-                j: list.partner[k],
-                normal: c.n,
-                gradient: c.g,
-                modulus: c.e,
+            .map(|(k, c)| {
+                let (normal, modulus, gradient) = c.to_physical();
+                SavedModulus {
+                    i: list.owner[k],
+                    j: list.partner[k],
+                    normal: normal.as_vec3().to_array(),
+                    gradient: gradient.as_vec3().to_array(),
+                    modulus,
+                }
             })
             .collect()
     }
@@ -1711,9 +1655,11 @@ pub struct Checkpoint {
     pub moduli: Vec<SavedModulus>,
 }
 
-/// One touching pair's entry of the first-order modulus reuse: the pair (i < j), the unit normal
-/// of its lookups and the composite modulus Ẽ* (Pa) and its gradient on the sphere (Pa/rad)
-/// there.
+/// One touching pair's entry of the first-order modulus reuse: the pair (i < j), the normal the
+/// entry expands about (its lookups were made along it; it lies on a grid of step 1/32767 and is
+/// unit only to 2.6e-5), and the composite modulus Ẽ* (Pa) and its gradient on the sphere
+/// (Pa/rad) there, as the world stores them (the `reuse` module's encoding: values off its grid
+/// are dropped at restore, and the pair is looked up afresh).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SavedModulus {
     pub i: u32,
@@ -1724,8 +1670,10 @@ pub struct SavedModulus {
 }
 
 const CHECKPOINT_MAGIC: &[u8; 8] = b"ANISOCKP";
-/// Version 2 added [`Checkpoint::moduli`].
-const CHECKPOINT_VERSION: u32 = 2;
+/// Version 2 added [`Checkpoint::moduli`]; version 3 (same layout) stores them in the 16-byte
+/// encoding of the `reuse` module. Version 2 files are read with their moduli dropped (their
+/// pairs are looked up afresh at the next step, which is exact).
+const CHECKPOINT_VERSION: u32 = 3;
 
 impl Checkpoint {
     /// `magic | u32 format version | u64 payload length | bincode payload | u64 FNV-1a`.
@@ -1746,10 +1694,10 @@ impl Checkpoint {
             return Err(bad("not a checkpoint file (bad magic bytes)"));
         }
         let version = u32::from_le_bytes(b[8..12].try_into().unwrap());
-        if version != CHECKPOINT_VERSION {
+        if version != CHECKPOINT_VERSION && version != 2 {
             return Err(bad(&format!(
-                "checkpoint format version {version} is not supported (this build reads version \
-                 {CHECKPOINT_VERSION}; files written before it carry no version and read as a \
+                "checkpoint format version {version} is not supported (this build reads versions 2 \
+                 and {CHECKPOINT_VERSION}; files written before version 2 carry no version and read as a \
                  large number)"
             )));
         }
@@ -1766,9 +1714,12 @@ impl Checkpoint {
         if contact_table::format::fnv1a(payload) != stored {
             return Err(bad("checkpoint is corrupted (checksum mismatch)"));
         }
-        let (c, _): (Checkpoint, usize) =
+        let (mut c, _): (Checkpoint, usize) =
             bincode::serde::decode_from_slice(payload, bincode::config::standard())
                 .map_err(|e| bad(&format!("checkpoint cannot be decoded: {e}")))?;
+        if version == 2 {
+            c.moduli.clear();
+        }
         Ok(c)
     }
 }

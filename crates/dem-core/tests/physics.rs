@@ -798,8 +798,9 @@ proptest! {
 }
 
 /// The per-pair first-order modulus reuse changes forces by no more than its stated bound,
-/// ½ θ² max|∇² ln Ẽ*| plus θ times the gradient's error (2e-4 per radian,
-/// `ModulusTable::lookup_with_gradient`), far less than a zeroth-order reuse would (θ × max
+/// ½ (θ + ε)² max|∇² ln Ẽ*| plus θ times the gradient's error (2e-4 per radian,
+/// `ModulusTable::lookup_with_gradient`, plus its storage rounding) plus the stored modulus'
+/// rounding, far less than a zeroth-order reuse would (θ × max
 /// |∇ ln Ẽ*|), and the chunked and per-pair paths decide and store alike. The curvature is
 /// measured here by second differences of the table (step 0.01 rad) over 2000 directions.
 #[test]
@@ -880,7 +881,14 @@ fn modulus_cache_stays_within_its_bound() {
         .fold(0.0, f64::max);
     assert!(worst > 0.0, "the cache was used");
     // Force errors also feed back through the dynamics over 100 steps: allow a factor 10.
-    let bound = 0.5 * angle * angle * curvature + angle * 2e-4;
+    // The bound of docs/dem.md with the entries' encoding (the `reuse` module): the stored
+    // normal starts up to ε = √3/2 / 32767 from the pair's, the stored ∇ ln Ẽ* is rounded to
+    // 2/32767 rad⁻¹ per component, the stored modulus to 2⁻²⁸.
+    let eps = 0.5 * 3f64.sqrt() / 32767.0;
+    let bound = 0.5 * (angle + eps).powi(2) * curvature
+        + angle * (2e-4 + 0.5 * 3f64.sqrt() * 4.0 / 32767.0)
+        + 2f64.powi(-28);
+    eprintln!("largest force difference {worst:e}, bound {bound:e}");
     assert!(
         worst < 10.0 * bound,
         "force difference {worst:e} vs bound {bound:e}"
@@ -1143,8 +1151,10 @@ fn modulus_cache_follows_its_pairs_through_a_list_rebuild() {
     assert!(moduli_differ > 0.01, "pairs differ by {moduli_differ:e}");
     for k in 0..16 {
         let rel = (exact[k] - cached[k]).abs() / exact[k];
+        // The normals do not move, so the entries differ from fresh lookups only by the
+        // rounding of their stored modulus (2⁻²⁸, the `reuse` module's encoding).
         assert!(
-            rel < 1e-12,
+            rel < 4e-9,
             "particle {k}: cached {} vs {}",
             cached[k],
             exact[k]
@@ -1291,4 +1301,39 @@ fn orientations_set_by_hand_reach_the_modulus_reuse() {
     assert_eq!(w.contact_pairs(), 1);
     let fresh = World::new(w.particles.clone(), mats, vec![], open_box(), params).unwrap();
     assert_eq!(w.force, fresh.force);
+}
+
+/// A version-2 checkpoint (the modulus reuse's entries in session 6's 32-byte encoding) is read
+/// with its entries dropped: the restored world continues exactly as a new world at that state,
+/// whose pairs are all looked up afresh; a version-3 checkpoint keeps its entries.
+#[test]
+fn version_2_checkpoints_restore_with_fresh_lookups() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
+    let p = pressed_pair(0.01, 0.9995, DQuat::IDENTITY);
+    let params = Params {
+        dt: 1e-8,
+        gravity: DVec3::ZERO,
+        allow_unstable_dt: true,
+        ..Params::default()
+    };
+    let mats = vec![MaterialModel::Table(table.clone())];
+    let world = |p: Particles| World::new(p, mats.clone(), vec![], open_box(), params.clone());
+    let mut w = world(p.clone()).unwrap();
+    w.run(10).unwrap();
+    let mut bytes = w.checkpoint().to_bytes();
+    let current = Checkpoint::from_bytes(&bytes).unwrap();
+    assert_eq!(current.moduli.len(), 1);
+    // The version is outside the checksummed payload.
+    bytes[8..12].copy_from_slice(&2u32.to_le_bytes());
+    let old = Checkpoint::from_bytes(&bytes).unwrap();
+    assert!(old.moduli.is_empty());
+    assert_eq!(old.particles, current.particles);
+    let mut restored = world(p).unwrap();
+    restored.restore(old.clone()).unwrap();
+    let mut new = world(old.particles).unwrap();
+    restored.run(5).unwrap();
+    new.run(5).unwrap();
+    assert_eq!(restored.particles.position, new.particles.position);
+    assert_eq!(restored.force, new.force);
 }

@@ -1,0 +1,271 @@
+//! The first-order modulus reuse (docs/dem.md, "Modulus reuse to first order"): per touching
+//! pair, the composite modulus Ẽ* of eq 40 and its gradient on the sphere, kept at the normal of
+//! their lookups and used to first order, Ẽ*(n) ≈ Ẽ*(n₀) + ∇Ẽ*(n₀)·(n − n₀), while the normal
+//! has turned less than the refresh angle θ.
+//!
+//! An entry is 16 bytes, so that four share a cache line: in large scenes the entries are read
+//! for every contact at every step and do not fit the caches. The encoding depends on no material:
+//!
+//! - the normal n₀: three components in steps of 1/32767. The lookups are made at this point
+//!   normalised, so the rounding adds no error to the modulus; it only starts the entry up to
+//!   ε = √3/2 · 1/32767 = 2.6e-5 away from the pair's normal.
+//! - the modulus: a float of 27 mantissa bits over [2⁹, 2⁴¹) Pa (512 Pa to 2.2 TPa), relative
+//!   rounding ≤ 2⁻²⁸ = 3.7e-9.
+//! - the gradient: ∇ ln Ẽ* in steps of 4/32767 rad⁻¹ per component (|component| ≤ 4 rad⁻¹),
+//!   so the first-order term's rounding is at most ½ · 4/32767 · √3 θ = 1.06e-4 θ relative.
+//!
+//! A modulus or gradient outside these ranges is not stored: the pair keeps an unset entry and is
+//! looked up anew at every step (exact, only slower). An unset entry is all zeros; its normal
+//! (the zero vector) is a whole radian from any unit normal, so it is always stale.
+
+use glam::DVec3;
+
+/// The step of the stored normal's components.
+const NORMAL_STEP: f64 = 1.0 / 32767.0;
+/// The step of the stored ∇ ln Ẽ* components (rad⁻¹).
+const LOG_GRADIENT_STEP: f64 = 4.0 / 32767.0;
+/// Bits of 2⁹ (Pa), the smallest modulus stored; each code adds 2²⁵ to the f64 bits.
+const MODULUS_BASE_BITS: u64 = (1023 + 9) << 52;
+const MODULUS_SHIFT: u32 = 25;
+
+/// A pair's cached composite modulus, its logarithmic gradient on the sphere and the normal they
+/// were found at, in the fixed-point codes of the module documentation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(C, align(16))]
+pub(crate) struct ModulusCache {
+    /// The normal, in units of [`NORMAL_STEP`] (zero: unset).
+    n: [i16; 3],
+    /// ∇ ln Ẽ* in the global frame (tangent at the normal), in units of [`LOG_GRADIENT_STEP`].
+    g: [i16; 3],
+    /// Ẽ*, a code of [`encode_modulus`].
+    e: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<ModulusCache>() == 16);
+
+/// The code of a modulus in [2⁹, 2⁴¹) Pa, rounded to 27 mantissa bits; None outside (or NaN).
+fn encode_modulus(e: f64) -> Option<u32> {
+    if !(512.0..(1u64 << 41) as f64).contains(&e) {
+        return None;
+    }
+    let q = (e.to_bits() - MODULUS_BASE_BITS + (1 << (MODULUS_SHIFT - 1))) >> MODULUS_SHIFT;
+    // Rounding up just below 2⁴¹ leaves the range.
+    u32::try_from(q).ok()
+}
+
+#[inline(always)]
+fn decode_modulus(q: u32) -> f64 {
+    f64::from_bits(((q as u64) << MODULUS_SHIFT) + MODULUS_BASE_BITS)
+}
+
+/// `v / step` rounded, when every component fits an i16 (None otherwise, or for NaN).
+fn encode_vector(v: DVec3, step: f64) -> Option<[i16; 3]> {
+    let q = (v / step).round();
+    let fits = |x: f64| (-32767.0..=32767.0).contains(&x);
+    (fits(q.x) && fits(q.y) && fits(q.z)).then_some([q.x as i16, q.y as i16, q.z as i16])
+}
+
+#[inline(always)]
+fn widen(v: [i16; 3]) -> DVec3 {
+    DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
+}
+
+impl ModulusCache {
+    /// The entry for unit normal `n` and its first-order value at `n`: `lookups(at)` gives both
+    /// bodies' moduli and global-frame gradients at `at`, the stored normal normalised. Eq 40 for
+    /// two bodies and its gradient: Ẽ* = e₁e₂/(e₁ + e₂), ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)².
+    /// When the modulus or gradient cannot be stored, the entry is unset and the value is the
+    /// expansion in full precision.
+    pub(crate) fn fresh(
+        n: DVec3,
+        lookups: impl FnOnce(DVec3) -> ((f64, DVec3), (f64, DVec3)),
+    ) -> (Self, f64) {
+        // A unit normal's components round into range; a NaN normal stores nothing below.
+        let nq = encode_vector(n, NORMAL_STEP).unwrap_or([0; 3]);
+        let at = (widen(nq) * NORMAL_STEP).normalize();
+        let ((e1, g1), (e2, g2)) = lookups(at);
+        let s = e1 + e2;
+        let g = (g1 * (e2 * e2) + g2 * (e1 * e1)) / (s * s);
+        let e = e1 * e2 / s;
+        let stored = encode_modulus(e).and_then(|eq| {
+            let gq = encode_vector(g / (decode_modulus(eq) * LOG_GRADIENT_STEP), 1.0)?;
+            (nq != [0; 3]).then_some(Self {
+                n: nq,
+                g: gq,
+                e: eq,
+            })
+        });
+        match stored {
+            Some(c) => (c, c.value(n)),
+            None => (Self::default(), e + g.dot(n - at)),
+        }
+    }
+
+    /// The first-order value at normal `n` and whether `n` is still within the refresh angle
+    /// (`refresh2` its square) of the entry's normal (false for NaN and for an unset entry).
+    #[inline(always)]
+    pub(crate) fn first_order(&self, n: DVec3, refresh2: f64) -> (f64, bool) {
+        let d = n - widen(self.n) * NORMAL_STEP;
+        let e = decode_modulus(self.e);
+        let slope = widen(self.g).dot(d) * LOG_GRADIENT_STEP;
+        (e + e * slope, d.length_squared() < refresh2)
+    }
+
+    /// [`ModulusCache::first_order`]'s value when `n` is within the refresh angle, else None.
+    #[inline(always)]
+    pub(crate) fn reuse(&self, n: DVec3, refresh2: f64) -> Option<f64> {
+        let (value, fresh_enough) = self.first_order(n, refresh2);
+        fresh_enough.then_some(value)
+    }
+
+    /// The first-order value at normal `n`.
+    #[inline(always)]
+    pub(crate) fn value(&self, n: DVec3) -> f64 {
+        self.first_order(n, 0.0).0
+    }
+
+    /// Whether the entry holds a lookup.
+    pub(crate) fn is_set(&self) -> bool {
+        self.n != [0; 3]
+    }
+
+    /// The entry in physical units: the normal it expands about (not normalised; the lookups
+    /// were made along it), Ẽ* (Pa) and ∇Ẽ* (Pa/rad).
+    pub(crate) fn to_physical(self) -> (DVec3, f64, DVec3) {
+        let e = decode_modulus(self.e);
+        let g = widen(self.g) * (e * LOG_GRADIENT_STEP);
+        (widen(self.n) * NORMAL_STEP, e, g)
+    }
+
+    /// The entry [`ModulusCache::to_physical`] describes, exactly when it came from there; None
+    /// when the values cannot be stored (another encoding, a corrupted file).
+    pub(crate) fn from_physical(normal: DVec3, modulus: f64, gradient: DVec3) -> Option<Self> {
+        let n = encode_vector(normal, NORMAL_STEP)?;
+        let e = encode_modulus(modulus)?;
+        // Only moduli on the code grid (decoding is exact, so re-encoding a decoded value is too).
+        if decode_modulus(e) != modulus || n == [0; 3] {
+            return None;
+        }
+        let g = encode_vector(gradient / (modulus * LOG_GRADIENT_STEP), 1.0)?;
+        Some(Self { n, g, e })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn modulus_codes_round_to_27_bits_over_their_range() {
+        let mut u = crate::test_support::uniform(0x9e37_79b9_7f4a_7c15);
+        for _ in 0..10_000 {
+            // Log-uniform over the whole range.
+            let e = 2f64.powf(9.0 + 32.0 * u());
+            let back = decode_modulus(encode_modulus(e).unwrap());
+            assert!(((back - e) / e).abs() <= 2f64.powi(-28), "{e} → {back}");
+        }
+        // The ends: 2⁹ is code 0, the largest code is just below 2⁴¹.
+        assert_eq!(encode_modulus(512.0), Some(0));
+        assert_eq!(
+            decode_modulus(u32::MAX),
+            2f64.powi(41) * (1.0 - 2f64.powi(-28))
+        );
+        for e in [511.9, 2f64.powi(41), f64::NAN, f64::INFINITY, 0.0, -1e9] {
+            assert_eq!(encode_modulus(e), None, "{e}");
+        }
+        // Just below 2⁴¹, rounding would leave the range.
+        assert_eq!(encode_modulus(2f64.powi(41) * (1.0 - 2f64.powi(-30))), None);
+    }
+
+    /// A lookup that returns the exact first-order field Ẽ*(n) = e₀(1 + a·n) of two equal bodies
+    /// (each 2e₀(1 + a·n), gradient tangent at `at`), to compare the entry against.
+    fn linear(a: DVec3, e0: f64) -> impl Fn(DVec3) -> ((f64, DVec3), (f64, DVec3)) {
+        move |at: DVec3| {
+            let e = 2.0 * e0 * (1.0 + a.dot(at));
+            let g = 2.0 * e0 * (a - at * a.dot(at));
+            ((e, g), (e, g))
+        }
+    }
+
+    #[test]
+    fn entries_reproduce_the_expansion_to_their_stated_rounding() {
+        let mut u = crate::test_support::uniform(0x2545_f491_4f6c_dd1d);
+        let theta: f64 = 1e-3;
+        for _ in 0..2000 {
+            let n = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5).normalize();
+            let a = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 0.5;
+            let e0 = 1e11 * (0.5 + u());
+            let field = linear(a, e0);
+            let (c, v0) = ModulusCache::fresh(n, &field);
+            assert!(c.is_set());
+            // The stored normal is within ε of n, and the lookups were along it.
+            let (p, e, _) = c.to_physical();
+            assert!((p - n).length() <= 0.5 * 3f64.sqrt() * NORMAL_STEP);
+            let at = p.normalize();
+            let ((e1, g1), _) = field(at);
+            assert!(((e - 0.5 * e1) / e).abs() <= 2f64.powi(-28));
+            // Along a step of θ from the lookup point, the entry's value against the exact
+            // expansion Ẽ*(at) + ∇Ẽ*(at)·(m − at): within the modulus and gradient roundings.
+            let (t1, _) = at.any_orthonormal_pair();
+            let m = (at + t1 * (0.9 * theta)).normalize();
+            let exact = 0.5 * (e1 + g1.dot(m - at));
+            let bound = 2f64.powi(-28) + 0.5 * LOG_GRADIENT_STEP * 3f64.sqrt() * theta * 1.001;
+            let (value, fresh) = c.first_order(m, (theta + NORMAL_STEP).powi(2));
+            assert!(fresh);
+            assert!(
+                ((value - exact) / exact).abs() <= bound,
+                "{value} vs {exact}"
+            );
+            // At the normal itself, `fresh` returns the entry's own value.
+            assert_eq!(v0, c.value(n));
+        }
+    }
+
+    #[test]
+    fn unstorable_entries_stay_unset_and_return_the_full_expansion() {
+        let n = DVec3::new(0.3, -0.4, 0.5).normalize();
+        // |∇ ln Ẽ*| of 10 rad⁻¹ exceeds the 4 rad⁻¹ range; a modulus of 100 Pa is below 2⁹ Pa.
+        for (slope, e0) in [(10.0, 1e11), (0.0, 100.0)] {
+            let field = move |at: DVec3| {
+                let g = at.any_orthonormal_vector() * (2.0 * e0 * slope);
+                ((2.0 * e0, g), (2.0 * e0, g))
+            };
+            let (c, v) = ModulusCache::fresh(n, field);
+            assert_eq!(c, ModulusCache::default());
+            assert!(!c.is_set());
+            // Always stale, for any refresh angle the world accepts (≤ 0.1 rad).
+            assert!(!c.first_order(n, 0.01).1);
+            let at = (widen(encode_vector(n, NORMAL_STEP).unwrap()) * NORMAL_STEP).normalize();
+            let ((e1, g1), _) = field(at);
+            let expected = 0.5 * e1 + 0.5 * g1.dot(n - at);
+            assert!(
+                ((v - expected) / expected).abs() < 1e-15,
+                "{v} vs {expected}"
+            );
+        }
+        // A NaN normal stores nothing either.
+        let (c, v) = ModulusCache::fresh(DVec3::NAN, linear(DVec3::X, 1e11));
+        assert!(!c.is_set() && v.is_nan());
+    }
+
+    #[test]
+    fn physical_form_round_trips_exactly_and_refuses_foreign_values() {
+        let mut u = crate::test_support::uniform(7);
+        for _ in 0..1000 {
+            let n = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5).normalize();
+            let a = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 0.5;
+            let (c, _) = ModulusCache::fresh(n, linear(a, 1e11 * (0.5 + u())));
+            assert!(c.is_set());
+            let (p, e, g) = c.to_physical();
+            // Through single precision, as a checkpoint stores them.
+            let f = |v: DVec3| v.as_vec3().as_dvec3();
+            assert_eq!(ModulusCache::from_physical(f(p), e, f(g)), Some(c));
+            // A modulus off the code grid (an older file's) is refused, not re-rounded.
+            assert_eq!(ModulusCache::from_physical(p, e * (1.0 + 1e-12), g), None);
+        }
+        assert_eq!(
+            ModulusCache::from_physical(DVec3::ZERO, 1e11, DVec3::ZERO),
+            None
+        );
+    }
+}
