@@ -72,18 +72,37 @@ fn widen(v: [i16; 3]) -> DVec3 {
 
 impl ModulusCache {
     /// The entry for unit normal `n` and its first-order value at `n`: `lookups(at)` gives both
-    /// bodies' moduli and global-frame gradients at `at`, the stored normal normalised. Eq 40 for
-    /// two bodies and its gradient: Ẽ* = e₁e₂/(e₁ + e₂), ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)².
-    /// When the modulus or gradient cannot be stored, the entry is unset and the value is the
-    /// expansion in full precision.
+    /// bodies' moduli and global-frame gradients at `at`, the stored normal normalised
+    /// ([`ModulusCache::lookup_point`], then [`ModulusCache::from_lookups`]).
     pub(crate) fn fresh(
         n: DVec3,
         lookups: impl FnOnce(DVec3) -> ((f64, DVec3), (f64, DVec3)),
     ) -> (Self, f64) {
-        // A unit normal's components round into range; a NaN normal stores nothing below.
+        let (nq, at) = Self::lookup_point(n);
+        Self::from_lookups(n, nq, at, lookups(at))
+    }
+
+    /// The stored form of unit normal `n` and the unit vector the lookups are made along (zero
+    /// codes and NaN for a NaN normal).
+    #[inline(always)]
+    pub(crate) fn lookup_point(n: DVec3) -> ([i16; 3], DVec3) {
+        // A unit normal's components round into range; a NaN normal stores nothing.
         let nq = encode_vector(n, NORMAL_STEP).unwrap_or([0; 3]);
-        let at = (widen(nq) * NORMAL_STEP).normalize();
-        let ((e1, g1), (e2, g2)) = lookups(at);
+        (nq, (widen(nq) * NORMAL_STEP).normalize())
+    }
+
+    /// The entry for unit normal `n` (stored as `nq`, looked up along `at`, both from
+    /// [`ModulusCache::lookup_point`]) from both bodies' moduli and global-frame gradients at `at`,
+    /// and its first-order value at `n`. Eq 40 for two bodies and its gradient:
+    /// Ẽ* = e₁e₂/(e₁ + e₂), ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)². When the modulus or gradient
+    /// cannot be stored, the entry is unset and the value is the expansion in full precision.
+    #[inline(always)]
+    pub(crate) fn from_lookups(
+        n: DVec3,
+        nq: [i16; 3],
+        at: DVec3,
+        ((e1, g1), (e2, g2)): ((f64, DVec3), (f64, DVec3)),
+    ) -> (Self, f64) {
         let s = e1 + e2;
         let g = (g1 * (e2 * e2) + g2 * (e1 * e1)) / (s * s);
         let e = e1 * e2 / s;

@@ -350,6 +350,12 @@ struct Batch {
     /// The crystal-frame normals of contact q: body 1 at q, body 2 at m + q.
     dir: [DVec3; 2 * PAIR_CHUNK],
     modulus: [f64; 2 * PAIR_CHUNK],
+    /// With the modulus reuse, the refreshed contacts (slots q), their lookup points and stored
+    /// normals, and the gradients of the lookups in `dir` (crystal frame, as `dir`).
+    stale: [u8; PAIR_CHUNK],
+    at: [DVec3; PAIR_CHUNK],
+    nq: [[i16; 3]; PAIR_CHUNK],
+    gradient: [DVec3; 2 * PAIR_CHUNK],
 }
 
 impl Default for Batch {
@@ -365,6 +371,10 @@ impl Default for Batch {
             composite: [0.0; PAIR_CHUNK],
             dir: [DVec3::ZERO; 2 * PAIR_CHUNK],
             modulus: [0.0; 2 * PAIR_CHUNK],
+            stale: [0; PAIR_CHUNK],
+            at: [DVec3::ZERO; PAIR_CHUNK],
+            nq: [[0; 3]; PAIR_CHUNK],
+            gradient: [DVec3::ZERO; 2 * PAIR_CHUNK],
         }
     }
 }
@@ -619,10 +629,12 @@ fn chunk_with<const MODE: u8>(
         (CACHED, Some(t)) => {
             let (cc, was_touching) = cache.expect("a cache in the cached case");
             // Reuse a pair's modulus to first order while its normal has turned less than the
-            // refresh angle; look the others up with their gradients (rare, so one at a time).
-            // First every contact's first-order value and whether it is stale, without a
-            // branch, so that the entries' loads (often cache misses in large scenes) overlap;
-            // then the refreshes, which replace the stale values.
+            // refresh angle; look the others up with their gradients. First every contact's
+            // first-order value and whether it is stale, without a branch, so that the entries'
+            // loads (often cache misses in large scenes) overlap; then the refreshes, which
+            // replace the stale values, in stages over all of them: the bodies' rotations and
+            // the table's cells are cache misses in large scenes too, and short loops of
+            // independent iterations overlap them (one refresh after another did not).
             let mut stale = 0u64;
             for q in 0..m {
                 let (value, fresh_enough) =
@@ -630,18 +642,41 @@ fn chunk_with<const MODE: u8>(
                 b.composite[q] = value;
                 stale |= (!fresh_enough as u64) << q;
             }
-            while stale != 0 {
-                let q = stale.trailing_zeros() as usize;
-                stale &= stale - 1;
-                let l = f.slot[q] as usize;
-                let nrm = normal(b, q);
-                let (i, j) = (owners[l] as usize, partners[l] as usize);
-                (cc[l], b.composite[q]) = ModulusCache::fresh(nrm, |at| {
-                    (
-                        table_modulus_and_gradient(t, &rot[i], at),
-                        table_modulus_and_gradient(t, &rot[j], at),
-                    )
-                });
+            let ns = stale.count_ones() as usize;
+            if ns > 0 {
+                let mut k = 0;
+                while stale != 0 {
+                    b.stale[k] = stale.trailing_zeros() as u8;
+                    stale &= stale - 1;
+                    k += 1;
+                }
+                for k in 0..ns {
+                    let q = b.stale[k] as usize;
+                    let l = f.slot[q] as usize;
+                    let (i, j) = (owners[l] as usize, partners[l] as usize);
+                    let (nq, at) = ModulusCache::lookup_point(normal(b, q));
+                    (b.nq[k], b.at[k]) = (nq, at);
+                    b.dir[2 * k] = rot[i] * at;
+                    b.dir[2 * k + 1] = rot[j] * at;
+                }
+                for k in 0..2 * ns {
+                    (b.modulus[k], b.gradient[k]) = t.lookup_with_gradient(b.dir[k]);
+                }
+                for k in 0..ns {
+                    let q = b.stale[k] as usize;
+                    let l = f.slot[q] as usize;
+                    let (i, j) = (owners[l] as usize, partners[l] as usize);
+                    // As `table_modulus_and_gradient`: the gradients back to the global frame.
+                    let lookups = (
+                        (b.modulus[2 * k], rot[i].transpose() * b.gradient[2 * k]),
+                        (
+                            b.modulus[2 * k + 1],
+                            rot[j].transpose() * b.gradient[2 * k + 1],
+                        ),
+                    );
+                    (cc[l], b.composite[q]) =
+                        ModulusCache::from_lookups(normal(b, q), b.nq[k], b.at[k], lookups);
+                }
             }
             // An entry lives only while its pair touches: the entries of the pairs that touched
             // at the last step (the chunk's mask) and no longer do are zeroed, and the mask is
