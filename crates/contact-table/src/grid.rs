@@ -486,7 +486,8 @@ impl CubicCells {
 
     /// [`CubicCells::eval`] for many directions (`out[k]` at `n[k]`; equal lengths), with the same
     /// results to the bit. On x86-64 CPUs with AVX2 and FMA (detected at run time) four directions
-    /// share the lanes of one register throughout ([`CubicCells::eval4_avx2`]; the last group is
+    /// share the lanes of one register throughout ([`CubicCells::locate4_avx2`], then
+    /// [`CubicCells::poly4_avx2`], with the same IEEE operations in the same order as `eval`; the last group is
     /// padded, so a short batch — a DEM chunk holds a few dozen contacts — wastes little); elsewhere
     /// four portable lookups are interleaved. Throughput: docs/tables.md.
     #[inline]
@@ -503,36 +504,44 @@ impl CubicCells {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn eval_many_fma(&self, n: &[DVec3], out: &mut [f64]) {
-        let mut nc = n.chunks_exact(4);
-        let mut oc = out.chunks_exact_mut(4);
-        for (n4, o4) in (&mut nc).zip(&mut oc) {
-            let r = self.eval4_avx2(n4.try_into().expect("four directions"));
-            o4.copy_from_slice(&r);
-        }
-        // The remainder as one more group padded with +z, rather than scalar lookups.
-        let (rest_n, rest_o) = (nc.remainder(), oc.into_remainder());
-        if !rest_n.is_empty() {
-            let mut n4 = [DVec3::Z; 4];
-            n4[..rest_n.len()].copy_from_slice(rest_n);
-            let r = self.eval4_avx2(&n4);
-            rest_o.copy_from_slice(&r[..rest_n.len()]);
+        // In blocks of `GROUPS` groups of four: first every group's cells and local coordinates,
+        // then every group's polynomials. A group's cell loads wait for its long arithmetic
+        // chain (division, floors, index); with the chains of a whole block done first, the
+        // loads of many groups are in flight at once instead of about three.
+        const GROUPS: usize = 16;
+        let mut cell = [[0i32; 4]; GROUPS];
+        let mut ts = [[[0.0; 4]; 2]; GROUPS];
+        for (nb, ob) in n.chunks(4 * GROUPS).zip(out.chunks_mut(4 * GROUPS)) {
+            let groups = nb.len().div_ceil(4);
+            for (g, n4) in nb.chunks(4).enumerate() {
+                let n4: [DVec3; 4] = if n4.len() == 4 {
+                    n4.try_into().expect("four directions")
+                } else {
+                    // The last group padded with +z, rather than scalar lookups.
+                    let mut pad = [DVec3::Z; 4];
+                    pad[..n4.len()].copy_from_slice(n4);
+                    pad
+                };
+                (cell[g], ts[g]) = self.locate4_avx2(&n4);
+            }
+            for (g, o4) in ob.chunks_mut(4).enumerate().take(groups) {
+                let r = self.poly4_avx2(&cell[g], &ts[g]);
+                o4.copy_from_slice(&r[..o4.len()]);
+            }
         }
     }
 
-    /// Four lookups in the lanes of AVX2 registers, every step of [`CubicCells::locate`] and of
-    /// [`horner_avx2`] done for the four at once with the same IEEE operations in the same order,
-    /// so each result equals [`CubicCells::eval`] (FMA form) to the bit. Per group: the 3 × 4
-    /// components are transposed to x, y, z registers (9 shuffles); face, division, floors and
-    /// cell index are one instruction each for all four; each lane's cell is Horner-evaluated in
-    /// t over its four rows (4 widening loads, 3 FMAs); a 4 × 4 transpose then lines the four
-    /// lanes' s-polynomials up so the Horner step in s is 3 FMAs for all four.
+    /// [`CubicCells::locate`] for four directions in the lanes of AVX2 registers: the cells
+    /// (clamped into range for any input) and the local coordinates [t, s]. The 3 × 4 components
+    /// are transposed to x, y, z registers (9 shuffles); face, division, floors and cell index
+    /// are then one instruction each for all four.
     ///
     /// # Safety
     /// The CPU must support AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    unsafe fn eval4_avx2(&self, n: &[DVec3; 4]) -> [f64; 4] {
+    unsafe fn locate4_avx2(&self, n: &[DVec3; 4]) -> ([i32; 4], [[f64; 4]; 2]) {
         use std::arch::x86_64::*;
         // a = [x0 y0 z0 x1], b = [y1 z1 x2 y2], c = [z2 x3 y3 z3] (DVec3 is three packed f64).
         let base = n.as_ptr() as *const f64;
@@ -584,9 +593,32 @@ impl CubicCells {
         let mut idx = [0i32; 4];
         _mm_storeu_si128(idx.as_mut_ptr() as *mut __m128i, _mm256_cvtpd_epi32(cell));
         debug_assert!(idx.iter().all(|&i| (i as usize) < self.polys.len()));
+        let mut ts = [[0.0; 4]; 2];
+        _mm256_storeu_pd(ts[0].as_mut_ptr(), t);
+        _mm256_storeu_pd(ts[1].as_mut_ptr(), s);
+        (idx, ts)
+    }
+
+    /// [`horner_avx2`] for four cells and local coordinates from [`CubicCells::locate4_avx2`]:
+    /// each lane's cell is Horner-evaluated in t over its four rows (4 widening loads, 3 FMAs); a
+    /// 4 × 4 transpose then lines the four lanes' s-polynomials up so the Horner step in s is 3
+    /// FMAs for all four.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA, and every cell must be below `polys.len()` (as
+    /// `locate4_avx2` returns them).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn poly4_avx2(&self, idx: &[i32; 4], ts: &[[f64; 4]; 2]) -> [f64; 4] {
+        use std::arch::x86_64::*;
+        let (t, s) = (
+            _mm256_loadu_pd(ts[0].as_ptr()),
+            _mm256_loadu_pd(ts[1].as_ptr()),
+        );
         // Horner in t over the rows of one lane's cell: the four s-coefficients Σ_p c[4p+q] tᵖ.
         let rows = |lane: usize, tl: __m256d| {
-            // SAFETY: the index is clamped into [0, polys.len()) above.
+            // SAFETY: the caller's contract: the index is below polys.len().
             let c = self.polys.get_unchecked(idx[lane] as usize).0.as_ptr();
             let row = |k: usize| _mm256_cvtps_pd(_mm_load_ps(c.add(4 * k)));
             _mm256_fmadd_pd(
