@@ -90,6 +90,28 @@ fn bench(c: &mut Criterion) {
             sum
         })
     });
+    // The same in chunks of 64 contacts, as the DEM's force loop works: the buffers stay in L1
+    // and only the contacts, the orientations and the table compete for L2.
+    g.bench_function("anisotropic_cube_cubic_48_default_chunked", |b| {
+        const CHUNK: usize = 64;
+        let (mut n12, mut e12) = ([DVec3::ZERO; 2 * CHUNK], [0.0; 2 * CHUNK]);
+        b.iter(|| {
+            let mut sum = 0.0;
+            for chunk in black_box(&cs).chunks(CHUNK) {
+                let m = chunk.len();
+                for (k, c) in chunk.iter().enumerate() {
+                    n12[k] = rt[c.i] * c.n;
+                    n12[m + k] = rt[c.j] * c.n;
+                }
+                default.lookup_many(&n12[..2 * m], &mut e12[..2 * m]);
+                for (k, c) in chunk.iter().enumerate() {
+                    let (a, b) = (e12[k], e12[m + k]);
+                    sum += sphere_force(a * b / (a + b), r_eff, c.delta).0;
+                }
+            }
+            sum
+        })
+    });
     g.bench_function("anisotropic_cube_cubic_48_default", |b| {
         b.iter(|| {
             let mut sum = 0.0;

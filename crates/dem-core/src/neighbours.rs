@@ -179,9 +179,9 @@ pub(crate) unsafe fn touching_unchecked<const N: usize>(
         .chain(partners)
         .all(|&i| (i as usize) < position.len()));
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && position.len() < (i32::MAX / 3) as usize {
+    if std::is_x86_feature_detected!("avx2") {
         // SAFETY: AVX2 was detected; every index is below position.len() (the caller's
-        // contract), and 3 · index fits an i32.
+        // contract).
         return touching_avx2(image, position, radius, owners, partners, out);
     }
     touching_portable(image, position, radius, (owners, partners), out, 0, 0)
@@ -230,11 +230,25 @@ const SLOTS: [u32; 16] = {
     t
 };
 
-/// [`touching`] four pairs at a time in AVX2 lanes (positions and radii gathered).
+/// `[base[i₀], base[i₁], base[i₂], base[i₃]]` by four scalar loads.
+///
+/// # Safety
+/// The CPU must support AVX; every `base + iₖ` must be a valid f64 read.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn load4(base: *const f64, i: [usize; 4]) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    let lo = _mm_loadh_pd(_mm_load_sd(base.add(i[0])), base.add(i[1]));
+    let hi = _mm_loadh_pd(_mm_load_sd(base.add(i[2])), base.add(i[3]));
+    _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(lo), hi)
+}
+
+/// [`touching`] four pairs at a time in AVX2 lanes (positions and radii loaded per lane).
 ///
 /// # Safety
 /// The CPU must support AVX2; every index must be below `position.len() = radius.len()` and
-/// `3 · position.len()` must fit an i32; `owners.len() = partners.len() ≤ N`.
+/// `owners.len() = partners.len() ≤ N`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn touching_avx2<const N: usize>(
@@ -264,24 +278,17 @@ unsafe fn touching_avx2<const N: usize>(
     let groups = owners.len() / 4;
     for g in 0..groups {
         let l0 = 4 * g;
-        let oi = _mm_loadu_si128(owners.as_ptr().add(l0) as *const __m128i);
-        let pj = _mm_loadu_si128(partners.as_ptr().add(l0) as *const __m128i);
-        let (o3, p3) = (
-            _mm_add_epi32(_mm_slli_epi32::<1>(oi), oi),
-            _mm_add_epi32(_mm_slli_epi32::<1>(pj), pj),
+        // Four scalar loads per component rather than AVX2 gathers: on CPUs with the Gather
+        // Data Sampling microcode mitigation (Skylake to Ice Lake) a gather takes ~26 cycles
+        // against ~5 for the loads and three shuffles (docs/dem.md, session 8).
+        let (oi, pj) = (
+            std::ptr::read_unaligned(owners.as_ptr().add(l0) as *const [u32; 4]),
+            std::ptr::read_unaligned(partners.as_ptr().add(l0) as *const [u32; 4]),
         );
-        let dx = _mm256_sub_pd(
-            _mm256_i32gather_pd::<8>(xyz, p3),
-            _mm256_i32gather_pd::<8>(xyz, o3),
-        );
-        let dy = _mm256_sub_pd(
-            _mm256_i32gather_pd::<8>(xyz.add(1), p3),
-            _mm256_i32gather_pd::<8>(xyz.add(1), o3),
-        );
-        let dz = _mm256_sub_pd(
-            _mm256_i32gather_pd::<8>(xyz.add(2), p3),
-            _mm256_i32gather_pd::<8>(xyz.add(2), o3),
-        );
+        let (o3, p3) = (oi.map(|i| 3 * i as usize), pj.map(|i| 3 * i as usize));
+        let dx = _mm256_sub_pd(load4(xyz, p3), load4(xyz, o3));
+        let dy = _mm256_sub_pd(load4(xyz.add(1), p3), load4(xyz.add(1), o3));
+        let dz = _mm256_sub_pd(load4(xyz.add(2), p3), load4(xyz.add(2), o3));
         let (dx, dy) = (shift(dx, lx, hx, nhx), shift(dy, ly, hy, nhy));
         let d2 = _mm256_add_pd(
             _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
@@ -292,8 +299,8 @@ unsafe fn touching_avx2<const N: usize>(
         _mm256_storeu_pd(out.sep[2].as_mut_ptr().add(l0), dz);
         _mm256_storeu_pd(out.len2.as_mut_ptr().add(l0), d2);
         let rsum = _mm256_add_pd(
-            _mm256_i32gather_pd::<8>(r, oi),
-            _mm256_i32gather_pd::<8>(r, pj),
+            load4(r, oi.map(|i| i as usize)),
+            load4(r, pj.map(|i| i as usize)),
         );
         let hit = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, _mm256_mul_pd(rsum, rsum)));
         // The touching lanes' positions, in order, as four bytes from a table (l0 + 3 < 256, so
