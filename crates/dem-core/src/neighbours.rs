@@ -146,7 +146,7 @@ pub fn touching<const N: usize>(
     let len = owners.len();
     assert!(partners.len() == len && len <= N && N <= 256);
     assert_eq!(position.len(), radius.len());
-    // The gathers below read position[i] and radius[i] unchecked: check the indices once.
+    // The loads below read position[i] and radius[i] unchecked: check the indices once.
     // (The largest index by a plain fold over both slices, which compiles to vector maxima.)
     let n = position.len() as u32;
     let hi = owners
@@ -278,9 +278,10 @@ unsafe fn touching_avx2<const N: usize>(
     let groups = owners.len() / 4;
     for g in 0..groups {
         let l0 = 4 * g;
-        // Four scalar loads per component rather than AVX2 gathers: on CPUs with the Gather
-        // Data Sampling microcode mitigation (Skylake to Ice Lake) a gather takes ~26 cycles
-        // against ~5 for the loads and three shuffles (docs/dem.md, session 8).
+        // Four scalar loads per component rather than AVX2 gathers: where the microcode
+        // mitigates Gather Data Sampling (Skylake to Ice Lake) a gather took ~26 cycles, three
+        // times as long as four loads, and the touching test half of a step (docs/dem.md,
+        // session 8).
         let (oi, pj) = (
             std::ptr::read_unaligned(owners.as_ptr().add(l0) as *const [u32; 4]),
             std::ptr::read_unaligned(partners.as_ptr().add(l0) as *const [u32; 4]),
