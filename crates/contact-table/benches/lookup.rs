@@ -3,6 +3,7 @@
 //! the same contacts, and each grid scheme; plus table generation.
 //! Run: `cargo bench -p contact-table`.
 use aniso_elastic::{Material, Quadrature};
+use contact_table::batch::composite_moduli;
 use contact_table::law::{composite_modulus, sphere_force, EccentricityTable};
 use contact_table::{Grid, Interp, Law, ModulusTable};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -108,6 +109,25 @@ fn bench(c: &mut Criterion) {
                     let (a, b) = (e12[k], e12[m + k]);
                     sum += sphere_force(a * b / (a + b), r_eff, c.delta).0;
                 }
+            }
+            sum
+        })
+    });
+    // The batched law (`batch::composite_moduli`): rotations, single-precision lookups eight at
+    // a time and eq 40 in blocks of 64, then eq 41.
+    let mut e = vec![0.0; CONTACTS];
+    g.bench_function("anisotropic_cube_cubic_48_default_batch_f32", |b| {
+        b.iter(|| {
+            let cs = black_box(&cs);
+            composite_moduli(
+                &default,
+                &default,
+                |k| (&rt[cs[k].i], &rt[cs[k].j], cs[k].n),
+                &mut e,
+            );
+            let mut sum = 0.0;
+            for (c, &e) in cs.iter().zip(&e) {
+                sum += sphere_force(e, r_eff, c.delta).0;
             }
             sum
         })

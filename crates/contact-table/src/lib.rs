@@ -7,10 +7,13 @@
 //!   pole-free cube map with cubic interpolation, the default);
 //! - [`table`]: generation (rayon) and lookup of one material's table;
 //! - [`format`]: the binary file format (magic, version, checksum, material stamp);
-//! - [`law`]: composite modulus (eq 40, Algorithm 3), spherical and elliptic forces (eqs 39, 41).
+//! - [`law`]: composite modulus (eq 40, Algorithm 3), spherical and elliptic forces (eqs 39, 41);
+//! - [`batch`]: the composite modulus of many contacts at once (eq 40 in blocks, single-precision
+//!   lookups).
 //!
 //! Lookups never call the Green's function.
 
+pub mod batch;
 pub mod error;
 pub mod format;
 pub mod grid;

@@ -165,6 +165,11 @@ impl ModulusTable {
         self.data.values.iter().cloned().fold(0.0, f64::max)
     }
 
+    /// The per-cell polynomials of a cubic cube-map table.
+    pub(crate) fn cubic_cells(&self) -> Option<&crate::grid::CubicCells> {
+        self.cubic.as_ref()
+    }
+
     /// Ẽ*_B at the direction `n` of the crystal frame (unit length; not checked here — the hot path
     /// receives normals it built itself).
     #[inline]
@@ -207,6 +212,23 @@ impl ModulusTable {
                 assert_eq!(n.len(), out.len(), "one output per direction");
                 for (o, &nk) in out.iter_mut().zip(n) {
                     *o = self.data.grid.interpolate(&self.data.values, nk);
+                }
+            }
+        }
+    }
+
+    /// [`ModulusTable::lookup_many`] in single precision, for directions given as [x, y, z, _]
+    /// (unit length; the fourth component is ignored): for the cubic cube map
+    /// [`CubicCells::eval_many_f32`](crate::grid::CubicCells::eval_many_f32), about twice as fast
+    /// and within 3e-7 relative of the f64 lookup; for other grids the f64 lookup, rounded.
+    pub fn lookup_many_f32(&self, n: &[[f32; 4]], out: &mut [f32]) {
+        match &self.cubic {
+            Some(c) => c.eval_many_f32(n, out),
+            None => {
+                assert_eq!(n.len(), out.len(), "one output per direction");
+                for (o, &[x, y, z, _]) in out.iter_mut().zip(n) {
+                    let d = DVec3::new(x.into(), y.into(), z.into()).normalize();
+                    *o = self.data.grid.interpolate(&self.data.values, d) as f32;
                 }
             }
         }
