@@ -3,7 +3,7 @@
 //! the same contacts, and each grid scheme; plus table generation.
 //! Run: `cargo bench -p contact-table`.
 use aniso_elastic::{Material, Quadrature};
-use contact_table::batch::composite_moduli;
+use contact_table::batch::{composite_moduli, composite_moduli_f32};
 use contact_table::law::{composite_modulus, sphere_force, EccentricityTable};
 use contact_table::{Grid, Interp, Law, ModulusTable};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -113,25 +113,27 @@ fn bench(c: &mut Criterion) {
             sum
         })
     });
-    // The batched law (`batch::composite_moduli`): rotations, single-precision lookups eight at
-    // a time and eq 40 in blocks of 64, then eq 41.
+    // The batched law (`batch`): AVX2 rotations, lookups and eq 40 in blocks of 64, then eq 41;
+    // in f64 (the single-contact law to the bit) and in f32 (eight lookups per register).
     let mut e = vec![0.0; CONTACTS];
-    g.bench_function("anisotropic_cube_cubic_48_default_batch_f32", |b| {
-        b.iter(|| {
-            let cs = black_box(&cs);
-            composite_moduli(
-                &default,
-                &default,
-                |k| (&rt[cs[k].i], &rt[cs[k].j], cs[k].n),
-                &mut e,
-            );
-            let mut sum = 0.0;
-            for (c, &e) in cs.iter().zip(&e) {
-                sum += sphere_force(e, r_eff, c.delta).0;
-            }
-            sum
-        })
-    });
+    for (label, f32_lookups) in [("batch_f64", false), ("batch_f32", true)] {
+        g.bench_function(format!("anisotropic_cube_cubic_48_default_{label}"), |b| {
+            b.iter(|| {
+                let cs = black_box(&cs);
+                let pair = |k: usize| (&rt[cs[k].i], &rt[cs[k].j], cs[k].n);
+                if f32_lookups {
+                    composite_moduli_f32(&default, &default, pair, &mut e);
+                } else {
+                    composite_moduli(&default, &default, pair, &mut e);
+                }
+                let mut sum = 0.0;
+                for (c, &e) in cs.iter().zip(&e) {
+                    sum += sphere_force(e, r_eff, c.delta).0;
+                }
+                sum
+            })
+        });
+    }
     g.bench_function("anisotropic_cube_cubic_48_default", |b| {
         b.iter(|| {
             let mut sum = 0.0;

@@ -3,7 +3,7 @@
 //! every batch remainder, two materials, a NaN normal and a grid without the fast path.
 
 use aniso_elastic::{Body, Material, Quadrature};
-use contact_table::batch::composite_moduli;
+use contact_table::batch::{composite_moduli, composite_moduli_f32};
 use contact_table::law::composite_modulus;
 use contact_table::{Grid, Law, ModulusTable};
 use glam::{DMat3, DQuat, DVec3};
@@ -141,10 +141,11 @@ fn orientations(k: usize, seed: u64) -> Vec<DMat3> {
         .collect()
 }
 
-/// `composite_moduli` for contacts between iron and zirconia bodies in random orientations
-/// equals `composite_modulus` (f64, one contact at a time) within 3e-7 relative, for every batch
-/// length around the blocks of 64, the groups of eight and the four-wide eq 40; with one table it
-/// agrees as well; a NaN normal gives NaN for that contact only.
+/// For contacts between iron and zirconia bodies in random orientations, `composite_moduli`
+/// equals `composite_modulus` (f64, one contact at a time) to the bit, and `composite_moduli_f32`
+/// is within 3e-7 relative of it. This holds for every batch length around the blocks of 64,
+/// the groups of eight and the four-wide eq 40, with two tables and with one. A NaN normal gives
+/// NaN for that contact only.
 #[test]
 fn batched_composite_moduli_agree_with_the_single_contact_law() {
     let iron = table("iron", Law::Truncated, Law::Truncated.default_grid());
@@ -155,38 +156,45 @@ fn batched_composite_moduli_agree_with_the_single_contact_law() {
     let count = normals.len();
     let pair = |k: usize| (&ra[k % 300], &rb[(7 * k) % 300], normals[k]);
     for (t1, t2) in [(&iron, &zr), (&zr, &zr)] {
-        let mut out = vec![0.0; count];
-        composite_moduli(t1, t2, pair, &mut out);
+        let mut exact = vec![0.0; count];
+        let mut fast = vec![0.0; count];
+        composite_moduli(t1, t2, pair, &mut exact);
+        composite_moduli_f32(t1, t2, pair, &mut fast);
         let mut worst = 0.0_f64;
-        for (k, &e) in out.iter().enumerate() {
+        for k in 0..count {
             let (r1, r2, n) = pair(k);
             let single = composite_modulus(t1, r1, Some((t2, r2)), n);
-            worst = worst.max((e / single - 1.0).abs());
+            assert_eq!(exact[k].to_bits(), single.to_bits(), "contact {k}");
+            worst = worst.max((fast[k] / single - 1.0).abs());
         }
         assert!(worst < 3e-7, "{worst:e}");
-        eprintln!("composite moduli: batch vs single {worst:.2e}");
+        eprintln!("composite moduli: f32 batch vs single {worst:.2e}");
         for len in [0, 1, 3, 4, 5, 8, 63, 64, 65, 127, 129] {
             let mut part = vec![0.0; len];
             composite_moduli(t1, t2, pair, &mut part);
-            assert_eq!(part, out[..len], "length {len}");
+            assert_eq!(part, exact[..len], "length {len}");
+            composite_moduli_f32(t1, t2, pair, &mut part);
+            assert_eq!(part, fast[..len], "f32, length {len}");
         }
     }
     let nan = DVec3::new(f64::NAN, 0.0, 1.0);
-    let mut out = [0.0; 3];
-    composite_moduli(
-        &iron,
-        &zr,
-        |k| (&ra[k], &rb[k], [DVec3::Z, nan, DVec3::X][k]),
-        &mut out,
-    );
-    assert!(
-        out[0].is_finite() && out[1].is_nan() && out[2].is_finite(),
-        "{out:?}"
-    );
+    for batch in [composite_moduli, composite_moduli_f32] {
+        let mut out = [0.0; 3];
+        batch(
+            &iron,
+            &zr,
+            |k| (&ra[k], &rb[k], [DVec3::Z, nan, DVec3::X][k]),
+            &mut out,
+        );
+        assert!(
+            out[0].is_finite() && out[1].is_nan() && out[2].is_finite(),
+            "{out:?}"
+        );
+    }
 }
 
-/// With a table that has no per-cell polynomials (the paper's latitude–longitude grid), the
-/// batch is the single-contact law itself, to the bit.
+/// With a table that has no per-cell polynomials (the paper's latitude–longitude grid), both
+/// batches are the single-contact law itself, to the bit.
 #[test]
 fn batched_composite_moduli_without_the_fast_path_are_the_single_law() {
     let latlong = table(
@@ -200,11 +208,13 @@ fn batched_composite_moduli_without_the_fast_path_are_the_single_law() {
     let r = orientations(50, 7);
     let normals = directions(100);
     let pair = |k: usize| (&r[k % 50], &r[(k + 1) % 50], normals[k]);
-    let mut out = vec![0.0; normals.len()];
-    composite_moduli(&latlong, &latlong, pair, &mut out);
-    for (k, &e) in out.iter().enumerate() {
-        let (r1, r2, n) = pair(k);
-        let single = composite_modulus(&latlong, r1, Some((&latlong, r2)), n);
-        assert_eq!(e.to_bits(), single.to_bits(), "contact {k}");
+    for batch in [composite_moduli, composite_moduli_f32] {
+        let mut out = vec![0.0; normals.len()];
+        batch(&latlong, &latlong, pair, &mut out);
+        for (k, &e) in out.iter().enumerate() {
+            let (r1, r2, n) = pair(k);
+            let single = composite_modulus(&latlong, r1, Some((&latlong, r2)), n);
+            assert_eq!(e.to_bits(), single.to_bits(), "contact {k}");
+        }
     }
 }

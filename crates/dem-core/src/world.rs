@@ -14,6 +14,7 @@
 
 use std::sync::Arc;
 
+use contact_table::batch::composite_moduli;
 use contact_table::law::sphere_force;
 use contact_table::ModulusTable;
 use glam::{DMat3, DQuat, DVec3};
@@ -612,19 +613,15 @@ fn chunk_with<const MODE: u8>(
     let normal = |b: &Batch, q: usize| DVec3::new(b.normal[0][q], b.normal[1][q], b.normal[2][q]);
     match (MODE, table) {
         (TABLE, Some(t)) => {
-            for q in 0..m {
+            // Both crystal-frame normals, their lookups and eq 40 (the two bodies' compliances
+            // add) for the chunk's contacts at once; the single-contact law to the bit.
+            let nb = &b.normal;
+            let pair = |q: usize| {
                 let l = f.slot[q] as usize;
                 let (i, j) = (owners[l] as usize, partners[l] as usize);
-                let nrm = normal(b, q);
-                b.dir[q] = rot[i] * nrm;
-                b.dir[m + q] = rot[j] * nrm;
-            }
-            t.lookup_many(&b.dir[..2 * m], &mut b.modulus[..2 * m]);
-            for q in 0..m {
-                // Eq 40: the two bodies' compliances add.
-                let (e1, e2) = (b.modulus[q], b.modulus[m + q]);
-                b.composite[q] = e1 * e2 / (e1 + e2);
-            }
+                (&rot[i], &rot[j], DVec3::new(nb[0][q], nb[1][q], nb[2][q]))
+            };
+            composite_moduli(t, t, pair, &mut b.composite[..m]);
         }
         (CACHED, Some(t)) => {
             let (cc, was_touching) = cache.expect("a cache in the cached case");
