@@ -958,11 +958,26 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
     )?;
     let t_adhoc = table(Law::AdHoc, Law::AdHoc.default_grid())?;
     let e_vrh = vrh_plane_strain_modulus(&zr.stiffness);
-    type Method<'a> = (&'a str, Box<dyn Fn(usize) -> f64 + Sync + 'a>);
+    // Each method fills the forces of every direction: one evaluation at a time (`each`), or a
+    // table's batched lookups (four f64 or eight f32 directions per AVX2 register).
+    type Forces<'a> = Box<dyn Fn(&mut [f64]) + Sync + 'a>;
+    type Method<'a> = (&'a str, Forces<'a>);
+    fn each<'a>(f: impl Fn(usize) -> f64 + Sync + 'a) -> Forces<'a> {
+        Box::new(move |out: &mut [f64]| {
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = std::hint::black_box(f(std::hint::black_box(k)));
+            }
+        })
+    }
+    let normals: Vec<DVec3> = dirs.iter().map(|d| d.0).collect();
+    let normals_f32: Vec<[f32; 4]> = normals
+        .iter()
+        .map(|n| [n.x as f32, n.y as f32, n.z as f32, 0.0])
+        .collect();
     let methods: Vec<Method> = vec![
         (
             "exact law (direct; the reference)",
-            Box::new(|k| {
+            each(|k| {
                 let (n, x, _) = dirs[k];
                 exact_law(
                     &[ContactBody {
@@ -978,7 +993,7 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
         ),
         (
             "truncated, direct",
-            Box::new(|k| {
+            each(|k| {
                 hertz(
                     body.truncated_modulus(dirs[k].0, Quadrature::DEFAULT)
                         .unwrap_or(f64::NAN),
@@ -987,31 +1002,51 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
         ),
         (
             "truncated, table cube cubic 48 (default)",
-            Box::new(|k| hertz(t_default.lookup(dirs[k].0))),
+            each(|k| hertz(t_default.lookup(dirs[k].0))),
+        ),
+        (
+            "truncated, table cube cubic 48, batched",
+            Box::new(|out: &mut [f64]| {
+                t_default.lookup_many(std::hint::black_box(&normals), out);
+                // The force per direction as in `each` (the same opaque steps around it).
+                for e in out.iter_mut() {
+                    *e = std::hint::black_box(hertz(std::hint::black_box(*e)));
+                }
+            }),
+        ),
+        (
+            "truncated, table cube cubic 48, batched f32",
+            Box::new(|out: &mut [f64]| {
+                let mut e = vec![0.0f32; out.len()];
+                t_default.lookup_many_f32(std::hint::black_box(&normals_f32), &mut e);
+                for (o, &e) in out.iter_mut().zip(&e) {
+                    *o = std::hint::black_box(hertz(std::hint::black_box(e.into())));
+                }
+            }),
         ),
         (
             "truncated, table cube cubic 32",
-            Box::new(|k| hertz(t_c32.lookup(dirs[k].0))),
+            each(|k| hertz(t_c32.lookup(dirs[k].0))),
         ),
         (
             "truncated, table cube bilinear 64",
-            Box::new(|k| hertz(t_b64.lookup(dirs[k].0))),
+            each(|k| hertz(t_b64.lookup(dirs[k].0))),
         ),
         (
             "truncated, table lat-long bilinear 100x50 (paper)",
-            Box::new(|k| hertz(t_ll.lookup(dirs[k].0))),
+            each(|k| hertz(t_ll.lookup(dirs[k].0))),
         ),
         (
             "ad hoc, direct",
-            Box::new(|k| hertz(body.adhoc(dirs[k].0).map_or(f64::NAN, |a| a.e_star))),
+            each(|k| hertz(body.adhoc(dirs[k].0).map_or(f64::NAN, |a| a.e_star))),
         ),
         (
             "ad hoc, table cube cubic 64 (its default)",
-            Box::new(|k| hertz(t_adhoc.lookup(dirs[k].0))),
+            each(|k| hertz(t_adhoc.lookup(dirs[k].0))),
         ),
         (
             "isotropic Hertz, Voigt-Reuss-Hill modulus",
-            Box::new(|_| hertz(e_vrh)),
+            each(|_| hertz(e_vrh)),
         ),
     ];
     // The direct truncated and ad hoc forces, the references of the tables' interpolation error.
@@ -1019,7 +1054,9 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
         .iter()
         .map(|name| {
             let f = &methods.iter().find(|m| m.0 == *name).expect("listed").1;
-            (0..dirs.len()).map(f).collect()
+            let mut forces = vec![0.0; dirs.len()];
+            f(&mut forces);
+            forces
         })
         .collect();
     let mut sa = vec![];
@@ -1036,9 +1073,7 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
         for _ in 0..5 {
             let t = Instant::now();
             for _ in 0..reps {
-                for (k, out) in forces.iter_mut().enumerate() {
-                    *out = std::hint::black_box(f(std::hint::black_box(k)));
-                }
+                f(&mut forces);
             }
             times.push(t.elapsed().as_secs_f64() * 1e9 / (reps * dirs.len()) as f64);
         }
