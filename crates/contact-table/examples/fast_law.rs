@@ -8,7 +8,7 @@
 //! Run: `cargo run --release -p contact-table --example fast_law`.
 use aniso_elastic::Material;
 use contact_table::batch::{composite_moduli, composite_moduli_f32};
-use contact_table::law::{composite_modulus, sphere_force};
+use contact_table::law::{composite_modulus, crystal_from_global, sphere_force};
 use contact_table::{format, Law};
 use glam::{DMat3, DQuat, DVec3};
 
@@ -29,16 +29,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     // Bodies' orientations: unit quaternions mapping crystal to global axes (App. G). The law
-    // wants their transposes, the crystal-from-global matrices (eq 60a: n^X = Rᵀ n).
+    // takes the crystal-from-global matrices Rᵀ (eq 62 transposed; eq 60a: n^X = Rᵀ n), built
+    // once per body; a quaternion that is not of unit length is an error.
     let orientations = [
         DQuat::IDENTITY,
         DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7),
         DQuat::from_axis_angle(DVec3::Y, 1.9),
     ];
-    let rt: Vec<DMat3> = orientations
+    let rt = orientations
         .iter()
-        .map(|q| DMat3::from_quat(*q).transpose())
-        .collect();
+        .map(|q| crystal_from_global(*q))
+        .collect::<Result<Vec<DMat3>, _>>()?;
 
     // Two spheres of radius 5 mm (composite radius 2.5 mm) overlapping by 1 µm along n.
     let (r_eff, delta) = (2.5e-3, 1e-6);

@@ -37,6 +37,11 @@ pub enum TableError {
         expected: &'static str,
         found: &'static str,
     },
+    #[error(
+        "orientation quaternion (w, x, y, z) = {q:?} has length {length}, not 1: a quaternion \
+         that is not of unit length (to 1e-9) is not a rotation; normalise it first"
+    )]
+    NotUnitQuaternion { q: [f64; 4], length: f64 },
     #[error(transparent)]
     Elastic(#[from] aniso_elastic::ElasticError),
     #[error(transparent)]

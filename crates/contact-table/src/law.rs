@@ -4,9 +4,65 @@
 
 use contact_exact::elliptic::{eccentricity, Gap};
 use contact_exact::integrals::Integrals;
-use glam::{DMat3, DVec3};
+use glam::{DMat3, DQuat, DVec3};
 
 use crate::table::ModulusTable;
+use crate::TableError;
+
+/// The crystal-from-global matrix Rᵀ that the lookups take (eq 60a: n^X = Rᵀ n) of a body whose
+/// orientation is the unit quaternion `q`, with Euler parameters (ε₀, ε₁, ε₂, ε₃) = (w, x, y, z).
+/// R maps crystal components to global ones and is built by eq 62 of Appendix G; q and −q give
+/// the same R. A `q` whose length differs from 1 by more than 1e-9, or that is not finite, is an
+/// error: it would scale and shear the normal instead of rotating it.
+pub fn crystal_from_global(q: DQuat) -> Result<DMat3, TableError> {
+    let length = q.length();
+    if !length.is_finite() || (length - 1.0).abs() > 1e-9 {
+        return Err(TableError::NotUnitQuaternion {
+            q: [q.w, q.x, q.y, q.z],
+            length,
+        });
+    }
+    let (e0, e1, e2, e3) = (q.w, q.x, q.y, q.z);
+    // Eq 62, row by row: R_ij = e_i^𝒳 · e_j^X.
+    let r = [
+        [
+            e0 * e0 + e1 * e1 - 0.5,
+            e1 * e2 - e0 * e3,
+            e1 * e3 + e0 * e2,
+        ],
+        [
+            e1 * e2 + e0 * e3,
+            e0 * e0 + e2 * e2 - 0.5,
+            e2 * e3 - e0 * e1,
+        ],
+        [
+            e1 * e3 - e0 * e2,
+            e2 * e3 + e0 * e1,
+            e0 * e0 + e3 * e3 - 0.5,
+        ],
+    ];
+    // Rᵀ's columns are R's rows.
+    Ok(DMat3::from_cols_array_2d(&r) * 2.0)
+}
+
+/// [`composite_modulus`] from the bodies' orientations as unit quaternions (Appendix G,
+/// [`crystal_from_global`]): Algorithm 3 as the paper states it. `None` for body 2 is a rigid
+/// body. For many contacts, convert each body once and use [`composite_modulus`] or
+/// [`crate::batch`].
+pub fn composite_modulus_of_orientations(
+    t1: &ModulusTable,
+    q1: DQuat,
+    body2: Option<(&ModulusTable, DQuat)>,
+    n_global: DVec3,
+) -> Result<f64, TableError> {
+    let r1t = crystal_from_global(q1)?;
+    Ok(match body2 {
+        Some((t2, q2)) => {
+            composite_modulus(t1, &r1t, Some((t2, &crystal_from_global(q2)?)), n_global)
+        }
+        None => composite_modulus(t1, &r1t, None, n_global),
+    })
+}
 
 /// Ẽ*_B of one body along the global normal `n`, given the transpose of its orientation matrix
 /// (R maps crystal to global components, eq 60a: n^X = Rᵀ n).
