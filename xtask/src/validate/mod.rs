@@ -683,6 +683,7 @@ fn stats_plot(title: &str, x_label: &str, x: &[f64], st: &[HemisphereStudy]) -> 
 /// Short names for the speed chart.
 fn short(method: &str) -> String {
     method
+        .replace("truncated, table cube cubic 48, batched", "T 48 batch")
         .replace("truncated, table ", "T ")
         .replace("ad hoc, table ", "A ")
         .replace("truncated, direct", "T direct")
