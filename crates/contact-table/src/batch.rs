@@ -114,6 +114,44 @@ unsafe fn eq40(a: &[f64], b: &[f64], out: &mut [f64]) {
     }
 }
 
+/// The block loop of both precisions: for each block of [`BLOCK`] contacts, both bodies'
+/// crystal-frame normals ([`rotate`], kept in the form `store` writes), their moduli in f64
+/// (`moduli` fills one array per body from the block's normals), then eq 40 into `out`.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn in_blocks<'a, N, F, S, M>(zero: N, contact: F, store: S, mut moduli: M, out: &mut [f64])
+where
+    N: Copy,
+    F: Fn(usize) -> (&'a DMat3, &'a DMat3, DVec3),
+    S: Fn(std::arch::x86_64::__m256d, &mut N),
+    M: FnMut(&[N], &[N], &mut [f64], &mut [f64]),
+{
+    use std::arch::x86_64::*;
+    let mut n1 = [zero; BLOCK];
+    let mut n2 = [zero; BLOCK];
+    let mut e1 = [0.0; BLOCK];
+    let mut e2 = [0.0; BLOCK];
+    for (b, ob) in out.chunks_mut(BLOCK).enumerate() {
+        let m = ob.len();
+        for k in 0..m {
+            let (r1, r2, n) = contact(b * BLOCK + k);
+            let nb = [
+                _mm256_set1_pd(n.x),
+                _mm256_set1_pd(n.y),
+                _mm256_set1_pd(n.z),
+            ];
+            store(rotate(r1, nb), &mut n1[k]);
+            store(rotate(r2, nb), &mut n2[k]);
+        }
+        moduli(&n1[..m], &n2[..m], &mut e1[..m], &mut e2[..m]);
+        eq40(&e1, &e2, ob);
+    }
+}
+
 /// [`composite_moduli`] with AVX2 + FMA (the lookups' compilation).
 ///
 /// # Safety
@@ -129,34 +167,21 @@ unsafe fn composite_moduli_avx2<'a, F>(
     F: Fn(usize) -> (&'a DMat3, &'a DMat3, DVec3),
 {
     use std::arch::x86_64::*;
-    let mut n1 = [DVec3::ZERO; BLOCK];
-    let mut n2 = [DVec3::ZERO; BLOCK];
-    let mut e1 = [0.0; BLOCK];
-    let mut e2 = [0.0; BLOCK];
-    for (b, ob) in out.chunks_mut(BLOCK).enumerate() {
-        let m = ob.len();
-        for k in 0..m {
-            let (r1, r2, n) = contact(b * BLOCK + k);
-            let nb = [
-                _mm256_set1_pd(n.x),
-                _mm256_set1_pd(n.y),
-                _mm256_set1_pd(n.z),
-            ];
-            for (r, d) in [(r1, &mut n1[k]), (r2, &mut n2[k])] {
-                let v = rotate(r, nb);
-                // x and y, then z: a `DVec3` is three packed f64.
-                let p = d as *mut DVec3 as *mut f64;
-                _mm_storeu_pd(p, _mm256_castpd256_pd128(v));
-                _mm_store_sd(p.add(2), _mm256_extractf128_pd::<1>(v));
-            }
-        }
-        t1.lookup_many(&n1[..m], &mut e1[..m]);
-        t2.lookup_many(&n2[..m], &mut e2[..m]);
-        eq40(&e1, &e2, ob);
-    }
+    // x and y, then z: a `DVec3` is three packed f64.
+    let store = |v: __m256d, d: &mut DVec3| {
+        let p = d as *mut DVec3 as *mut f64;
+        _mm_storeu_pd(p, _mm256_castpd256_pd128(v));
+        _mm_store_sd(p.add(2), _mm256_extractf128_pd::<1>(v));
+    };
+    let moduli = |n1: &[DVec3], n2: &[DVec3], e1: &mut [f64], e2: &mut [f64]| {
+        t1.lookup_many(n1, e1);
+        t2.lookup_many(n2, e2);
+    };
+    in_blocks(DVec3::ZERO, contact, store, moduli, out);
 }
 
-/// [`composite_moduli_f32`] with AVX2 + FMA.
+/// [`composite_moduli_f32`] with AVX2 + FMA: the normals rounded to f32, the moduli looked up in
+/// f32 and widened for eq 40.
 ///
 /// # Safety
 /// The CPU must support AVX2 and FMA.
@@ -171,37 +196,18 @@ unsafe fn composite_moduli_f32_avx2<'a, F>(
     F: Fn(usize) -> (&'a DMat3, &'a DMat3, DVec3),
 {
     use std::arch::x86_64::*;
-    let mut n1 = [[0.0f32; 4]; BLOCK];
-    let mut n2 = [[0.0f32; 4]; BLOCK];
-    let mut e1 = [0.0f32; BLOCK];
-    let mut e2 = [0.0f32; BLOCK];
-    for (b, ob) in out.chunks_mut(BLOCK).enumerate() {
-        let m = ob.len();
-        for k in 0..m {
-            let (r1, r2, n) = contact(b * BLOCK + k);
-            let nb = [
-                _mm256_set1_pd(n.x),
-                _mm256_set1_pd(n.y),
-                _mm256_set1_pd(n.z),
-            ];
-            _mm_storeu_ps(n1[k].as_mut_ptr(), _mm256_cvtpd_ps(rotate(r1, nb)));
-            _mm_storeu_ps(n2[k].as_mut_ptr(), _mm256_cvtpd_ps(rotate(r2, nb)));
+    let store = |v: __m256d, d: &mut [f32; 4]| _mm_storeu_ps(d.as_mut_ptr(), _mm256_cvtpd_ps(v));
+    let moduli = |n1: &[[f32; 4]], n2: &[[f32; 4]], e1: &mut [f64], e2: &mut [f64]| {
+        let mut e = [0.0f32; BLOCK];
+        for (c, n, wide) in [(c1, n1, e1), (c2, n2, e2)] {
+            let m = n.len();
+            c.eval_many_f32_avx2(n, &mut e[..m]);
+            for (w, &x) in wide.iter_mut().zip(&e[..m]) {
+                *w = f64::from(x);
+            }
         }
-        c1.eval_many_f32_avx2(&n1[..m], &mut e1[..m]);
-        c2.eval_many_f32_avx2(&n2[..m], &mut e2[..m]);
-        // Eq 40 in f64 from the widened moduli, four per register, then the remainder.
-        let full = m / 4 * 4;
-        for k in (0..full).step_by(4) {
-            let x = _mm256_cvtps_pd(_mm_loadu_ps(e1.as_ptr().add(k)));
-            let y = _mm256_cvtps_pd(_mm_loadu_ps(e2.as_ptr().add(k)));
-            let e = _mm256_div_pd(_mm256_mul_pd(x, y), _mm256_add_pd(x, y));
-            _mm256_storeu_pd(ob.as_mut_ptr().add(k), e);
-        }
-        for k in full..m {
-            let (x, y) = (f64::from(e1[k]), f64::from(e2[k]));
-            ob[k] = x * y / (x + y);
-        }
-    }
+    };
+    in_blocks([0.0f32; 4], contact, store, moduli, out);
 }
 
 const _: () = assert!(std::mem::size_of::<DMat3>() == 9 * std::mem::size_of::<f64>());
