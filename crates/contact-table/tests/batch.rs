@@ -5,19 +5,11 @@
 use aniso_elastic::{Body, Material, Quadrature};
 use contact_table::batch::{composite_moduli, composite_moduli_f32};
 use contact_table::law::composite_modulus;
-use contact_table::{Grid, Law, ModulusTable};
-use glam::{DMat3, DQuat, DVec3};
+use contact_table::{Grid, Law};
+use glam::DVec3;
 
-fn table(name: &str, law: Law, grid: Grid) -> ModulusTable {
-    ModulusTable::generate(
-        &Material::builtin(name).unwrap(),
-        law,
-        grid,
-        Quadrature::DEFAULT,
-        &|_, _| {},
-    )
-    .unwrap()
-}
+mod common;
+use common::{orientations, table};
 
 /// Fibonacci directions, plus the directions where a face or a cell changes: the ties
 /// |x| = |y|, |y| = |z|, |x| = |y| = |z| with every sign, the axes, and the cell boundaries of
@@ -125,20 +117,6 @@ fn f32_lookups_of_bad_directions_and_other_grids() {
             "{n}"
         );
     }
-}
-
-/// Random unit quaternion → the crystal-from-global matrix (Rᵀ), from a xorshift stream.
-fn orientations(k: usize, seed: u64) -> Vec<DMat3> {
-    let mut s = seed;
-    let mut u = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    (0..k)
-        .map(|_| DMat3::from_quat(DQuat::from_xyzw(u(), u(), u(), u()).normalize()).transpose())
-        .collect()
 }
 
 /// For contacts between iron and zirconia bodies in random orientations, `composite_moduli`

@@ -2,31 +2,20 @@
 //! law takes, against glam's own quaternion rotation and closed-form rotations; bad quaternions are
 //! errors; Algorithm 3 from quaternions equals it from the matrices.
 
-use aniso_elastic::{Material, Quadrature};
 use contact_table::law::{
     composite_modulus, composite_modulus_of_orientations, crystal_from_global,
 };
-use contact_table::{Law, ModulusTable, TableError};
+use contact_table::{Law, TableError};
 use glam::{DMat3, DQuat, DVec3};
 
-fn quaternions(k: usize) -> Vec<DQuat> {
-    let mut s = 0x9e37_79b9_7f4a_7c15u64;
-    let mut u = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    (0..k)
-        .map(|_| DQuat::from_xyzw(u(), u(), u(), u()).normalize())
-        .collect()
-}
+mod common;
+use common::{default_table, quaternions};
 
 /// Eq 62 gives the transpose of the matrix that rotates vectors by q (glam's quaternion product,
 /// a second method), for q and −q alike; it is orthogonal with determinant 1.
 #[test]
 fn eq_62_is_the_rotation_of_the_quaternion() {
-    for q in quaternions(500) {
+    for q in quaternions(500, 0x9e37_79b9_7f4a_7c15) {
         for q in [q, -q] {
             let rt = crystal_from_global(q).unwrap();
             for v in [DVec3::X, DVec3::Y, DVec3::Z, DVec3::new(0.3, -0.7, 0.2)] {
@@ -61,14 +50,7 @@ fn non_unit_quaternions_are_errors() {
         assert!(e.to_string().contains("not 1"), "{e}");
     }
     assert!(crystal_from_global(DQuat::from_xyzw(0.0, 0.0, 0.0, 1.0 + 5e-10)).is_ok());
-    let t = ModulusTable::generate(
-        &Material::builtin("iron").unwrap(),
-        Law::Truncated,
-        Law::Truncated.default_grid(),
-        Quadrature::DEFAULT,
-        &|_, _| {},
-    )
-    .unwrap();
+    let t = default_table("iron", Law::Truncated);
     let bad = DQuat::from_xyzw(0.1, 0.0, 0.0, 1.0);
     assert!(composite_modulus_of_orientations(&t, bad, None, DVec3::Z).is_err());
     assert!(
@@ -80,15 +62,8 @@ fn non_unit_quaternions_are_errors() {
 /// against a rigid one; a body in the identity orientation presents the global normal itself.
 #[test]
 fn composite_modulus_from_quaternions() {
-    let t = ModulusTable::generate(
-        &Material::builtin("quartz").unwrap(),
-        Law::Truncated,
-        Law::Truncated.default_grid(),
-        Quadrature::DEFAULT,
-        &|_, _| {},
-    )
-    .unwrap();
-    let qs = quaternions(40);
+    let t = default_table("quartz", Law::Truncated);
+    let qs = quaternions(40, 0x9e37_79b9_7f4a_7c15);
     let n = DVec3::new(0.2, 0.9, -0.4).normalize();
     for w in qs.windows(2) {
         let (r1, r2) = (

@@ -5,8 +5,11 @@ use aniso_elastic::{Body, Material, Quadrature};
 use contact_exact::{elliptic_hertz, Gap};
 use contact_table::format::{self, FORMAT_VERSION};
 use contact_table::law::{composite_modulus, sphere_force, EccentricityTable};
-use contact_table::{Grid, Interp, Law, ModulusTable, TableError};
+use contact_table::{Grid, Interp, Law, TableError};
 use glam::{DMat3, DQuat, DVec3};
+
+mod common;
+use common::table;
 
 fn directions(k: usize) -> Vec<DVec3> {
     let mut v = aniso_elastic::modulus::fibonacci_sphere(k, 0.37);
@@ -18,17 +21,6 @@ fn directions(k: usize) -> Vec<DVec3> {
         DVec3::new(1.0, -1.0, 1e-9).normalize(),
     ]);
     v
-}
-
-fn table(name: &str, law: Law, grid: Grid) -> ModulusTable {
-    ModulusTable::generate(
-        &Material::builtin(name).unwrap(),
-        law,
-        grid,
-        Quadrature::DEFAULT,
-        &|_, _| {},
-    )
-    .unwrap()
 }
 
 /// The default grid's largest relative error is below 1e-5 (measured 1.7e-6, docs/tables.md) for
