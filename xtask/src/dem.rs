@@ -190,8 +190,8 @@ pub struct BenchArgs {
     #[arg(long = "no-spatial-sort", action = clap::ArgAction::SetFalse)]
     spatial_sort: bool,
     /// Reuse a pair's modulus to first order while its normal turns less than this (rad, at most
-    /// 0.1; error ≤ ½ θ² max|∇² ln Ẽ*| + 2e-4 θ, 2.6e-8 for zirconia at the default); 0 = look
-    /// up every step.
+    /// 0.1; relative error ≤ 4.4e-8 for zirconia at the default, see `Params::modulus_refresh_angle`
+    /// and docs/dem.md); 0 = look up every step.
     #[arg(long, default_value_t = dem_core::DEFAULT_REFRESH_ANGLE)]
     refresh_angle: f64,
     /// Verlet skin (m); in.bench's `neighbor 0.001` by default. The trajectory does not depend on

@@ -155,9 +155,10 @@ impl Default for Params {
     }
 }
 
-/// The default [`Params::modulus_refresh_angle`] (rad): its error bound for zirconia, 2.6e-8
-/// relative, is a sixtieth of the default table's interpolation error, and it spares the two
-/// table lookups of almost every contact of a packing (docs/dem.md).
+/// The default [`Params::modulus_refresh_angle`] (rad): its error bound for zirconia, 4.4e-8
+/// relative (with the 16-byte reuse entries), is a fortieth of the default table's interpolation
+/// error, and it spares the two table lookups of almost every contact of a packing
+/// (docs/dem.md).
 pub const DEFAULT_REFRESH_ANGLE: f64 = 1e-4;
 
 /// The world.
