@@ -120,6 +120,9 @@ pub struct Plot<'a> {
     pub y_from_zero: bool,
     /// Lowest y shown (data units); smaller values are drawn at the bottom edge.
     pub y_min: Option<f64>,
+    /// A y value the axis must reach (data units), e.g. to leave room for the labels under the
+    /// lowest points.
+    pub y_include: Option<f64>,
     /// Lines of text under the plot (notes).
     pub notes: Vec<String>,
 }
@@ -270,7 +273,8 @@ impl Plot<'_> {
             self.series
                 .iter()
                 .flat_map(|s| s.y.iter().cloned())
-                .chain(self.hlines.iter().map(|l| l.0)),
+                .chain(self.hlines.iter().map(|l| l.0))
+                .chain(self.y_include),
             self.log_y,
             self.y_from_zero,
             self.y_min,

@@ -769,6 +769,8 @@ fn speed_plot(sa: &[Value]) -> String {
         ],
         log_x: true,
         log_y: true,
+        // Below the tables' smallest interpolation error (1.4e-6), so that its labels are drawn.
+        y_include: Some(3e-7),
         notes: vec![
             format!("Not drawn: the exact law (the reference, error 0) at {exact_ns:.0} ns. T = truncated, A = ad hoc."),
             "Default = cube cubic 48 for the truncated law (error 1.7e-6; 64 for the ad hoc law), docs/tables.md:".into(),
@@ -933,7 +935,8 @@ fn speed_accuracy(na: usize, nm: usize, report: &mut String) -> Result<Vec<Value
         })
         .collect::<Result<_, _>>()?;
     let r_eff = 0.5 / gap.m;
-    let hertz = |e: f64| 4.0 / 3.0 * e * r_eff.sqrt() * delta.powf(1.5);
+    // Eq 41 as the fast law and the DEM evaluate it (one square root, no `powf`).
+    let hertz = |e: f64| contact_table::law::sphere_force(e, r_eff, delta).0;
     let table = |law, grid| ModulusTable::generate(&zr, law, grid, Quadrature::DEFAULT, &|_, _| {});
     let t_default = table(Law::Truncated, Law::Truncated.default_grid())?;
     let t_c32 = table(
