@@ -878,6 +878,12 @@ impl World {
                     )));
                 }
             }
+            if !w.point.is_finite() {
+                return Err(DemError::Config(format!(
+                    "wall point {:?} m is not finite",
+                    w.point
+                )));
+            }
             if (w.normal.length() - 1.0).abs() > 1e-12 {
                 return Err(DemError::Config(format!(
                     "wall normal {:?} is not a unit vector",
@@ -902,6 +908,25 @@ impl World {
             return Err(DemError::Config(format!(
                 "time step {} s must be positive",
                 params.dt
+            )));
+        }
+        if !(params.gamma_n.is_finite() && params.gamma_n >= 0.0) {
+            return Err(DemError::Config(format!(
+                "normal damping γ_n = {} N s/m must be finite and non-negative (a negative value \
+                 feeds energy into every contact)",
+                params.gamma_n
+            )));
+        }
+        if !params.gravity.is_finite() {
+            return Err(DemError::Config(format!(
+                "gravity {:?} m/s² must be finite",
+                params.gravity
+            )));
+        }
+        let f = params.max_overlap_fraction;
+        if !(f.is_finite() && f > 0.0 && f <= 1.0) {
+            return Err(DemError::Config(format!(
+                "largest overlap fraction {f} of the radius must be in (0, 1]"
             )));
         }
         let angle = params.modulus_refresh_angle;

@@ -766,6 +766,53 @@ fn unstable_step_is_refused_and_divergence_is_diagnosed() {
     );
 }
 
+/// Parameters no run can use are refused by name when the world is made: negative or NaN
+/// damping, non-finite gravity, an overlap limit outside (0, 1], a NaN wall.
+#[test]
+fn invalid_parameters_are_named_errors() {
+    let mut p = Particles::default();
+    p.push(Sphere::new(DVec3::new(0.0, 0.0, 0.01), 0.01, RHO));
+    let mk = |params: Params, walls: Vec<Wall>| {
+        World::new(
+            p.clone(),
+            vec![MaterialModel::Isotropic { e_star: E_STEEL }],
+            walls,
+            open_box(),
+            params,
+        )
+        .err()
+        .map(|e| e.to_string())
+    };
+    let floor = || vec![Wall::floor(0.0)];
+    assert_eq!(mk(Params::default(), floor()), None);
+    let with = |f: &dyn Fn(&mut Params)| {
+        let mut q = Params::default();
+        f(&mut q);
+        q
+    };
+    for (params, needle) in [
+        (with(&|q| q.gamma_n = -5.0), "damping"),
+        (with(&|q| q.gamma_n = f64::NAN), "damping"),
+        (
+            with(&|q| q.gravity = DVec3::new(0.0, 0.0, f64::INFINITY)),
+            "gravity",
+        ),
+        (with(&|q| q.max_overlap_fraction = 0.0), "overlap fraction"),
+        (with(&|q| q.max_overlap_fraction = 1.5), "overlap fraction"),
+        (
+            with(&|q| q.max_overlap_fraction = f64::NAN),
+            "overlap fraction",
+        ),
+        (with(&|q| q.skin = -1e-3), "skin"),
+        (with(&|q| q.modulus_refresh_angle = 0.2), "refresh angle"),
+    ] {
+        let msg = mk(params.clone(), floor()).unwrap_or_else(|| panic!("{params:?} accepted"));
+        assert!(msg.contains(needle), "{msg}");
+    }
+    let msg = mk(Params::default(), vec![Wall::floor(f64::NAN)]).expect("a NaN wall is refused");
+    assert!(msg.contains("wall point"), "{msg}");
+}
+
 fn brute_force(p: &Particles, bx: &SimBox, skin: f64) -> Vec<(u32, u32)> {
     let mut v = vec![];
     for i in 0..p.len() {

@@ -52,7 +52,48 @@ impl Default for ChainConfig {
     }
 }
 
+/// Fewest steps [`run`] accepts: a spectrum with a resolution of 1/(steps Δt) = 1 kHz at the
+/// default Δt, already too coarse for the narrowest gaps; the default is 40 000.
+pub const MIN_STEPS: u64 = 1000;
+
 impl ChainConfig {
+    /// Checks that a chain can be built and its spectrum taken: at least three spheres, positive
+    /// finite diameter, density, F0 and Δt, finite ψ and v0, at least [`MIN_STEPS`] steps.
+    pub fn check(&self) -> Result<(), dem_core::DemError> {
+        let bad = |what: String| Err(dem_core::DemError::Config(what));
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if self.spheres < 3 {
+            return bad(format!(
+                "a chain needs at least 3 spheres, got {}",
+                self.spheres
+            ));
+        }
+        for (name, v, unit) in [
+            ("diameter", self.diameter, "m"),
+            ("density", self.density, "kg/m³"),
+            ("precompression F0", self.f0, "N"),
+            ("time step", self.dt, "s"),
+        ] {
+            if !positive(v) {
+                return bad(format!("{name} {v} {unit} must be positive and finite"));
+            }
+        }
+        if !self.psi.is_finite() {
+            return bad(format!("orientation ψ = {} rad must be finite", self.psi));
+        }
+        if !self.v0.is_finite() {
+            return bad(format!("initial speed {} m/s must be finite", self.v0));
+        }
+        if self.steps < MIN_STEPS {
+            return bad(format!(
+                "{} steps give no usable spectrum: at least {MIN_STEPS} are needed (resolution \
+                 1/(steps Δt))",
+                self.steps
+            ));
+        }
+        Ok(())
+    }
+
     pub fn mass(&self) -> f64 {
         self.density * std::f64::consts::PI * self.diameter.powi(3) / 6.0
     }
@@ -198,6 +239,7 @@ pub fn build(
     table: Arc<ModulusTable>,
     pole: DVec3,
 ) -> Result<World, dem_core::DemError> {
+    cfg.check()?;
     let (qe, qm) = orientations(pole, cfg.psi);
     let k = nonlinear_stiffness(&table, pole, cfg);
     let n = cfg.spheres + 2;

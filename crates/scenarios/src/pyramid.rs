@@ -176,6 +176,42 @@ pub fn orientations(sites: &[Site], arrangement: Arrangement, pole: DVec3) -> Ve
         .collect()
 }
 
+impl PyramidConfig {
+    /// Checks the settings a run needs before it starts: at least one sphere per base side,
+    /// positive finite diameter, density, Δt and settling tolerance, a finite non-negative γ_n
+    /// (a negative one feeds energy in, so the pile never settles), at least one step.
+    pub fn check(&self) -> Result<(), DemError> {
+        let bad = |what: String| Err(DemError::Config(what));
+        if self.base == 0 {
+            return bad("the pyramid's base needs at least one sphere per side".into());
+        }
+        for (name, v, unit) in [
+            ("diameter", self.diameter, " m"),
+            ("density", self.density, " kg/m³"),
+            ("time step", self.dt, " s"),
+            (
+                "settling tolerance (largest net force over weight)",
+                self.force_tolerance,
+                "",
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(format!("{name} {v}{unit} must be positive and finite"));
+            }
+        }
+        if !(self.gamma_n.is_finite() && self.gamma_n >= 0.0) {
+            return bad(format!(
+                "normal damping γ_n = {} N s/m must be finite and non-negative",
+                self.gamma_n
+            ));
+        }
+        if self.max_steps == 0 {
+            return bad("at least one step is needed (max_steps = 0)".into());
+        }
+        Ok(())
+    }
+}
+
 /// Builds the world of one arrangement.
 pub fn build(
     cfg: &PyramidConfig,
@@ -183,6 +219,7 @@ pub fn build(
     arrangement: Arrangement,
     pole: DVec3,
 ) -> Result<World, DemError> {
+    cfg.check()?;
     let sites = sites(cfg);
     let qs = orientations(&sites, arrangement, pole);
     let mut p = Particles::default();

@@ -85,3 +85,65 @@ fn gaps_close_for_a_uniform_chain_and_open_at_045() {
         }
     }
 }
+
+/// Settings no chain can run with are refused by name before any step: the spectrum of fewer
+/// than `MIN_STEPS` steps (which used to index past an empty spectrum), a NaN orientation, a
+/// non-positive precompression, too few spheres.
+#[test]
+fn invalid_chain_settings_are_named_errors() {
+    assert!(ChainConfig::default().check().is_ok());
+    for (cfg, needle) in [
+        (
+            ChainConfig {
+                steps: 0,
+                ..Default::default()
+            },
+            "steps",
+        ),
+        (
+            ChainConfig {
+                steps: chain::MIN_STEPS - 1,
+                ..Default::default()
+            },
+            "steps",
+        ),
+        (
+            ChainConfig {
+                psi: f64::NAN,
+                ..Default::default()
+            },
+            "ψ",
+        ),
+        (
+            ChainConfig {
+                f0: -1.0,
+                ..Default::default()
+            },
+            "F0",
+        ),
+        (
+            ChainConfig {
+                f0: 0.0,
+                ..Default::default()
+            },
+            "F0",
+        ),
+        (
+            ChainConfig {
+                spheres: 2,
+                ..Default::default()
+            },
+            "spheres",
+        ),
+        (
+            ChainConfig {
+                dt: f64::INFINITY,
+                ..Default::default()
+            },
+            "time step",
+        ),
+    ] {
+        let msg = cfg.check().expect_err("refused").to_string();
+        assert!(msg.contains(needle), "{msg}");
+    }
+}

@@ -67,3 +67,65 @@ fn arrangement_a_is_symmetric_and_b_favours_the_strong_diagonal() {
         "(b) strong-diagonal corners {strong} vs others {weak}"
     );
 }
+
+/// Settings with which the pile cannot settle are refused by name before any step: negative or
+/// NaN damping (which used to run all 2 · 10⁶ steps and report an unsettled pile), a zero or
+/// negative settling tolerance, a NaN step, no steps.
+#[test]
+fn invalid_pyramid_settings_are_named_errors() {
+    assert!(PyramidConfig::default().check().is_ok());
+    for (cfg, needle) in [
+        (
+            PyramidConfig {
+                gamma_n: -5.0,
+                ..Default::default()
+            },
+            "damping",
+        ),
+        (
+            PyramidConfig {
+                gamma_n: f64::NAN,
+                ..Default::default()
+            },
+            "damping",
+        ),
+        (
+            PyramidConfig {
+                force_tolerance: 0.0,
+                ..Default::default()
+            },
+            "tolerance",
+        ),
+        (
+            PyramidConfig {
+                force_tolerance: -1.0,
+                ..Default::default()
+            },
+            "tolerance",
+        ),
+        (
+            PyramidConfig {
+                dt: f64::NAN,
+                ..Default::default()
+            },
+            "time step",
+        ),
+        (
+            PyramidConfig {
+                max_steps: 0,
+                ..Default::default()
+            },
+            "step",
+        ),
+        (
+            PyramidConfig {
+                base: 0,
+                ..Default::default()
+            },
+            "base",
+        ),
+    ] {
+        let msg = cfg.check().expect_err("refused").to_string();
+        assert!(msg.contains(needle), "{msg}");
+    }
+}

@@ -45,6 +45,7 @@ fn run(a: Args) -> Result<()> {
         dt: a.dt,
         ..PyramidConfig::default()
     };
+    cfg.check()?;
     let arrangements: Vec<Arrangement> = a
         .arrangements
         .split(',')
@@ -69,6 +70,7 @@ fn run(a: Args) -> Result<()> {
         "band_pole_crystal".into(),
         serde_json::json!(pole.to_array()),
     );
+    let mut unsettled = vec![];
     for arr in arrangements {
         let bar = indicatif::ProgressBar::new(cfg.max_steps);
         bar.set_style(
@@ -154,6 +156,9 @@ fn run(a: Args) -> Result<()> {
             }
             writeln!(f)?;
         }
+        if !r.settled {
+            unsettled.push(k);
+        }
         summary.insert(k.into(), serde_json::to_value(&r)?);
     }
     std::fs::write(
@@ -161,5 +166,14 @@ fn run(a: Args) -> Result<()> {
         serde_json::to_string_pretty(&summary)?,
     )?;
     eprintln!("results in {}", a.out.display());
+    if !unsettled.is_empty() {
+        bail!(
+            "arrangement(s) {} did not settle to a largest net force of {:e} weights within {} \
+             steps; their files hold the last state, not a settled pile",
+            unsettled.join(", "),
+            cfg.force_tolerance,
+            cfg.max_steps
+        );
+    }
     Ok(())
 }
