@@ -1,4 +1,4 @@
-//! `cargo xtask gen-tables [--out DIR] [--cells N] [--law truncated|adhoc|both] [MATERIAL.toml …]`:
+//! `cargo xtask gen-tables [--out DIR] [--cells N | --resolution N] [--law truncated|adhoc|both] [MATERIAL.toml …]`:
 //! writes `<material>-<law>.bin` for the built-in materials (and any material files given) into
 //! `tables/` by default, at each law's default grid (`Law::default_grid`: cube map, cubic, 48 cells
 //! per face side for the truncated law and 64 for the ad hoc law).
@@ -17,7 +17,7 @@ pub struct Args {
     out: PathBuf,
     /// Cells per cube-map face side, for both laws (default: the law's default grid, 48 cells for
     /// the truncated law and 64 for the ad hoc law).
-    #[arg(long)]
+    #[arg(long, visible_alias = "resolution")]
     cells: Option<usize>,
     /// truncated, adhoc or both.
     #[arg(long, default_value = "both")]
