@@ -1,7 +1,7 @@
 //! `cargo xtask gen-tables [--out DIR] [--cells N | --resolution N] [--law truncated|adhoc|both]
-//! [MATERIAL.toml …]`: writes `<material>-<law>.bin` for the built-in materials (and any material files given) into
-//! `tables/` by default, at each law's default grid (`Law::default_grid`: cube map, cubic, 48 cells
-//! per face side for the truncated law and 64 for the ad hoc law).
+//! [MATERIAL.toml …]`: writes `<material>-<law>.bin` for the built-in materials (and any material
+//! files given) into `tables/` by default, at each law's default grid (`Law::default_grid`: cube
+//! map, cubic, 48 cells per face side for the truncated law and 64 for the ad hoc law).
 
 use std::path::PathBuf;
 use std::time::Instant;
