@@ -191,7 +191,8 @@ pub struct BenchArgs {
     spatial_sort: bool,
     /// Reuse a pair's modulus to first order while its normal turns less than this (rad, at most
     /// 0.1; relative error ≤ 4.4e-8 for zirconia at the default, see `Params::modulus_refresh_angle`
-    /// and docs/dem.md); 0 = look up every step.
+    /// and docs/dem.md); 0 = look up every step, which is faster for fast flows, where most
+    /// normals keep turning past the angle.
     #[arg(long, default_value_t = dem_core::DEFAULT_REFRESH_ANGLE)]
     refresh_angle: f64,
     /// Verlet skin (m); in.bench's `neighbor 0.001` by default. The trajectory does not depend on

@@ -4,15 +4,19 @@
 //! where the law runs, with the neighbour list, damping, walls and integration around it.
 //!
 //! The scene is built here, so the bench needs no file: 9680 spheres (d = 1 cm, ρ = 5680 kg/m³,
-//! the DEM benchmark's) on a face-centred cubic lattice whose neighbours overlap by δ₀ = 1e-4 d,
+//! the DEM benchmark's) on a face-centred cubic lattice whose neighbours overlap by δ₀ = 1e-3 d,
 //! 11 × 11 cells periodic in x and y, 40 (001) layers between a floor and a ceiling that overlap
 //! the outer layers by δ₀ too (a rigid wall's Hertz contact is 2√2 times as stiff as a pair's and
-//! carries the four pairs' vertical components, 4/√2 times a pair's force), under gravity, with
-//! random velocities of 1 mm/s so that the spheres vibrate and the normals turn. Every sphere
-//! keeps its six contact pairs (the benchmark pack has 2.4) with either law, so both laws see
-//! the same contacts. (A simple cubic lattice would have three, but compressed frictionless
-//! columns buckle.) For the benchmark pack itself and LAMMPS beside it: `cargo xtask bench-dem` and
-//! `cargo xtask compare-lammps` (docs/dem.md).
+//! carries the four pairs' vertical components, 4/√2 times a pair's force), under gravity,
+//! without damping, with random velocities, so that the spheres vibrate for the whole measurement
+//! and the normals turn. Two scenes: *still*, velocities up to 1 mm/s, where the normals turn by
+//! less than the modulus reuse's refresh angle (1e-4 rad) and the reuse never looks up again, as
+//! in a settled packing; *shaken*, up to 0.3 m/s, where they swing by a few 1e-4 rad and the
+//! reuse keeps looking moduli up again. Every sphere keeps its six contact pairs in both (the
+//! benchmark pack has 2.4) with either law, so both laws see the same contacts. (A simple cubic
+//! lattice would have three, but compressed frictionless columns buckle.) For the benchmark pack
+//! itself and LAMMPS beside it: `cargo xtask bench-dem` and `cargo xtask compare-lammps`
+//! (docs/dem.md).
 //! Run: `cargo bench -p dem-core --bench step`.
 use std::sync::Arc;
 
@@ -27,13 +31,13 @@ const CELLS: usize = 11;
 const LAYERS: usize = 40;
 const D: f64 = 0.01;
 /// Overlap of every contact, sphere–sphere and sphere–wall (m).
-const OVERLAP: f64 = 1e-4 * D;
+const OVERLAP: f64 = 1e-3 * D;
 /// Steps per timed iteration.
 const STEPS: u64 = 20;
 
 /// The lattice, with orientations (used by the anisotropic law only) and velocities from one
 /// xorshift stream.
-fn particles() -> (Particles, SimBox) {
+fn particles(speed: f64) -> (Particles, SimBox) {
     let mut s = 0x9e37_79b9_7f4a_7c15u64;
     let mut u = move || {
         s ^= s << 13;
@@ -49,7 +53,7 @@ fn particles() -> (Particles, SimBox) {
             for i in (0..2 * CELLS).filter(|i| (i + j + k) % 2 == 0) {
                 let z = 0.5 * D - OVERLAP + k as f64 * h;
                 let mut sp = Sphere::new(DVec3::new(i as f64 * h, j as f64 * h, z), D, 5680.0);
-                sp.velocity = 1e-3 * DVec3::new(u(), u(), u());
+                sp.velocity = speed * DVec3::new(u(), u(), u());
                 sp.orientation = DQuat::from_xyzw(u(), u(), u(), u()).normalize();
                 p.push(sp);
             }
@@ -78,11 +82,11 @@ fn ceiling() -> f64 {
 }
 
 /// The scene with `material`, after 200 warm-up steps (as in the benchmark's `in.bench`).
-fn world(material: MaterialModel, refresh_angle: f64) -> World {
-    let (p, bx) = particles();
+fn world(material: MaterialModel, refresh_angle: f64, speed: f64) -> World {
+    let (p, bx) = particles(speed);
     let params = Params {
         dt: 1e-6,
-        gamma_n: 10.0,
+        gamma_n: 0.0,
         skin: 1e-3,
         modulus_refresh_angle: refresh_angle,
         ..Params::default()
@@ -119,24 +123,26 @@ fn bench(c: &mut Criterion) {
         .build()
         .unwrap();
     let n = 2 * CELLS * CELLS * LAYERS;
-    let mut g = c.benchmark_group("dem_step_one_thread");
-    g.throughput(Throughput::Elements(n as u64 * STEPS));
     let reuse = dem_core::DEFAULT_REFRESH_ANGLE;
-    for (label, material, angle) in [
-        ("isotropic_hertz", iso, reuse),
-        ("anisotropic_table_reuse", aniso.clone(), reuse),
-        ("anisotropic_table_every_step", aniso, 0.0),
-    ] {
-        // The world runs on the calling rayon pool's threads: one here.
-        let mut w = pool.install(|| world(material, angle));
-        g.bench_function(label, |b| b.iter(|| pool.install(|| w.run(STEPS).unwrap())));
-        eprintln!(
-            "{label}: {:.2} contact pairs per sphere after {} steps",
-            w.contact_pairs() as f64 / n as f64,
-            w.step
-        );
+    for (scene, speed) in [("still", 1e-3), ("shaken", 0.3)] {
+        let mut g = c.benchmark_group(format!("dem_step_one_thread_{scene}"));
+        g.throughput(Throughput::Elements(n as u64 * STEPS));
+        for (label, material, angle) in [
+            ("isotropic_hertz", &iso, reuse),
+            ("anisotropic_table_reuse", &aniso, reuse),
+            ("anisotropic_table_every_step", &aniso, 0.0),
+        ] {
+            // The world runs on the calling rayon pool's threads: one here.
+            let mut w = pool.install(|| world(material.clone(), angle, speed));
+            g.bench_function(label, |b| b.iter(|| pool.install(|| w.run(STEPS).unwrap())));
+            eprintln!(
+                "{scene} {label}: {:.2} contact pairs per sphere after {} steps",
+                w.contact_pairs() as f64 / n as f64,
+                w.step
+            );
+        }
+        g.finish();
     }
-    g.finish();
 }
 
 criterion_group! {

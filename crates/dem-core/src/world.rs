@@ -2,7 +2,7 @@
 //! (eqs 56–59 with the table-based normal law, eq 58) and the semi-implicit Euler step.
 //!
 //! Contact loop: one pass over the candidate pairs of the Verlet list, in parallel by segments of
-//! particles ([`Segments`]; in chunks of 64 pairs when every particle is of one material), computes
+//! particles (`Segments`; in chunks of 64 pairs when every particle is of one material), computes
 //! each touching pair's force once and adds it to both particles' running sums in a fixed order
 //! (all partners by increasing index); a second pass completes each particle's sum with the
 //! spills of earlier segments, walls and gravity. A pair's force does not depend on its chunk,
@@ -123,6 +123,11 @@ pub struct Params {
     /// every step) when `rotations` is set: the reuse follows the normal, not the bodies'
     /// orientations. Orientations set by hand (then `Particles::refresh_orientations`, which the
     /// lookups need anyway) make the world drop its entries at the next step.
+    ///
+    /// The reuse pays in packings, where normals hardly turn. Where most normals turn past θ
+    /// every few steps (fast flows, strong vibration), the refreshes cost more than looking up at
+    /// every step: 2.9–3.4× an isotropic step against 1.8–2.3× with 0
+    /// (`cargo bench -p dem-core --bench step`, the shaken lattice; docs/dem.md). Use 0 there.
     pub modulus_refresh_angle: f64,
 }
 
