@@ -314,6 +314,22 @@ pub struct CubicCells {
     polys: Vec<CellPolynomial>,
 }
 
+/// Four directions located on the cube map, lane by lane ([`CubicCells::frame4_avx2`]).
+#[cfg(target_arch = "x86_64")]
+struct Frame4 {
+    /// All-ones where the x face is pierced, and where the z face is.
+    x_wins: std::arch::x86_64::__m256d,
+    z_wins: std::arch::x86_64::__m256d,
+    /// The pierced component and the face's two, cyclic from the pierced axis.
+    k: std::arch::x86_64::__m256d,
+    u: std::arch::x86_64::__m256d,
+    v: std::arch::x86_64::__m256d,
+    /// Local coordinates in the cell.
+    t: std::arch::x86_64::__m256d,
+    s: std::arch::x86_64::__m256d,
+    cell: [i32; 4],
+}
+
 impl CubicCells {
     /// From the node values of a `CubeMap { cells, interp: Cubic }` grid (in [`Grid::nodes`]
     /// order; the length is the caller's invariant).
@@ -390,6 +406,38 @@ impl CubicCells {
     #[target_feature(enable = "avx2,fma")]
     unsafe fn eval_with_gradient_fma(&self, n: DVec3) -> (f64, DVec3) {
         self.eval_with_gradient_with::<true>(n)
+    }
+
+    /// [`CubicCells::eval_with_gradient`] for many directions (`out[k]`, `grad[k]` at `n[k]`;
+    /// equal lengths), the same bits. With AVX2 + FMA four directions share the lanes of a
+    /// register: a loop of scalar lookups does not overlap one lookup with the next, so this is
+    /// several times faster (docs/tables.md).
+    pub fn eval_many_with_gradient(&self, n: &[DVec3], out: &mut [f64], grad: &mut [DVec3]) {
+        assert!(
+            n.len() == out.len() && n.len() == grad.len(),
+            "one output per direction"
+        );
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the target features were detected on this CPU just above.
+            return unsafe { self.eval_many_with_gradient_fma(n, out, grad) };
+        }
+        for ((o, g), &d) in out.iter_mut().zip(grad.iter_mut()).zip(n) {
+            (*o, *g) = self.eval_with_gradient_with::<false>(d);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn eval_many_with_gradient_fma(&self, n: &[DVec3], out: &mut [f64], grad: &mut [DVec3]) {
+        for ((n4, o4), g4) in n.chunks(4).zip(out.chunks_mut(4)).zip(grad.chunks_mut(4)) {
+            // The last group padded with +z, as in `eval_many`.
+            let mut pad = [DVec3::Z; 4];
+            pad[..n4.len()].copy_from_slice(n4);
+            let (v, g) = self.gradient4_avx2(&pad);
+            o4.copy_from_slice(&v[..o4.len()]);
+            g4.copy_from_slice(&g[..g4.len()]);
+        }
     }
 
     /// [`CubicCells::eval_with_gradient`]; `FAST` as in [`CubicCells::eval_with`], whose value
@@ -543,6 +591,23 @@ impl CubicCells {
     #[inline]
     unsafe fn locate4_avx2(&self, n: &[DVec3; 4]) -> ([i32; 4], [[f64; 4]; 2]) {
         use std::arch::x86_64::*;
+        let f = self.frame4_avx2(n);
+        let mut ts = [[0.0; 4]; 2];
+        _mm256_storeu_pd(ts[0].as_mut_ptr(), f.t);
+        _mm256_storeu_pd(ts[1].as_mut_ptr(), f.s);
+        (f.cell, ts)
+    }
+
+    /// The steps of [`CubicCells::locate4_avx2`], with what the gradient needs besides the cell
+    /// and (t, s): the face masks and the pierced and face components (k, u, v) of each lane.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn frame4_avx2(&self, n: &[DVec3; 4]) -> Frame4 {
+        use std::arch::x86_64::*;
         // a = [x0 y0 z0 x1], b = [y1 z1 x2 y2], c = [z2 x3 y3 z3] (DVec3 is three packed f64).
         let base = n.as_ptr() as *const f64;
         let (a, b, c) = (
@@ -593,10 +658,110 @@ impl CubicCells {
         let mut idx = [0i32; 4];
         _mm_storeu_si128(idx.as_mut_ptr() as *mut __m128i, _mm256_cvtpd_epi32(cell));
         debug_assert!(idx.iter().all(|&i| (i as usize) < self.polys.len()));
+        Frame4 {
+            x_wins,
+            z_wins,
+            k,
+            u,
+            v,
+            t,
+            s,
+            cell: idx,
+        }
+    }
+
+    /// [`CubicCells::eval_with_gradient`] for four directions, the same IEEE operations lane by
+    /// lane: the value by [`CubicCells::poly4_avx2`], ∂P/∂t and ∂P/∂s by the scalar form's
+    /// unfused Horner steps (over a cell's rows for ∂P/∂t and its columns for ∂P/∂s, then a
+    /// transpose across the lanes), then the face's components.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn gradient4_avx2(&self, n: &[DVec3; 4]) -> ([f64; 4], [DVec3; 4]) {
+        use std::arch::x86_64::*;
+        let f = self.frame4_avx2(n);
         let mut ts = [[0.0; 4]; 2];
-        _mm256_storeu_pd(ts[0].as_mut_ptr(), t);
-        _mm256_storeu_pd(ts[1].as_mut_ptr(), s);
-        (idx, ts)
+        _mm256_storeu_pd(ts[0].as_mut_ptr(), f.t);
+        _mm256_storeu_pd(ts[1].as_mut_ptr(), f.s);
+        let value = self.poly4_avx2(&f.cell, &ts);
+        let (three, two) = (_mm256_set1_pd(3.0), _mm256_set1_pd(2.0));
+        // (3 c₃ x + 2 c₂) x + c₁, unfused, for vectors of coefficients c₃, c₂, c₁.
+        let d_row = |c3: __m256d, c2: __m256d, c1: __m256d, x: __m256d| {
+            _mm256_add_pd(
+                _mm256_mul_pd(
+                    _mm256_add_pd(
+                        _mm256_mul_pd(_mm256_mul_pd(three, c3), x),
+                        _mm256_mul_pd(two, c2),
+                    ),
+                    x,
+                ),
+                c1,
+            )
+        };
+        // Transpose of four rows: out[q] holds element q of every row.
+        let transpose = |r: [__m256d; 4]| {
+            let (t0, t1) = (
+                _mm256_unpacklo_pd(r[0], r[1]),
+                _mm256_unpackhi_pd(r[0], r[1]),
+            );
+            let (t2, t3) = (
+                _mm256_unpacklo_pd(r[2], r[3]),
+                _mm256_unpackhi_pd(r[2], r[3]),
+            );
+            [
+                _mm256_permute2f128_pd::<0x20>(t0, t2),
+                _mm256_permute2f128_pd::<0x20>(t1, t3),
+                _mm256_permute2f128_pd::<0x31>(t0, t2),
+                _mm256_permute2f128_pd::<0x31>(t1, t3),
+            ]
+        };
+        // Lane l's dt_row(q) over q and ds_row(p) over p.
+        let mut dt_rows = [_mm256_setzero_pd(); 4];
+        let mut ds_rows = [_mm256_setzero_pd(); 4];
+        for lane in 0..4 {
+            // SAFETY: `frame4_avx2` returns cells below polys.len().
+            let c = self.polys.get_unchecked(f.cell[lane] as usize).0.as_ptr();
+            let row = |p: usize| _mm256_cvtps_pd(_mm_load_ps(c.add(4 * p)));
+            let rows = [row(0), row(1), row(2), row(3)];
+            let cols = transpose(rows);
+            let (tl, sl) = (_mm256_set1_pd(ts[0][lane]), _mm256_set1_pd(ts[1][lane]));
+            dt_rows[lane] = d_row(rows[3], rows[2], rows[1], tl);
+            ds_rows[lane] = d_row(cols[3], cols[2], cols[1], sl);
+        }
+        // Across the lanes: dq[q] is every lane's dt_row(q), dp[p] every lane's ds_row(p).
+        let (dq, dp) = (transpose(dt_rows), transpose(ds_rows));
+        let horner = |c: [__m256d; 4], x: __m256d| {
+            let step = |acc: __m256d, c: __m256d| _mm256_add_pd(_mm256_mul_pd(acc, x), c);
+            step(step(step(c[3], c[2]), c[1]), c[0])
+        };
+        let half = _mm256_set1_pd(0.5 * self.cells as f64);
+        let pt = horner(dq, f.s);
+        let ps = horner(dp, f.t);
+        let dt = _mm256_div_pd(_mm256_mul_pd(pt, half), f.k);
+        let ds = _mm256_div_pd(_mm256_mul_pd(ps, half), f.k);
+        // Negation flips the sign bit, as the scalar `-`.
+        let gk = _mm256_xor_pd(
+            _mm256_set1_pd(-0.0),
+            _mm256_add_pd(
+                _mm256_mul_pd(dt, _mm256_div_pd(f.u, f.k)),
+                _mm256_mul_pd(ds, _mm256_div_pd(f.v, f.k)),
+            ),
+        );
+        // (g_k, g_u, g_v) = (gk, dt, ds) back to x, y, z: face x (k, u, v) = (x, y, z), face y
+        // (y, z, x), face z (z, x, y).
+        let pick = |on_x: __m256d, on_y: __m256d, on_z: __m256d| {
+            _mm256_blendv_pd(_mm256_blendv_pd(on_y, on_z, f.z_wins), on_x, f.x_wins)
+        };
+        let (gx, gy, gz) = (pick(gk, ds, dt), pick(dt, gk, ds), pick(ds, dt, gk));
+        let mut g = [[0.0; 4]; 3];
+        _mm256_storeu_pd(g[0].as_mut_ptr(), gx);
+        _mm256_storeu_pd(g[1].as_mut_ptr(), gy);
+        _mm256_storeu_pd(g[2].as_mut_ptr(), gz);
+        let grad = std::array::from_fn(|l| DVec3::new(g[0][l], g[1][l], g[2][l]));
+        (value, grad)
     }
 
     /// [`horner_avx2`] for four cells and local coordinates from [`CubicCells::locate4_avx2`]:
@@ -997,20 +1162,10 @@ mod tests {
             .is_nan());
     }
 
-    /// The batched forms equal the single lookups to the bit — the AVX2 lanes against the FMA
-    /// scalar form, the portable batch against the portable scalar form — on random directions,
-    /// on the ties where the face changes (|x| = |y|, |y| = |z|, |x| = |y| = |z|), on cell
-    /// boundaries and the axes, with batch lengths that leave every possible remainder.
-    #[test]
-    fn batched_forms_equal_single_lookups_to_the_bit() {
-        let cells = 6;
-        let grid = Grid::CubeMap {
-            cells,
-            interp: Interp::Cubic,
-        };
-        let field = |n: DVec3| 3.0 + n.x * n.y * n.z + n.y.powi(2) - 0.2 * n.z.powi(6);
-        let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
-        let cubic = CubicCells::new(&values, cells);
+    /// Fibonacci directions plus those where the face or the cell changes: the ties |x| = |y|,
+    /// |y| = |z|, |x| = |y| = |z| with every sign, the axes, and the cell boundaries of a
+    /// `cells` grid on one face.
+    fn tie_directions(cells: usize) -> Vec<DVec3> {
         let mut dirs = aniso_elastic::modulus::fibonacci_sphere(1001, 0.37);
         for (a, b, c) in [
             (1.0, 1.0, 0.3),
@@ -1034,6 +1189,53 @@ mod tests {
             let u = -1.0 + 2.0 * i as f64 / cells as f64;
             dirs.push(DVec3::new(u, -1.0, 0.5 * u).normalize());
         }
+        dirs
+    }
+
+    /// The batched gradient lookups equal the single ones to the bit, value and gradient, on the
+    /// same directions and remainders as the batched values below; a NaN direction gives NaN in
+    /// its lane only.
+    #[test]
+    fn batched_gradients_equal_single_lookups_to_the_bit() {
+        let cells = 6;
+        let grid = Grid::CubeMap {
+            cells,
+            interp: Interp::Cubic,
+        };
+        let field = |n: DVec3| 3.0 + n.x * n.y * n.z + n.y.powi(2) - 0.2 * n.z.powi(6);
+        let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
+        let cubic = CubicCells::new(&values, cells);
+        let mut dirs = tie_directions(cells);
+        dirs.insert(5, DVec3::new(f64::NAN, 0.0, 1.0));
+        let bits = |g: DVec3| g.to_array().map(f64::to_bits);
+        for len in [dirs.len(), dirs.len() - 1, dirs.len() - 2, dirs.len() - 3] {
+            let d = &dirs[..len];
+            let (mut out, mut grad) = (vec![0.0; len], vec![DVec3::ZERO; len]);
+            cubic.eval_many_with_gradient(d, &mut out, &mut grad);
+            for ((n, o), g) in d.iter().zip(&out).zip(&grad) {
+                let (v1, g1) = cubic.eval_with_gradient(*n);
+                assert_eq!(o.to_bits(), v1.to_bits(), "{n}: {o} vs {v1}");
+                assert_eq!(bits(*g), bits(g1), "{n}: {g} vs {g1}");
+                assert_eq!(o.is_nan(), n.is_nan(), "{n}");
+            }
+        }
+    }
+
+    /// The batched forms equal the single lookups to the bit — the AVX2 lanes against the FMA
+    /// scalar form, the portable batch against the portable scalar form — on random directions,
+    /// on the ties where the face changes (|x| = |y|, |y| = |z|, |x| = |y| = |z|), on cell
+    /// boundaries and the axes, with batch lengths that leave every possible remainder.
+    #[test]
+    fn batched_forms_equal_single_lookups_to_the_bit() {
+        let cells = 6;
+        let grid = Grid::CubeMap {
+            cells,
+            interp: Interp::Cubic,
+        };
+        let field = |n: DVec3| 3.0 + n.x * n.y * n.z + n.y.powi(2) - 0.2 * n.z.powi(6);
+        let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
+        let cubic = CubicCells::new(&values, cells);
+        let dirs = tie_directions(cells);
         for len in [dirs.len(), dirs.len() - 1, dirs.len() - 2, dirs.len() - 3] {
             let d = &dirs[..len];
             let mut out = vec![0.0; len];

@@ -202,6 +202,24 @@ impl ModulusTable {
         (self.lookup(n), g)
     }
 
+    /// [`ModulusTable::lookup_with_gradient`] for many directions at once (`out[k]`, `grad[k]` at
+    /// `n[k]`; equal lengths), the same bits; for the cubic cube map four directions per AVX2
+    /// register ([`CubicCells::eval_many_with_gradient`]).
+    pub fn lookup_many_with_gradient(&self, n: &[DVec3], out: &mut [f64], grad: &mut [DVec3]) {
+        match &self.cubic {
+            Some(c) => c.eval_many_with_gradient(n, out, grad),
+            None => {
+                assert!(
+                    n.len() == out.len() && n.len() == grad.len(),
+                    "one output per direction"
+                );
+                for ((o, g), &d) in out.iter_mut().zip(grad.iter_mut()).zip(n) {
+                    (*o, *g) = self.lookup_with_gradient(d);
+                }
+            }
+        }
+    }
+
     /// [`ModulusTable::lookup`] for many directions at once (`out[k]` at `n[k]`; equal lengths),
     /// identical results; for the cubic cube map several times faster per direction (see
     /// [`CubicCells::eval_many`]).

@@ -662,9 +662,13 @@ fn chunk_with<const MODE: u8>(
                     b.dir[2 * k] = rot[i] * at;
                     b.dir[2 * k + 1] = rot[j] * at;
                 }
-                for k in 0..2 * ns {
-                    (b.modulus[k], b.gradient[k]) = t.lookup_with_gradient(b.dir[k]);
-                }
+                // Four per register: a loop of single lookups does not overlap one with the
+                // next (the same bits as `lookup_with_gradient`, which the per-pair path uses).
+                t.lookup_many_with_gradient(
+                    &b.dir[..2 * ns],
+                    &mut b.modulus[..2 * ns],
+                    &mut b.gradient[..2 * ns],
+                );
                 for k in 0..ns {
                     let q = b.stale[k] as usize;
                     let l = f.slot[q] as usize;
