@@ -126,7 +126,7 @@ pub struct Params {
     ///
     /// The reuse pays in packings, where normals hardly turn. Where most normals turn past θ
     /// every few steps (fast flows, strong vibration), the refreshes cost more than looking up at
-    /// every step: 2.9–3.4× an isotropic step against 1.8–2.3× with 0
+    /// every step: 2.6–2.9× an isotropic step against 2.0–2.1× with 0
     /// (`cargo bench -p dem-core --bench step`, the shaken lattice; docs/dem.md). Use 0 there.
     pub modulus_refresh_angle: f64,
 }
