@@ -284,6 +284,32 @@ unsafe fn horner_avx2(c: &CellPolynomial, t: f64, s: f64) -> f64 {
     q[3].mul_add(s, q[2]).mul_add(s, q[1]).mul_add(s, q[0])
 }
 
+/// The 4 × 4 transpose of four registers: element q of the result's register p is element p of
+/// register q.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA (the compilation of its callers).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn transpose4(r: [std::arch::x86_64::__m256d; 4]) -> [std::arch::x86_64::__m256d; 4] {
+    use std::arch::x86_64::*;
+    let (t0, t1) = (
+        _mm256_unpacklo_pd(r[0], r[1]),
+        _mm256_unpackhi_pd(r[0], r[1]),
+    );
+    let (t2, t3) = (
+        _mm256_unpacklo_pd(r[2], r[3]),
+        _mm256_unpackhi_pd(r[2], r[3]),
+    );
+    [
+        _mm256_permute2f128_pd::<0x20>(t0, t2),
+        _mm256_permute2f128_pd::<0x20>(t1, t3),
+        _mm256_permute2f128_pd::<0x31>(t0, t2),
+        _mm256_permute2f128_pd::<0x31>(t1, t3),
+    ]
+}
+
 /// Power-basis coefficients of the cubic Lagrange weights for nodes −1, 0, 1, 2:
 /// `LAGRANGE_POWER[k][p]` is the coefficient of tᵖ in the weight of node k − 1 (see [`lagrange4`]).
 const LAGRANGE_POWER: [[f64; 4]; 4] = [
@@ -701,23 +727,6 @@ impl CubicCells {
                 c1,
             )
         };
-        // Transpose of four rows: out[q] holds element q of every row.
-        let transpose = |r: [__m256d; 4]| {
-            let (t0, t1) = (
-                _mm256_unpacklo_pd(r[0], r[1]),
-                _mm256_unpackhi_pd(r[0], r[1]),
-            );
-            let (t2, t3) = (
-                _mm256_unpacklo_pd(r[2], r[3]),
-                _mm256_unpackhi_pd(r[2], r[3]),
-            );
-            [
-                _mm256_permute2f128_pd::<0x20>(t0, t2),
-                _mm256_permute2f128_pd::<0x20>(t1, t3),
-                _mm256_permute2f128_pd::<0x31>(t0, t2),
-                _mm256_permute2f128_pd::<0x31>(t1, t3),
-            ]
-        };
         // Lane l's dt_row(q) over q and ds_row(p) over p.
         let mut dt_rows = [_mm256_setzero_pd(); 4];
         let mut ds_rows = [_mm256_setzero_pd(); 4];
@@ -726,13 +735,13 @@ impl CubicCells {
             let c = self.polys.get_unchecked(f.cell[lane] as usize).0.as_ptr();
             let row = |p: usize| _mm256_cvtps_pd(_mm_load_ps(c.add(4 * p)));
             let rows = [row(0), row(1), row(2), row(3)];
-            let cols = transpose(rows);
+            let cols = transpose4(rows);
             let (tl, sl) = (_mm256_set1_pd(ts[0][lane]), _mm256_set1_pd(ts[1][lane]));
             dt_rows[lane] = d_row(rows[3], rows[2], rows[1], tl);
             ds_rows[lane] = d_row(cols[3], cols[2], cols[1], sl);
         }
         // Across the lanes: dq[q] is every lane's dt_row(q), dp[p] every lane's ds_row(p).
-        let (dq, dp) = (transpose(dt_rows), transpose(ds_rows));
+        let (dq, dp) = (transpose4(dt_rows), transpose4(ds_rows));
         let horner = |c: [__m256d; 4], x: __m256d| {
             let step = |acc: __m256d, c: __m256d| _mm256_add_pd(_mm256_mul_pd(acc, x), c);
             step(step(step(c[3], c[2]), c[1]), c[0])
@@ -797,12 +806,7 @@ impl CubicCells {
         let r2 = rows(2, _mm256_permute4x64_pd::<0xAA>(t));
         let r3 = rows(3, _mm256_permute4x64_pd::<0xFF>(t));
         // Transpose: sq[q] holds the four lanes' coefficient of s^q.
-        let (t0, t1) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
-        let (t2, t3) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
-        let s0 = _mm256_permute2f128_pd::<0x20>(t0, t2);
-        let s1 = _mm256_permute2f128_pd::<0x20>(t1, t3);
-        let s2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
-        let s3 = _mm256_permute2f128_pd::<0x31>(t1, t3);
+        let [s0, s1, s2, s3] = transpose4([r0, r1, r2, r3]);
         let val = _mm256_fmadd_pd(_mm256_fmadd_pd(_mm256_fmadd_pd(s3, s, s2), s, s1), s, s0);
         let mut out = [0.0; 4];
         _mm256_storeu_pd(out.as_mut_ptr(), val);
