@@ -1077,19 +1077,25 @@ mod tests {
             .is_nan());
     }
 
-    /// Both single-precision forms — the portable one (CPUs without AVX2 + FMA) and the AVX2
-    /// lanes — stay within 3e-7 of the f64 lookup on a smooth synthetic field, at random
-    /// directions, face ties and cell boundaries, with every remainder of the eight lanes.
-    #[test]
-    fn f32_forms_agree_with_the_f64_lookup() {
-        let cells = 24;
+    /// The cubic cells of a smooth synthetic field on a `cells` grid (not a material: the tests
+    /// that use it compare lookup forms with each other, not with a modulus).
+    fn synthetic_cells(cells: usize) -> CubicCells {
         let grid = Grid::CubeMap {
             cells,
             interp: Interp::Cubic,
         };
         let field = |n: DVec3| 3.0 + n.x * n.y * n.z + n.y.powi(2) - 0.2 * n.z.powi(6);
         let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
-        let cubic = CubicCells::new(&values, cells);
+        CubicCells::new(&values, cells)
+    }
+
+    /// Both single-precision forms — the portable one (CPUs without AVX2 + FMA) and the AVX2
+    /// lanes — stay within 3e-7 of the f64 lookup on a smooth synthetic field, at random
+    /// directions, face ties and cell boundaries, with every remainder of the eight lanes.
+    #[test]
+    fn f32_forms_agree_with_the_f64_lookup() {
+        let cells = 24;
+        let cubic = synthetic_cells(cells);
         let mut dirs = aniso_elastic::modulus::fibonacci_sphere(3001, 0.19);
         for i in 0..=cells {
             let u = -1.0 + 2.0 * i as f64 / cells as f64;
@@ -1202,13 +1208,7 @@ mod tests {
     #[test]
     fn batched_gradients_equal_single_lookups_to_the_bit() {
         let cells = 6;
-        let grid = Grid::CubeMap {
-            cells,
-            interp: Interp::Cubic,
-        };
-        let field = |n: DVec3| 3.0 + n.x * n.y * n.z + n.y.powi(2) - 0.2 * n.z.powi(6);
-        let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
-        let cubic = CubicCells::new(&values, cells);
+        let cubic = synthetic_cells(cells);
         let mut dirs = tie_directions(cells);
         dirs.insert(5, DVec3::new(f64::NAN, 0.0, 1.0));
         let bits = |g: DVec3| g.to_array().map(f64::to_bits);
@@ -1232,13 +1232,7 @@ mod tests {
     #[test]
     fn batched_forms_equal_single_lookups_to_the_bit() {
         let cells = 6;
-        let grid = Grid::CubeMap {
-            cells,
-            interp: Interp::Cubic,
-        };
-        let field = |n: DVec3| 3.0 + n.x * n.y * n.z + n.y.powi(2) - 0.2 * n.z.powi(6);
-        let values: Vec<f64> = grid.nodes().into_iter().map(field).collect();
-        let cubic = CubicCells::new(&values, cells);
+        let cubic = synthetic_cells(cells);
         let dirs = tie_directions(cells);
         for len in [dirs.len(), dirs.len() - 1, dirs.len() - 2, dirs.len() - 3] {
             let d = &dirs[..len];
