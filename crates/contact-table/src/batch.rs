@@ -32,7 +32,7 @@ where
     F: Fn(usize) -> (&'a DMat3, &'a DMat3, DVec3),
 {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+    if crate::cpu::simd() {
         // SAFETY: the target features were detected on this CPU just above.
         return unsafe { composite_moduli_avx2(t1, t2, contact, out) };
     }
@@ -58,7 +58,7 @@ pub fn composite_moduli_f32<'a, F>(
 {
     #[cfg(target_arch = "x86_64")]
     if let (Some(c1), Some(c2)) = (t1.cubic_cells(), t2.cubic_cells()) {
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if crate::cpu::simd() {
             // SAFETY: the target features were detected on this CPU just above.
             return unsafe { composite_moduli_f32_avx2(c1, c2, contact, out) };
         }

@@ -398,7 +398,7 @@ impl CubicCells {
     #[inline]
     pub fn eval(&self, n: DVec3) -> f64 {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if crate::cpu::simd() {
             // SAFETY: the target features were detected on this CPU just above.
             return unsafe { self.eval_fma(n) };
         }
@@ -421,7 +421,7 @@ impl CubicCells {
     /// this is the gradient of the cell that `eval` uses.) NaN for a NaN direction.
     pub fn eval_with_gradient(&self, n: DVec3) -> (f64, DVec3) {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if crate::cpu::simd() {
             // SAFETY: the target features were detected on this CPU just above.
             return unsafe { self.eval_with_gradient_fma(n) };
         }
@@ -444,7 +444,7 @@ impl CubicCells {
             "one output per direction"
         );
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if crate::cpu::simd() {
             // SAFETY: the target features were detected on this CPU just above.
             return unsafe { self.eval_many_with_gradient_fma(n, out, grad) };
         }
@@ -568,7 +568,7 @@ impl CubicCells {
     pub fn eval_many(&self, n: &[DVec3], out: &mut [f64]) {
         assert_eq!(n.len(), out.len(), "one output per direction");
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if crate::cpu::simd() {
             // SAFETY: the target features were detected on this CPU just above.
             return unsafe { self.eval_many_fma(n, out) };
         }
@@ -825,7 +825,7 @@ impl CubicCells {
     pub fn eval_many_f32(&self, n: &[[f32; 4]], out: &mut [f32]) {
         assert_eq!(n.len(), out.len(), "one output per direction");
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if crate::cpu::simd() {
             // SAFETY: the target features were detected on this CPU just above.
             return unsafe { self.eval_many_f32_avx2(n, out) };
         }
@@ -1063,7 +1063,7 @@ mod tests {
                 "{n}: {portable} vs {node}"
             );
             #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            if crate::cpu::simd() {
                 // SAFETY: the features were detected just above.
                 let fast = unsafe { cubic.eval_fma(n) };
                 assert!(
@@ -1111,7 +1111,7 @@ mod tests {
             cubic.eval_many_f32_portable(&d32[..len], &mut out);
             let mut forms = vec![("portable", out)];
             #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            if crate::cpu::simd() {
                 let mut out = vec![0.0f32; len];
                 // SAFETY: the features were detected just above.
                 unsafe { cubic.eval_many_f32_avx2(&d32[..len], &mut out) };
@@ -1242,7 +1242,7 @@ mod tests {
                 assert_eq!(o.to_bits(), cubic.eval_with::<false>(*n).to_bits(), "{n}");
             }
             #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            if crate::cpu::simd() {
                 // SAFETY: the features were detected just above.
                 unsafe { cubic.eval_many_fma(d, &mut out) };
                 for (n, o) in d.iter().zip(&out) {
@@ -1265,7 +1265,7 @@ mod tests {
                 "{bad}"
             );
             #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            if crate::cpu::simd() {
                 // SAFETY: the features were detected just above.
                 unsafe { cubic.eval_many_fma(&[DVec3::X, bad, DVec3::Y], &mut out) };
                 assert!(

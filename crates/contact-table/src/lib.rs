@@ -11,13 +11,18 @@
 //! - [`batch`]: the composite modulus of many contacts at once (eq 40 in blocks, single-precision
 //!   lookups).
 //!
+//! - [`cpu`]: the one switch between the SIMD and the portable kernels;
+//! - [`random`]: deterministic streams and orientations for tests, benches and scenes.
+//!
 //! Lookups never call the Green's function.
 
 pub mod batch;
+pub mod cpu;
 pub mod error;
 pub mod format;
 pub mod grid;
 pub mod law;
+pub mod random;
 pub mod table;
 
 pub use error::TableError;

@@ -179,8 +179,8 @@ pub(crate) unsafe fn touching_unchecked<const N: usize>(
         .chain(partners)
         .all(|&i| (i as usize) < position.len()));
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: AVX2 was detected; every index is below position.len() (the caller's
+    if contact_table::cpu::simd() {
+        // SAFETY: AVX2 was detected (`simd` implies it); every index is below position.len() (the caller's
         // contract).
         return touching_avx2(image, position, radius, owners, partners, out);
     }

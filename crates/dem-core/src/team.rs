@@ -248,8 +248,8 @@ pub(crate) fn block_range(
     cut(b)..cut(b + 1)
 }
 
-/// Whether this CPU runs the AVX2 + FMA compilations of the hot loops (the standard library
-/// caches the detection). The same source is compiled both ways, and Rust never fuses a multiply
+/// Whether this CPU runs the AVX2 + FMA compilations of the hot loops: the workspace's one
+/// switch, [`contact_table::cpu::simd`]. The same source is compiled both ways, and Rust never fuses a multiply
 /// and an add on its own, so the two give the same bits; unit tests switch the fast one off
 /// ([`tests_use_portable`]) to check that.
 #[inline(always)]
@@ -258,14 +258,7 @@ pub(crate) fn fast_cpu() -> bool {
     if PORTABLE.load(std::sync::atomic::Ordering::Relaxed) {
         return false;
     }
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    contact_table::cpu::simd()
 }
 
 /// `fn name(args) -> ret { body }` defines `name`, which runs `body` compiled for AVX2 + FMA
