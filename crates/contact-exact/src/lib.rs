@@ -10,6 +10,26 @@
 //! - [`study`]: the mean relative error of eq 50 over the hemisphere.
 //!
 //! SI units throughout: N, m, Pa; gap coefficients M, N in 1/m.
+//!
+//! A steel sphere of radius 5 mm pressed 100 nm into a rigid flat: the exact law of an isotropic
+//! body is Hertz's F = (4/3) E* √R δ^{3/2} with E* = E/(1 − ν²) (eq 20).
+//!
+//! ```
+//! use aniso_elastic::{ContactBasis, HalfSpace, Material};
+//! use contact_exact::{exact_law, ContactBody, ExactSettings, Gap};
+//! use glam::DVec3;
+//!
+//! let steel = Material::builtin("steel").unwrap();
+//! let half_space = HalfSpace::new(&steel.stiffness);
+//! let body = ContactBody { half_space: &half_space, basis: ContactBasis::from_normal(DVec3::Z).unwrap() };
+//! let (r, delta) = (5e-3, 100e-9);
+//! let gap = Gap::new(0.5 / r, 0.5 / r).unwrap(); // a sphere: M = N = 1/(2R)
+//! let exact = exact_law(&[body], gap, delta, ExactSettings::default()).unwrap();
+//!
+//! let e_star = 200e9 / (1.0 - 0.3f64 * 0.3);
+//! let hertz = 4.0 / 3.0 * e_star * r.sqrt() * delta.powf(1.5);
+//! assert!((exact.contact.force / hertz - 1.0).abs() < 1e-9);
+//! ```
 
 pub mod elliptic;
 pub mod error;
