@@ -67,7 +67,7 @@ fn composite_of_two_bodies_is_eq_40_and_errors_stay_in_order() {
     let ec = out[2]["e_star_pa"].as_f64().unwrap();
     assert!((ec - 1.0 / (1.0 / e1 + 1.0 / e2)).abs() < 1e-6 * ec);
     // Body 1 alone against a rigid flat: iron along [001], published node 215.6671 GPa
-    // (../shared/reference/published-moduli.json).
+    // (the authors' stored look-up table, github.com/smowlavi/AnisotropicGrains).
     assert!((out[0]["e_star_pa"].as_f64().unwrap() / 1e9 - 215.6671).abs() < 1e-4);
     assert_eq!(out[0]["e_star_pa"], out[2]["e_star_body1_pa"]);
 }

@@ -15,7 +15,8 @@ pub struct Args {
     /// LAMMPS data file of the scene (`atom_style sphere`, gunzipped), e.g. pack10k.data.
     #[arg(long)]
     data: PathBuf,
-    /// The LAMMPS input of the same model (../shared/bench/in.bench).
+    /// The LAMMPS input of the same model (frictionless Hertz `pair_style granular`, Hertz floor,
+    /// gravity, Δt = 1 µs; the default path is the benchmark's input outside the repository).
     #[arg(long, default_value = "../shared/bench/in.bench")]
     input: PathBuf,
     /// Timed steps of every run (after 200 warm-up steps in both engines).

@@ -14,7 +14,8 @@
 //! The γ-integrand has period π (r, s → −r, −s leaves it unchanged) and so does h(θ)
 //! (h(θ + π) = h(θ), Maxwell reciprocity). Both are smooth and periodic, so the trapezoid rule on
 //! one period converges exponentially; [`Quadrature::DEFAULT`] was chosen from the convergence study
-//! in `docs/green-convergence.md` (test `tests/convergence.rs`).
+//! in `docs/green-convergence.md` (example `examples/convergence.rs`: `cargo run --release -p
+//! aniso-elastic --example convergence`).
 //!
 //! # Frames
 //!

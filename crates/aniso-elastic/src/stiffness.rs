@@ -1,5 +1,5 @@
 //! The elasticity (stiffness) tensor ℂ of §3.2 (the constitutive law σ_ij = ℂ_ijkl ε_kl; eq 21
-//! of the paper prints ε = ℂσ by mistake, see ERRATA.md), its Voigt form, its compliance 𝕊 and its
+//! of the paper prints ε = ℂσ by mistake, see docs/errata.md), its Voigt form, its compliance 𝕊 and its
 //! rotation.
 //!
 //! # Voigt convention

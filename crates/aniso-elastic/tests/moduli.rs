@@ -96,7 +96,7 @@ fn transversely_isotropic_along_axis_matches_delafargue_ulm() {
     }
 }
 
-/// Published look-up-table nodes of the paper's authors (../shared/reference/published-moduli.json:
+/// Published look-up-table nodes of the paper's authors (quoted here from
 /// Mowlavi & Kamrin 2021, Granular Matter 23:26, companion code
 /// github.com/smowlavi/AnisotropicGrains, stored_lookup_tables/{Fe,SiO2,ZrO2}.mat), rounded to
 /// 1e-4 GPa.

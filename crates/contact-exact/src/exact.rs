@@ -12,7 +12,7 @@
 //!
 //! 1. A coarse global search of f̂1² + f̂2² (the residuals of eq 33 scaled by N·a₀·(I₁ + I₂)) on
 //!    9 values of e in [0, 0.99] × 16 values of φ in [−π/2, π/2). The grid extends well beyond
-//!    Appendix C's e ≤ 0.8, which misses the roots near e ≈ 0.95 of e_g = 0.9 (ERRATA.md).
+//!    Appendix C's e ≤ 0.8, which misses the roots near e ≈ 0.95 of e_g = 0.9 (docs/errata.md).
 //! 2. Newton's method with a backtracking line search from the three best grid points (Jacobian:
 //!    analytic in w from dI/dq, a forward difference in φ), to |f̂| < [`RESIDUAL_TOLERANCE`].
 //! 3. If all three fail, argmin's Nelder–Mead on ln(f̂1² + f̂2²) (Appendix C's objective) from the

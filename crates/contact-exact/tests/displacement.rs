@@ -51,7 +51,7 @@ use aniso_elastic::fourier::FourierCoefficients;
 use contact_exact::{solve_exact, Gap, Integrals};
 use std::f64::consts::PI;
 
-/// The arbitrary Green's-function coefficients (arbitrary units) of the brief.
+/// The arbitrary Green's-function coefficients (arbitrary units) used by these checks.
 const A: [f64; 4] = [1.0, 0.2, -0.1, 0.05];
 const B: [f64; 4] = [0.0, 0.15, 0.07, -0.03];
 

@@ -1350,7 +1350,7 @@ fn orientations_set_by_hand_reach_the_modulus_reuse() {
     assert_eq!(w.force, fresh.force);
 }
 
-/// A version-2 checkpoint (the modulus reuse's entries in session 6's 32-byte encoding) is read
+/// A version-2 checkpoint (the modulus reuse's entries in the older 32-byte encoding) is read
 /// with its entries dropped: the restored world continues exactly as a new world at that state,
 /// whose pairs are all looked up afresh; a version-3 checkpoint keeps its entries.
 #[test]

@@ -87,7 +87,7 @@ fn gaps_close_for_a_uniform_chain_and_open_at_045() {
 }
 
 /// Settings no chain can run with are refused by name before any step: the spectrum of fewer
-/// than `MIN_STEPS` steps (which used to index past an empty spectrum), a NaN orientation, a
+/// than `MIN_STEPS` steps (which would index past an empty spectrum), a NaN orientation, a
 /// non-positive precompression, too few spheres.
 #[test]
 fn invalid_chain_settings_are_named_errors() {

@@ -69,7 +69,7 @@ fn arrangement_a_is_symmetric_and_b_favours_the_strong_diagonal() {
 }
 
 /// Settings with which the pile cannot settle are refused by name before any step: negative or
-/// NaN damping (which used to run all 2 · 10⁶ steps and report an unsettled pile), a zero or
+/// NaN damping (which would run all 2 · 10⁶ steps and report an unsettled pile), a zero or
 /// negative settling tolerance, a NaN step, no steps.
 #[test]
 fn invalid_pyramid_settings_are_named_errors() {
