@@ -1,6 +1,6 @@
 //! DEM commands: `cargo xtask impact` (Chung & Ooi 2011 tests 1–2: two equal spheres head-on, or a
-//! sphere on a rigid wall) and `cargo xtask bench-dem` (the DEM benchmark scene — settled monodisperse
-//! spheres on a floor, periodic in x and y — from a LAMMPS data file). Both print JSON.
+//! sphere on a rigid wall) and `cargo xtask bench-dem` (the DEM benchmark scene, settled
+//! monodisperse spheres on a floor, periodic in x and y, from a LAMMPS data file). Both print JSON.
 
 use std::sync::Arc;
 use std::time::Instant;

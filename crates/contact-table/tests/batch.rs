@@ -46,7 +46,8 @@ fn f32_directions(d: &[DVec3]) -> Vec<[f32; 4]> {
 /// The single-precision lookups of every default table of iron, quartz and zirconia, for both
 /// laws, stay within 3e-7 of the f64 lookups: the f32 rounding of the direction (2⁻²⁴ per
 /// component, moving the point by ~cells · 6e-8 of a cell) and of the Horner steps. Measured
-/// largest: 1.65e-7 (zirconia, ad hoc). They also stay within 1e-5 of the direct modulus (the tables' accuracy target).
+/// largest: 1.65e-7 (zirconia, ad hoc). They also stay within 1e-5 of the direct modulus (the
+/// tables' accuracy target).
 /// The batch lengths leave every remainder modulo the eight lanes.
 #[test]
 fn f32_lookups_agree_with_f64_lookups() {

@@ -3,7 +3,8 @@
 //! band turned by ψ from the plane orthogonal to the chain axis, the edge particles' band
 //! orthogonal to the axis.
 //!
-//! - Linearised stiffnesses (eqs 64–67, with the exponent 3/2 of docs/errata.md): F = K (δ⁰ + δ)^{3/2},
+//! - Linearised stiffnesses (eqs 64–67, with the exponent 3/2 of docs/errata.md):
+//!   F = K (δ⁰ + δ)^{3/2},
 //!   K = (2/3) Ẽ*_c d^{1/2}, κ = (3/2) K^{2/3} F0^{1/3}; κ1 middle–middle, κ2 edge–middle,
 //!   κ3 edge–edge.
 //! - Dispersion (eqs 68–71): mω² are the eigenvalues of the 4 × 4 Hermitian Bloch matrix D(k) of
