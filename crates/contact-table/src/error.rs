@@ -44,6 +44,7 @@ pub enum TableError {
     NotUnitQuaternion { q: [f64; 4], length: f64 },
     #[error(transparent)]
     Elastic(#[from] aniso_elastic::ElasticError),
+    #[cfg(feature = "generate")]
     #[error(transparent)]
     Contact(#[from] contact_exact::ContactError),
 }

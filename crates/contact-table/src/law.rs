@@ -1,8 +1,11 @@
 //! The fast contact law a DEM calls: the composite modulus from tables (Algorithm 3 of
 //! Appendix E, eq 40), the spherical force (eq 41) with its stiffness, and the elliptic force
-//! (eq 39) with the eccentricity of eq 38 from a 1-D table.
+//! (eq 39) with the eccentricity of eq 38 from a 1-D table ([`EccentricityTable`], feature
+//! `generate`: it is computed at start-up from contact-exact's Newton solve).
 
+#[cfg(feature = "generate")]
 use contact_exact::elliptic::{eccentricity, Gap};
+#[cfg(feature = "generate")]
 use contact_exact::integrals::Integrals;
 use glam::{DMat3, DQuat, DVec3};
 
@@ -99,6 +102,7 @@ pub fn sphere_force(e_star: f64, r_eff: f64, delta: f64) -> (f64, f64) {
     (stiffness * delta * (2.0 / 3.0), stiffness)
 }
 
+#[cfg(feature = "generate")]
 /// e(e_g) and the force factor κ(e_g) = (4π/3) I₁^{1/2} / I₀^{3/2} (so that eq 39 reads
 /// F = κ Ẽ* M^{−1/2} δ^{3/2}) tabulated uniformly in s = atanh(e_g) ∈ [0, atanh(E_G_MAX)] (which
 /// is smooth at e_g = 0 and stretches the steep end e_g → 1) with cubic Lagrange interpolation;
@@ -111,10 +115,13 @@ pub struct EccentricityTable {
     step: f64,
 }
 
+#[cfg(feature = "generate")]
 /// Upper end of the tabulated gap eccentricity.
 pub const E_G_MAX: f64 = 0.98;
+#[cfg(feature = "generate")]
 const NODES: usize = 512;
 
+#[cfg(feature = "generate")]
 /// The elliptic contact from the fast law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FastElliptic {
@@ -123,6 +130,7 @@ pub struct FastElliptic {
     pub stiffness: f64,
 }
 
+#[cfg(feature = "generate")]
 fn exact_nodes(eg: f64) -> (f64, f64) {
     let e = if eg == 0.0 {
         0.0
@@ -136,6 +144,7 @@ fn exact_nodes(eg: f64) -> (f64, f64) {
     )
 }
 
+#[cfg(feature = "generate")]
 impl EccentricityTable {
     pub fn new() -> Self {
         // Two ghost nodes beyond each end keep the 4-point stencil inside the table.
@@ -187,6 +196,7 @@ impl EccentricityTable {
     }
 }
 
+#[cfg(feature = "generate")]
 impl Default for EccentricityTable {
     fn default() -> Self {
         Self::new()

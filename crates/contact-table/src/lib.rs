@@ -5,7 +5,7 @@
 //!
 //! - [`grid`]: direction grids and their interpolation (the paper's (α, β) bilinear grid, and a
 //!   pole-free cube map with cubic interpolation, the default);
-//! - [`table`]: generation (rayon) and lookup of one material's table;
+//! - [`table`]: lookup of one material's table, and its generation (feature `generate`);
 //! - [`format`]: the binary file format (magic, version, checksum, material stamp);
 //! - [`law`]: composite modulus (eq 40, Algorithm 3), spherical and elliptic forces (eqs 39, 41);
 //! - [`batch`]: the composite modulus of many contacts at once (eq 40 in blocks, single-precision
@@ -15,6 +15,14 @@
 //! - [`random`]: deterministic streams and orientations for tests, benches and scenes.
 //!
 //! Lookups never call the Green's function.
+//!
+//! ## Features
+//!
+//! - `generate` (default): computing tables ([`ModulusTable::generate`], in parallel with rayon),
+//!   and the elliptic law's eccentricity table (`law::EccentricityTable`, built from
+//!   contact-exact's Newton solve). Without it (`default-features = false`) the crate is the
+//!   runtime a DEM needs — load a table, look up, composite modulus, force — and depends on
+//!   neither contact-exact nor argmin nor rayon.
 
 pub mod batch;
 pub mod cpu;
@@ -27,4 +35,4 @@ pub mod table;
 
 pub use error::TableError;
 pub use grid::{Grid, Interp};
-pub use table::{Law, ModulusTable, TableData, DEFAULT_GRID, GRADIENT_STEP};
+pub use table::{Law, ModulusTable, TableData, GRADIENT_STEP};

@@ -1,8 +1,11 @@
 //! A look-up table of the per-body contact modulus Ẽ*_B(n) over all contact directions (§4.1.2,
 //! Algorithm 2 of Appendix D), for the truncated law (eq 37) or the ad hoc law (eq 43).
 
-use aniso_elastic::{Body, Material, Quadrature};
+#[cfg(feature = "generate")]
+use aniso_elastic::Body;
+use aniso_elastic::{Material, Quadrature};
 use glam::DVec3;
+#[cfg(feature = "generate")]
 use rayon::prelude::*;
 
 use crate::error::TableError;
@@ -25,19 +28,25 @@ impl Law {
         }
     }
 
-    /// The default grid of this law's tables: the cubic cube map with 48 cells per side for the
-    /// truncated law (largest error 1.7e-6 for iron, quartz and zirconia; 432 KiB of cell
-    /// polynomials) and with 64 for the ad hoc law ([`DEFAULT_GRID`]; 4.4e-6, where 48 cells
-    /// would leave 1.5e-5). The truncated law, the default law, takes the smaller grid because
-    /// its lookups compete for the caches with the DEM's own data: at 10⁵ spheres the anisotropic
-    /// DEM ran 25–35% faster with 48 cells than with 64 (docs/tables.md).
+    /// The default grid of this law's tables, and the one name of each default (the committed
+    /// tables use it, [`crate::TableStore`] generates on it). Both are the cubic cube map
+    /// ([`Grid::CubeMap`] with [`Interp::Cubic`]), chosen from the measured interpolation errors
+    /// for iron, quartz and zirconia (docs/tables.md):
+    ///
+    /// - truncated law (eq 37, the default law): 48 cells per side, largest relative error
+    ///   1.7e-6, 432 KiB of cell polynomials. 64 cells would reach 5.0e-7, but the lookups compete
+    ///   for the caches with the DEM's own data: at 10⁵ spheres the anisotropic DEM ran 25–35%
+    ///   faster with 48 cells than with 64;
+    /// - ad hoc law (eq 43): 64 cells, 4.4e-6 (its modulus varies more sharply; 48 cells would
+    ///   leave 1.5e-5, above the 1e-5 target).
     pub fn default_grid(self) -> Grid {
-        match self {
-            Law::Truncated => Grid::CubeMap {
-                cells: 48,
-                interp: Interp::Cubic,
-            },
-            Law::AdHoc => DEFAULT_GRID,
+        let cells = match self {
+            Law::Truncated => 48,
+            Law::AdHoc => 64,
+        };
+        Grid::CubeMap {
+            cells,
+            interp: Interp::Cubic,
         }
     }
 }
@@ -58,16 +67,6 @@ impl MaterialStamp {
         }
     }
 }
-
-/// The default grid of the ad hoc law and the finest default ([`Law::default_grid`]), chosen from
-/// the measured interpolation errors (docs/tables.md): cubic Lagrange on a 3-face cube map with
-/// 64 cells per side — 14 283 values, 112 KiB, largest relative error 5.0e-7 (truncated) and
-/// 4.4e-6 (ad hoc, whose modulus varies more sharply) for iron, quartz and zirconia; 48 cells
-/// would leave the ad hoc law at 1.5e-5.
-pub const DEFAULT_GRID: Grid = Grid::CubeMap {
-    cells: 64,
-    interp: Interp::Cubic,
-};
 
 /// The stored content of a modulus table (Pa) over directions in the crystal frame of one
 /// material: what the file format serialises. A [`ModulusTable`] is made from it once validated.
@@ -96,7 +95,8 @@ pub struct ModulusTable {
 
 impl ModulusTable {
     /// Computes the table in parallel (rayon). `progress(done, total)` is called as nodes finish
-    /// (from worker threads, possibly out of order).
+    /// (from worker threads, possibly out of order). Needs the `generate` feature.
+    #[cfg(feature = "generate")]
     pub fn generate(
         material: &Material,
         law: Law,

@@ -196,12 +196,12 @@ mod tests {
     fn the_default_grid_is_compared_and_the_reference_is_finer() {
         for quick in [false, true] {
             let (list, reference) = grids(quick);
-            assert!(list.contains(&contact_table::DEFAULT_GRID));
+            assert!(list.contains(&Law::AdHoc.default_grid()));
             assert!(list.contains(&Law::Truncated.default_grid()));
             let nodes = |g: Grid| g.len();
             assert!(list.iter().all(|g| nodes(*g) < nodes(reference)));
         }
-        assert_eq!(grid_name(contact_table::DEFAULT_GRID), "cube cubic 64");
+        assert_eq!(grid_name(Law::AdHoc.default_grid()), "cube cubic 64");
         assert_eq!(grid_name(Law::Truncated.default_grid()), "cube cubic 48");
     }
 }
