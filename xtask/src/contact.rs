@@ -15,8 +15,8 @@
 //! - `body2`: `"rigid"` (default) or `{"material": …, "normal": [x, y, z], "gap_x": [x, y, z]}`,
 //!   the same physical directions (normal from body 1 to body 2) in body 2's crystal frame
 //!   (`gap_x` is required there for the exact law);
-//! - `table`: `true` (the committed table of a built-in material in `tables/`) or a path to a table
-//!   file, to answer truncated/ad hoc queries from the table instead of the direct computation;
+//! - `table`: `true` (the table of a built-in material, from `$ANISO_DEM_TABLES` or else the
+//!   committed `tables/`) or a path to a table file, to answer truncated/ad hoc queries from the table instead of the direct computation;
 //!   body 2 may carry its own `table`, and otherwise uses the committed table of its material when
 //!   `table` is `true`. A bad or mismatched table gives that query an `error`.
 //!
@@ -33,7 +33,7 @@ use aniso_elastic::modulus::polar_axes;
 use aniso_elastic::{Body, ContactBasis, HalfSpace, Material, Quadrature};
 use anyhow::{anyhow, bail, Context, Result};
 use contact_exact::{elliptic_hertz, exact_law, ContactBody, ExactSettings, Gap};
-use contact_table::{format as table_format, Law, ModulusTable};
+use contact_table::{format as table_format, Law, ModulusTable, TableStore};
 use glam::DVec3;
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
@@ -201,8 +201,9 @@ struct Side {
     table: Option<Value>,
 }
 
-/// The table a query asks for: `true` is the committed table of a built-in material, a string is
-/// a path. The table is checked against the material and law.
+/// The table a query asks for: `true` is the table of a built-in material that
+/// [`TableStore::new`] finds (`$ANISO_DEM_TABLES`, then the committed `tables/`; never generated
+/// here), a string is a path. The table is checked against the material and law.
 fn load_table(spec: &Value, material: &Material, law: Law) -> Result<ModulusTable> {
     let path = match spec {
         Value::Bool(true) => {
@@ -212,9 +213,7 @@ fn load_table(spec: &Value, material: &Material, law: Law) -> Result<ModulusTabl
                     material.name
                 );
             }
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../tables")
-                .join(table_format::file_name(&material.name, law))
+            return Ok(TableStore::new().load_existing(material, law)?.0);
         }
         Value::String(p) => std::path::PathBuf::from(p),
         other => bail!("`table` must be true or a path, got {other}"),

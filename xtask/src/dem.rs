@@ -8,15 +8,16 @@ use std::time::Instant;
 use aniso_elastic::symmetry::Symmetry;
 use aniso_elastic::{Material, Quadrature};
 use anyhow::{bail, Context, Result};
-use contact_table::{format as table_format, Law, ModulusTable};
+use contact_table::{Law, TableStore};
 use dem_core::{MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
 use glam::{DQuat, DVec3};
 use serde_json::json;
 
 use crate::contact::parse_vec3;
 
-/// The contact model of a material: isotropic closed form, or its table (the committed one for a
-/// built-in material, else generated now).
+/// The contact model of a material: isotropic closed form, or its table from [`TableStore::new`]
+/// (`$ANISO_DEM_TABLES`, then the committed `tables/`; generated, saying so on stderr, if there
+/// is none; a damaged or mismatched file is an error).
 pub fn material_model(m: &Material) -> Result<MaterialModel> {
     if m.symmetry == Symmetry::Isotropic {
         let dir = DVec3::Z;
@@ -24,19 +25,7 @@ pub fn material_model(m: &Material) -> Result<MaterialModel> {
             aniso_elastic::Body::new(&m.stiffness).truncated_modulus(dir, Quadrature::DEFAULT)?;
         return Ok(MaterialModel::Isotropic { e_star: e });
     }
-    let committed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../tables")
-        .join(table_format::file_name(&m.name, Law::Truncated));
-    let table = match table_format::read(&committed) {
-        Ok(t) if t.check(m, Law::Truncated).is_ok() => t,
-        _ => ModulusTable::generate(
-            m,
-            Law::Truncated,
-            Law::Truncated.default_grid(),
-            Quadrature::DEFAULT,
-            &|_, _| {},
-        )?,
-    };
+    let table = TableStore::new().load(m, Law::Truncated)?;
     Ok(MaterialModel::Table(Arc::new(table)))
 }
 

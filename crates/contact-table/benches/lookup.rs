@@ -5,9 +5,10 @@
 use aniso_elastic::{Material, Quadrature};
 use contact_table::batch::{composite_moduli, composite_moduli_f32};
 use contact_table::law::{composite_modulus, sphere_force, EccentricityTable};
+use contact_table::random::XorShift64;
 use contact_table::{Grid, Interp, Law, ModulusTable};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DMat3, DVec3};
 use std::hint::black_box;
 
 /// A DEM-like working set: orientations of `PARTICLES` bodies and `CONTACTS` contacts between
@@ -24,16 +25,11 @@ struct Contact {
 }
 
 fn scene() -> (Vec<DMat3>, Vec<Contact>) {
-    let mut s = 0x2545_f491_4f6c_dd1du64;
-    let mut u = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut rng = XorShift64::new(0x2545_f491_4f6c_dd1d);
     let rt = (0..PARTICLES)
-        .map(|_| DMat3::from_quat(DQuat::from_xyzw(u(), u(), u(), u()).normalize()).transpose())
+        .map(|_| DMat3::from_quat(rng.cube_quaternion()).transpose())
         .collect();
+    let mut u = move || rng.symmetric();
     let index = |x: f64| ((x + 1.0) * 0.5 * PARTICLES as f64) as usize % PARTICLES;
     let cs = (0..CONTACTS)
         .map(|_| Contact {

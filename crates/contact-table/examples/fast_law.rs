@@ -1,6 +1,7 @@
 //! The fast contact law from Rust, start to finish:
 //!
-//! 1. load a committed table and check it against its material;
+//! 1. find a material's table (the committed one, or one in `$ANISO_DEM_TABLES`) and check it
+//!    against its material;
 //! 2. compute the composite modulus (eq 40) of one contact, of a batch of contacts (f64, the same
 //!    bits) and of the same batch in single precision;
 //! 3. turn the modulus into the spherical Hertz force and stiffness (eq 41).
@@ -9,18 +10,14 @@
 use aniso_elastic::Material;
 use contact_table::batch::{composite_moduli, composite_moduli_f32};
 use contact_table::law::{composite_modulus, crystal_from_global, sphere_force};
-use contact_table::{format, Law};
+use contact_table::{Law, TableStore};
 use glam::{DMat3, DQuat, DVec3};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // A table file is checked against the material that uses it: a table of another material or
     // law, or a damaged file, is an error here rather than a wrong force later.
     let zirconia = Material::builtin("zirconia").ok_or("zirconia is built in")?;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tables")
-        .join(format::file_name("zirconia", Law::Truncated));
-    let table = format::read(&path)?;
-    table.check(&zirconia, Law::Truncated)?;
+    let (table, path) = TableStore::new().load_existing(&zirconia, Law::Truncated)?;
     println!(
         "{}: {:?}, {} KiB of cell polynomials",
         path.display(),

@@ -1,5 +1,21 @@
 //! Errors of table generation and loading: every failure names what is wrong with the file.
 
+/// What a missing table needs, after the paths searched.
+#[cfg(feature = "generate")]
+const NOT_FOUND_HINT: &str = " (`cargo xtask gen-tables` writes the built-in materials' tables)";
+#[cfg(not(feature = "generate"))]
+const NOT_FOUND_HINT: &str = ". This build of contact-table has no `generate` feature, so it \
+     cannot compute the table: write it with `cargo xtask gen-tables` into one of these \
+     directories, or name its directory in ANISO_DEM_TABLES";
+
+fn list(paths: &[std::path::PathBuf]) -> String {
+    if paths.is_empty() {
+        return "no directory (none given, ANISO_DEM_TABLES unset, no committed tables/)".into();
+    }
+    let shown: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    shown.join(", ")
+}
+
 /// What can go wrong with a table.
 #[derive(Debug, thiserror::Error)]
 pub enum TableError {
@@ -42,6 +58,18 @@ pub enum TableError {
          that is not of unit length (to 1e-9) is not a rotation; normalise it first"
     )]
     NotUnitQuaternion { q: [f64; 4], length: f64 },
+    #[error("no table file {file}: searched {}{NOT_FOUND_HINT}", list(searched))]
+    NotFound {
+        /// The conventional file name ([`crate::format::file_name`]).
+        file: String,
+        /// Every path looked at, in order ([`crate::TableStore::candidates`]).
+        searched: Vec<std::path::PathBuf>,
+    },
+    #[error("{path}: {source}")]
+    InFile {
+        path: String,
+        source: Box<TableError>,
+    },
     #[error(transparent)]
     Elastic(#[from] aniso_elastic::ElasticError),
     #[cfg(feature = "generate")]

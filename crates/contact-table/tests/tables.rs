@@ -203,11 +203,11 @@ fn file_round_trip_and_every_kind_of_bad_file() {
 /// The committed tables in tables/ are exactly what the generator produces now.
 #[test]
 fn committed_tables_are_reproducible() {
-    let dir = format!("{}/../../tables", env!("CARGO_MANIFEST_DIR"));
+    let dir = contact_table::TableStore::committed_dir().expect("the committed tables/");
     let mut checked = 0;
     for name in Material::builtin_names() {
         for law in [Law::Truncated, Law::AdHoc] {
-            let path = std::path::Path::new(&dir).join(format::file_name(name, law));
+            let path = dir.join(format::file_name(name, law));
             let committed =
                 std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             let fresh = format::to_bytes(&table(name, law, law.default_grid()));

@@ -12,24 +12,12 @@ pub mod svg;
 
 use std::sync::Arc;
 
-use aniso_elastic::{Material, Quadrature};
-use contact_table::{format, Law, ModulusTable};
+use aniso_elastic::Material;
+use contact_table::{Law, ModulusTable, TableStore};
 
-/// The truncated-law table of a material: the committed one if it matches, else generated.
+/// The truncated-law table of a material from [`TableStore::new`] (`$ANISO_DEM_TABLES`, then the
+/// committed `tables/`), checked against the material; generated, with a message on stderr, only
+/// if no file is found. A damaged or mismatched file is an error.
 pub fn truncated_table(m: &Material) -> anyhow::Result<Arc<ModulusTable>> {
-    let committed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tables")
-        .join(format::file_name(&m.name, Law::Truncated));
-    if let Ok(t) = format::read(&committed) {
-        if t.check(m, Law::Truncated).is_ok() {
-            return Ok(Arc::new(t));
-        }
-    }
-    Ok(Arc::new(ModulusTable::generate(
-        m,
-        Law::Truncated,
-        Law::Truncated.default_grid(),
-        Quadrature::DEFAULT,
-        &|_, _| {},
-    )?))
+    Ok(Arc::new(TableStore::new().load(m, Law::Truncated)?))
 }

@@ -82,7 +82,12 @@ struct Frame4 {
 impl CubicCells {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn eval_many_with_gradient_fma(&self, n: &[DVec3], out: &mut [f64], grad: &mut [DVec3]) {
+    pub(super) unsafe fn eval_many_with_gradient_fma(
+        &self,
+        n: &[DVec3],
+        out: &mut [f64],
+        grad: &mut [DVec3],
+    ) {
         for ((n4, o4), g4) in n.chunks(4).zip(out.chunks_mut(4)).zip(grad.chunks_mut(4)) {
             // The last group padded with +z, as in `eval_many`.
             let mut pad = [DVec3::Z; 4];

@@ -5,9 +5,9 @@
 
 use glam::DVec3;
 
-use super::GHOST;
 #[cfg(target_arch = "x86_64")]
 use super::avx2::horner_avx2;
+use super::GHOST;
 
 /// a·b + c, fused (one rounding) when `FMA` (only inside code compiled for the `fma` feature,
 /// where it is one instruction; elsewhere `mul_add` would be a slow library call).
@@ -66,7 +66,6 @@ pub struct CubicCells {
     pub(super) cells: usize,
     pub(super) polys: Vec<CellPolynomial>,
 }
-
 
 impl CubicCells {
     /// From the node values of a `CubeMap { cells, interp: Cubic }` grid (in
@@ -164,7 +163,6 @@ impl CubicCells {
             (*o, *g) = self.eval_with_gradient_with::<false>(d);
         }
     }
-
 
     /// [`CubicCells::eval_with_gradient`]; `FAST` as in [`CubicCells::eval_with`], whose value
     /// (same cell, same (t, s), same polynomial evaluation) it returns.

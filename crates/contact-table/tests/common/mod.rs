@@ -1,40 +1,42 @@
-//! Helpers shared by the integration tests: tables generated in memory and random orientations.
+//! Helpers shared by the integration tests: tables (generated in memory, or the committed ones)
+//! and random orientations.
 #![allow(dead_code)] // each test file uses a part
 
-use aniso_elastic::{Material, Quadrature};
-use contact_table::{Grid, Law, ModulusTable};
+use aniso_elastic::Material;
+use contact_table::random::XorShift64;
+use contact_table::{Law, ModulusTable, TableStore};
 use glam::{DMat3, DQuat};
 
 /// A table of a built-in material, generated in memory.
-pub fn table(name: &str, law: Law, grid: Grid) -> ModulusTable {
+#[cfg(feature = "generate")]
+pub fn table(name: &str, law: Law, grid: contact_table::Grid) -> ModulusTable {
     ModulusTable::generate(
         &Material::builtin(name).unwrap(),
         law,
         grid,
-        Quadrature::DEFAULT,
+        aniso_elastic::Quadrature::DEFAULT,
         &|_, _| {},
     )
     .unwrap()
 }
 
-/// A built-in material's table on its law's default grid.
+/// A built-in material's table on its law's default grid: the committed one, which is what
+/// generation gives to the byte (test `committed_tables_are_reproducible`).
 pub fn default_table(name: &str, law: Law) -> ModulusTable {
-    table(name, law, law.default_grid())
+    let store = TableStore::with_env(None);
+    let (t, _) = store
+        .load_existing(&Material::builtin(name).unwrap(), law)
+        .unwrap();
+    assert_eq!(t.grid(), law.default_grid());
+    t
 }
 
 /// `k` random unit quaternions from a xorshift stream started at `seed` (normalised draws from
 /// the cube [−1, 1]⁴: not uniform on the rotations, which no test here needs).
 pub fn quaternions(k: usize, seed: u64) -> Vec<DQuat> {
-    let mut s = seed;
-    let mut u = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    (0..k)
-        .map(|_| DQuat::from_xyzw(u(), u(), u(), u()).normalize())
-        .collect()
+    assert_ne!(seed, 0, "xorshift has no stream from 0");
+    let mut rng = XorShift64::new(seed);
+    (0..k).map(|_| rng.cube_quaternion()).collect()
 }
 
 /// `k` random crystal-from-global matrices (Rᵀ, as the law takes them) from [`quaternions`].
