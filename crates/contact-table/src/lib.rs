@@ -28,7 +28,7 @@
 //! - [`grid`]: direction grids and their interpolation (the paper's (α, β) bilinear grid, and a
 //!   pole-free cube map with cubic interpolation, the default);
 //! - [`table`]: lookup of one material's table, and its generation (feature `generate`);
-//! - [`format`]: the binary file format (magic, version, checksum, material stamp);
+//! - [`mod@format`]: the binary file format (magic, version, checksum, material stamp);
 //! - [`store`]: where tables are found ([`TableStore`]: given directories, `ANISO_DEM_TABLES`,
 //!   the committed `tables/`), checked, and generated if missing;
 //! - [`law`]: composite modulus (eq 40, Algorithm 3), spherical and elliptic forces (eqs 39, 41);

@@ -12,9 +12,9 @@ use glam::DVec3;
 use super::CellPolynomial;
 use super::CubicCells;
 
-/// [`horner`](super::cells) with FMA, four lanes at once: the rows of t-powers are widened four coefficients at
-/// a time and the Horner steps in t run on all four s-powers together. The same operations in the
-/// same order as `horner::<true>`, so the same result to the bit (IEEE lanes are independent).
+/// `horner::<true>` of `cells.rs`, four lanes at once: the rows of t-powers are widened four
+/// coefficients at a time and the Horner steps in t run on all four s-powers together. The same
+/// operations in the same order, so the same result to the bit (IEEE lanes are independent).
 ///
 /// # Safety
 /// The CPU must support AVX2 and FMA.

@@ -24,7 +24,7 @@ fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 #[inline(always)]
 fn horner<const FMA: bool>(c: &[f32; 16], t: f64, s: f64) -> f64 {
     // Each coefficient is widened where it is used (one load-and-convert instruction); widening
-    // the whole array first (`c.map(f64::from)`) compiled to a copy and doubled the lookup.
+    // the whole array first (`c.map(f64::from)`) compiles to a copy that doubles the lookup time.
     let c = |i: usize| f64::from(c[i]);
     let mut p = [0.0; 4];
     for (q, pq) in p.iter_mut().enumerate() {
@@ -259,10 +259,10 @@ impl CubicCells {
 
     /// [`CubicCells::eval`] for many directions (`out[k]` at `n[k]`; equal lengths), with the same
     /// results to the bit. On x86-64 CPUs with AVX2 and FMA (detected at run time) four directions
-    /// share the lanes of one register throughout ([`CubicCells::locate4_avx2`], then
-    /// [`CubicCells::poly4_avx2`], with the same IEEE operations in the same order as `eval`; the last group is
-    /// padded, so a short batch — a DEM chunk holds a few dozen contacts — wastes little); elsewhere
-    /// four portable lookups are interleaved. Throughput: docs/tables.md.
+    /// share the lanes of one register throughout (`locate4_avx2`, then `poly4_avx2`, in
+    /// `grid/avx2.rs`, with the same IEEE operations in the same order as `eval`; the last group
+    /// is padded, so a short batch — a DEM chunk holds a few dozen contacts — wastes little);
+    /// elsewhere four portable lookups are interleaved. Throughput: docs/tables.md.
     #[inline]
     pub fn eval_many(&self, n: &[DVec3], out: &mut [f64]) {
         assert_eq!(n.len(), out.len(), "one output per direction");
