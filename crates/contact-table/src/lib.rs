@@ -58,7 +58,13 @@ pub mod random;
 pub mod store;
 pub mod table;
 
+pub use aniso_elastic::Material;
 pub use error::TableError;
 pub use grid::{Grid, Interp};
 pub use store::{Origin, TableStore, TABLES_ENV};
 pub use table::{Law, ModulusTable, TableData, GRADIENT_STEP};
+
+/// The README's code blocks, run as doctests (its "use the law in your own code" example).
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
