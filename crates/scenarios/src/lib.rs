@@ -3,12 +3,12 @@
 //! The paper's DEM applications (§6.2–6.3): [`pyramid`], the static force distribution in a
 //! square-based pyramid of zirconia spheres, [`chain`], the tunable granular chain, and
 //! [`orientation`], how the crystal orientations
-//! of the scenes are found from the contact-modulus map. Outputs: [`svg`] figures, CSV and JSON.
+//! of the scenes are found from the contact-modulus map. Outputs: SVG figures (drawn with
+//! `svg-plot` by the binaries), CSV and JSON.
 
 pub mod chain;
 pub mod orientation;
 pub mod pyramid;
-pub mod svg;
 
 use std::sync::Arc;
 

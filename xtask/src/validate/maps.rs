@@ -10,10 +10,10 @@
 use aniso_elastic::modulus::{normal_from_angles, polar_axes};
 use aniso_elastic::{Body, ContactBasis, HalfSpace, Quadrature, Stiffness};
 use contact_exact::elliptic::elliptic_hertz;
+use contact_exact::sampling::PolarCell;
 use contact_exact::study::{hemisphere_study, HemisphereStudy};
 use contact_exact::{exact_law, ContactBody, ExactSettings, Gap};
 use rayon::prelude::*;
-use scenarios::svg::PolarCell;
 
 /// Overlap of §5.2 (m).
 pub const DELTA: f64 = 1e-7;
@@ -156,7 +156,7 @@ mod tests {
     #[test]
     fn polar_cells_are_all_solved() {
         let zr = Material::builtin("zirconia").unwrap().stiffness;
-        let cells = scenarios::svg::polar_raster(9);
+        let cells = contact_exact::sampling::polar_raster(9);
         for g in [gap(0.0), Gap::new(1e6, 2e6).unwrap()] {
             let r = polar_data(&zr, g, &cells, &|| {});
             for c in &r {

@@ -36,16 +36,15 @@ use std::time::Instant;
 use aniso_elastic::modulus::polar_axes;
 use aniso_elastic::{Body, ContactBasis, HalfSpace, Material, Quadrature, Stiffness};
 use anyhow::{Context, Result};
+use contact_exact::sampling::{polar_raster, stereographic};
 use contact_exact::study::{gauss_legendre01, HemisphereStudy, LawStats};
 use contact_exact::{exact_law, ContactBody, ExactSettings, Gap};
 use contact_table::{Grid, Interp, Law, ModulusTable};
 use glam::DVec3;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use scenarios::svg::{
-    polar_map, polar_raster, stereographic, ColourScale, Mark, Plot, PolarPanel, Series,
-};
 use serde_json::{json, Map, Value};
+use svg_plot::{polar_map, ColourScale, Mark, Plot, PolarPanel, Series};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -365,6 +364,7 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
     // --- Figs 4–5 and 15–16: polar maps. ---
     let n_raster = if quick { 17 } else { 41 };
     let raster = polar_raster(n_raster);
+    let squares: Vec<(usize, usize)> = raster.iter().map(|c| (c.ix, c.iy)).collect();
     let gaps = [
         ("circular", "M = N = 1 µm⁻¹", Gap::new(1e6, 1e6)?, 4, 15),
         ("elliptic", "M = 1, N = 2 µm⁻¹", Gap::new(1e6, 2e6)?, 5, 16),
@@ -404,7 +404,7 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
             .into_iter()
             .map(|(t, v)| PolarPanel {
                 title: t.into(),
-                raster: &raster,
+                squares: &squares,
                 values: v,
                 scale: 0,
             })
@@ -436,7 +436,7 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
             .enumerate()
             .map(|(k, (t, v))| PolarPanel {
                 title: t.into(),
-                raster: &raster,
+                squares: &squares,
                 values: v,
                 scale: k,
             })

@@ -84,7 +84,7 @@ fn run(a: Args) -> Result<()> {
     let n_show = f.iter().take_while(|x| **x <= fmax).count();
     std::fs::write(
         a.out.join("fig14a.svg"),
-        scenarios::svg::xy_plot(
+        svg_plot::xy_plot(
             &format!(
                 "Fig 14a: PSD of the force on the last sphere, ψ/π = {}",
                 a.psi_over_pi
@@ -115,7 +115,7 @@ fn run(a: Args) -> Result<()> {
     let lines: Vec<(&[f64], &[f64])> = branches.iter().map(|b| (&kas[..], &b[..])).collect();
     std::fs::write(
         a.out.join("fig13.svg"),
-        scenarios::svg::xy_plot(
+        svg_plot::xy_plot(
             &format!("Fig 13: dispersion, ψ/π = {}", a.psi_over_pi),
             "ka",
             "ω t0",
@@ -185,7 +185,7 @@ fn run(a: Args) -> Result<()> {
     }
     std::fs::write(
         a.out.join("fig14b.svg"),
-        scenarios::svg::colour_map(
+        svg_plot::colour_map(
             "Fig 14b: PSD of the force on the last sphere against ψ",
             &psis,
             &fr,
@@ -208,7 +208,7 @@ fn run(a: Args) -> Result<()> {
     let kl: Vec<(&[f64], &[f64])> = kap.iter().map(|v| (&psis[..], &v[..])).collect();
     std::fs::write(
         a.out.join("fig12b.svg"),
-        scenarios::svg::xy_plot(
+        svg_plot::xy_plot(
             "Fig 12b: κ1, κ2, κ3 (N/m) against ψ/π",
             "ψ/π",
             "κ (N/m)",
@@ -233,7 +233,7 @@ fn run(a: Args) -> Result<()> {
     let el: Vec<(&[f64], &[f64])> = edges.iter().map(|v| (&psis[..], &v[..])).collect();
     std::fs::write(
         a.out.join("band_edges.svg"),
-        scenarios::svg::xy_plot(
+        svg_plot::xy_plot(
             "Band edges against ψ/π: analytic (first 8 lines) and measured",
             "ψ/π",
             "f (Hz)",

@@ -112,7 +112,7 @@ fn run(a: Args) -> Result<()> {
             });
         std::fs::write(
             a.out.join(format!("fig11_{k}.svg")),
-            scenarios::svg::heat_map(
+            svg_plot::heat_map(
                 &format!("Fig 11({k}): floor reactions F_z/mg"),
                 &grid,
                 lo,
@@ -126,15 +126,13 @@ fn run(a: Args) -> Result<()> {
             .collect();
         std::fs::write(
             a.out.join(format!("fig10b_{k}.svg")),
-            scenarios::svg::Plot {
+            svg_plot::Plot {
                 title: format!("Fig 10b({k}): Σ|F_ij|/mg of each particle"),
                 x_label: "time (s)".into(),
                 y_label: "Σ|F_ij|/mg".into(),
                 series: series
                     .iter()
-                    .map(|y| {
-                        scenarios::svg::Series::new("", &times, y, scenarios::svg::Mark::Faint)
-                    })
+                    .map(|y| svg_plot::Series::new("", &times, y, svg_plot::Mark::Faint))
                     .collect(),
                 y_from_zero: true,
                 ..Default::default()
