@@ -10,6 +10,8 @@ use std::process::Command;
 use anyhow::{bail, Context, Result};
 use serde_json::json;
 
+use crate::stats::median;
+
 #[derive(clap::Args)]
 pub struct Args {
     /// LAMMPS data file of the scene (`atom_style sphere`, gunzipped), e.g. pack10k.data.
@@ -62,17 +64,6 @@ fn lammps_rate(log: &str) -> Result<f64> {
             .with_context(|| format!("unexpected LAMMPS line {line:?}"))
     };
     Ok(num(11)? * num(8)? / num(3)? / 1e6)
-}
-
-/// The median (the mean of the middle two for an even count); NaN for none.
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    match s.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => s[n / 2],
-        n => 0.5 * (s[n / 2 - 1] + s[n / 2]),
-    }
 }
 
 /// One configuration: LAMMPS on some ranks, or ours on (threads, law, refresh angle).
@@ -253,12 +244,5 @@ mod tests {
         assert!((lammps_rate(log).unwrap() - 8.0).abs() < 1e-12);
         assert!(lammps_rate("no timing here").is_err());
         assert!(lammps_rate("Loop time of x on 1 procs for 2 steps with 3 atoms").is_err());
-    }
-
-    #[test]
-    fn median_of_odd_and_even_counts() {
-        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
-        assert!(median(&[]).is_nan());
     }
 }

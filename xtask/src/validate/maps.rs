@@ -3,17 +3,25 @@
 //!
 //! - polar (stereographic) maps of the force of the exact, truncated and ad hoc laws (Figs 4–5)
 //!   and of the exact law's e, φ and a1 (Figs 15–16), on a raster of squares in the unit disk;
-//! - the force statistics and eq 50's mean relative error against e_g (Figs 6–7);
-//! - the same against the cubic anisotropy ratio AR = 2C44/(C11 − C12) (eq 51) of a cubic
-//!   material with iron's C11 and C12 and C44 = AR (C11 − C12)/2 (Figs 8–9).
+//! - the setting shared with the eq 50 sweeps of [`super::sweeps`] (Figs 6–9): [`DELTA`], [`M`]
+//!   and [`gap`].
+//!
+//! [`figures`] writes Figs 4, 5 (`fig4_<material>.svg` for M = N = 1 µm⁻¹, `fig5_…` for M = 1,
+//! N = 2 µm⁻¹), 15 and 16 and `polar_<gap>_<material>.csv`, on the raster of
+//! [`contact_exact::sampling::polar_raster`] (41 squares per diameter, `--quick` 17).
 
 use aniso_elastic::modulus::{normal_from_angles, polar_axes};
+use aniso_elastic::Material;
 use aniso_elastic::{Body, ContactBasis, HalfSpace, Quadrature, Stiffness};
+use anyhow::Result;
 use contact_exact::elliptic::elliptic_hertz;
-use contact_exact::sampling::PolarCell;
-use contact_exact::study::{hemisphere_study, HemisphereStudy};
+use contact_exact::sampling::{polar_raster, stereographic, PolarCell};
 use contact_exact::{exact_law, ContactBody, ExactSettings, Gap};
 use rayon::prelude::*;
+use serde_json::{json, Map, Value};
+use svg_plot::{polar_map, ColourScale, PolarPanel};
+
+use super::{bar, Output, MATS};
 
 /// Overlap of §5.2 (m).
 pub const DELTA: f64 = 1e-7;
@@ -88,69 +96,136 @@ pub fn polar_data(
         .collect()
 }
 
-/// The cubic material of eq 51: iron's C11 and C12, C44 = AR (C11 − C12)/2.
-pub fn cubic_of_ratio(iron: &Stiffness, ar: f64) -> Stiffness {
-    let (c11, c12) = (iron.c(1, 1), iron.c(1, 2));
-    Stiffness::cubic(c11, c12, 0.5 * ar * (c11 - c12)).expect("stable for AR > 0")
-}
-
-/// Eq 50's study for each (stiffness, e_g) case, in parallel.
-pub fn studies(
-    cases: &[(Stiffness, f64)],
-    grid: (usize, usize),
-    tick: &(dyn Fn() + Sync),
-) -> anyhow::Result<Vec<HemisphereStudy>> {
-    Ok(cases
-        .par_iter()
-        .map(|(st, eg)| {
-            let r = hemisphere_study(st, gap(*eg), DELTA, grid.0, grid.1);
-            tick();
-            r
-        })
-        .collect::<Result<_, _>>()?)
+/// The polar maps of Figs 4–5 and 15–16 for iron, quartz and zirconia, a circular and an
+/// elliptic gap.
+pub fn figures(o: &mut Output, quick: bool) -> Result<()> {
+    let n_raster = if quick { 17 } else { 41 };
+    let raster = polar_raster(n_raster);
+    let squares: Vec<(usize, usize)> = raster.iter().map(|c| (c.ix, c.iy)).collect();
+    let gaps = [
+        ("circular", "M = N = 1 µm⁻¹", Gap::new(1e6, 1e6)?, 4, 15),
+        ("elliptic", "M = 1, N = 2 µm⁻¹", Gap::new(1e6, 2e6)?, 5, 16),
+    ];
+    let b = bar(
+        (raster.len() * MATS.len() * gaps.len()) as u64,
+        "polar maps (Figs 4-5, 15-16)",
+    );
+    let mut polar_json = Map::new();
+    o.report.push_str(&format!(
+        "\n## Polar maps (Figs 4, 5, 15, 16), {n_raster} squares per diameter, {} directions\n\n| gap | material | exact F min … max (mN) | truncated max rel. error | ad hoc max rel. error | unsolved |\n|---|---|---|---|---|---|\n",
+        raster.len()
+    ));
+    for (gname, gdesc, gap, fig_f, fig_g) in gaps {
+        for m in MATS {
+            let st = Material::builtin(m).expect("built-in").stiffness;
+            let cells = polar_data(&st, gap, &raster, &|| b.inc(1));
+            let mut csv = String::from("alpha_rad,beta_rad,x,y,force_exact_n,force_truncated_n,force_adhoc_n,e,phi_rad,a1_m\n");
+            for c in &cells {
+                let (x, y) = stereographic(c.alpha, c.beta);
+                csv.push_str(&format!(
+                    "{:.6},{:.6},{x:.6},{y:.6},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6e}\n",
+                    c.alpha, c.beta, c.exact, c.truncated, c.adhoc, c.e, c.phi, c.a1
+                ));
+            }
+            o.write(&format!("polar_{gname}_{m}.csv"), &csv)?;
+            let mn = |v: Vec<f64>| v.into_iter().map(|f| 1e3 * f).collect::<Vec<_>>();
+            let fe = mn(cells.iter().map(|c| c.exact).collect());
+            let ft = mn(cells.iter().map(|c| c.truncated).collect());
+            let fa = mn(cells.iter().map(|c| c.adhoc).collect());
+            let scale = ColourScale::spanning(fe.iter().chain(&ft).chain(&fa).cloned(), "F (mN)");
+            let panels: Vec<PolarPanel> = [
+                ("exact", fe.clone()),
+                ("truncated", ft.clone()),
+                ("ad hoc", fa.clone()),
+            ]
+            .into_iter()
+            .map(|(t, v)| PolarPanel {
+                title: t.into(),
+                squares: &squares,
+                values: v,
+                scale: 0,
+            })
+            .collect();
+            o.write(
+                &format!("fig{fig_f}_{m}.svg"),
+                &polar_map(
+                    &format!("Fig {fig_f} ({m}): normal force, rigid flat, {gdesc}, δ = 100 nm"),
+                    &panels,
+                    &[scale],
+                    n_raster,
+                ),
+            )?;
+            let e: Vec<f64> = cells.iter().map(|c| c.e).collect();
+            let phi: Vec<f64> = cells.iter().map(|c| c.phi.to_degrees()).collect();
+            let a1: Vec<f64> = cells.iter().map(|c| 1e9 * c.a1).collect();
+            let scales = [
+                ColourScale::spanning(e.iter().cloned(), "e"),
+                ColourScale::spanning(phi.iter().cloned(), "φ (degrees, from e_α)"),
+                ColourScale::spanning(a1.iter().cloned(), "a1 (nm)"),
+            ];
+            let panels: Vec<PolarPanel> = [
+                ("eccentricity e", e),
+                ("orientation φ", phi),
+                ("semi-major axis a1", a1),
+            ]
+            .into_iter()
+            .enumerate()
+            .map(|(k, (t, v))| PolarPanel {
+                title: t.into(),
+                squares: &squares,
+                values: v,
+                scale: k,
+            })
+            .collect();
+            o.write(
+                &format!("fig{fig_g}_{m}.svg"),
+                &polar_map(
+                    &format!(
+                        "Fig {fig_g} ({m}): exact contact ellipse, rigid flat, {gdesc}, δ = 100 nm"
+                    ),
+                    &panels,
+                    &scales,
+                    n_raster,
+                ),
+            )?;
+            let unsolved = cells.iter().filter(|c| !c.exact.is_finite()).count();
+            let rel = |f: &dyn Fn(&CellResult) -> f64| {
+                cells
+                    .iter()
+                    .map(|c| ((f(c) - c.exact) / c.exact).abs())
+                    .filter(|v| v.is_finite())
+                    .fold(0.0, f64::max)
+            };
+            let (tmax, amax) = (rel(&|c| c.truncated), rel(&|c| c.adhoc));
+            let (lo, hi) = fe
+                .iter()
+                .filter(|v| v.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(*v), h.max(*v))
+                });
+            o.report.push_str(&format!(
+                "| {gdesc} | {m} | {lo:.3} … {hi:.3} | {:.2}% | {:.1}% | {unsolved} |\n",
+                100.0 * tmax,
+                100.0 * amax
+            ));
+            polar_json.insert(
+                format!("{gname}/{m}"),
+                json!({"exact_force_min_n": lo / 1e3, "exact_force_max_n": hi / 1e3,
+                       "truncated_max_rel_error": tmax, "adhoc_max_rel_error": amax,
+                       "unsolved": unsolved, "cells": cells.len()}),
+            );
+        }
+    }
+    b.finish_and_clear();
+    o.summary
+        .insert("polar_maps".into(), Value::Object(polar_json));
+    o.summary.insert("polar_raster".into(), json!(n_raster));
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use aniso_elastic::Material;
-
-    /// At AR = 1 the cubic material is isotropic: E = (C11 − C12)(C11 + 2C12)/(C11 + C12),
-    /// ν = C12/(C11 + C12), and every law is Hertz's with E* = E/(1 − ν²) (closed forms), for a
-    /// circular and an elliptic gap; so eq 50's error vanishes.
-    #[test]
-    fn isotropic_ratio_gives_zero_error_and_the_hertz_force() {
-        let iron = Material::builtin("iron").unwrap().stiffness;
-        let iso = cubic_of_ratio(&iron, 1.0);
-        let (c11, c12) = (iron.c(1, 1), iron.c(1, 2));
-        let e = (c11 - c12) * (c11 + 2.0 * c12) / (c11 + c12);
-        let nu = c12 / (c11 + c12);
-        let e_star = e / (1.0 - nu * nu);
-        let r = studies(&[(iso.clone(), 0.0), (iso, 0.7)], (12, 6), &|| {}).unwrap();
-        for s in &r {
-            assert!(s.truncated.mean_rel_error < 1e-9, "{:?}", s.truncated);
-            assert!(s.adhoc.mean_rel_error < 1e-9, "{:?}", s.adhoc);
-            assert!(s.truncated.max_rel_error < 1e-9 && s.adhoc.max_rel_error < 1e-9);
-            // No dependence on the direction.
-            assert!((s.exact.max_force - s.exact.min_force) < 1e-9 * s.exact.mean_force);
-        }
-        // Sphere on a flat, R = 1/(2M): F = (4/3) E* R^½ δ^{3/2}.
-        let hertz = 4.0 / 3.0 * e_star * (0.5 / M).sqrt() * DELTA.powf(1.5);
-        assert!((r[0].exact.mean_force / hertz - 1.0).abs() < 1e-9);
-        // Away from AR = 1 the laws differ: the error is not identically zero.
-        let r = studies(&[(cubic_of_ratio(&iron, 1.5), 0.0)], (12, 6), &|| {}).unwrap();
-        assert!(r[0].adhoc.mean_rel_error > 1e-3);
-        assert!(r[0].truncated.mean_rel_error > 1e-6);
-    }
-
-    #[test]
-    fn iron_has_the_papers_anisotropy_ratio() {
-        let iron = Material::builtin("iron").unwrap().stiffness;
-        let ar = 2.0 * iron.c(4, 4) / (iron.c(1, 1) - iron.c(1, 2));
-        assert!((ar - 2.41).abs() < 0.01, "{ar}");
-        let back = cubic_of_ratio(&iron, ar);
-        assert!((back.c(4, 4) / iron.c(4, 4) - 1.0).abs() < 1e-12);
-    }
 
     /// Every cell of a coarse zirconia map is solved, with a proper ellipse and φ in range.
     #[test]
