@@ -3,7 +3,7 @@
 //! interpolations. Observable: the floor reaction under each base sphere; its error is
 //! measured against a run with a fine reference table (cube map, cubic, 256 cells, whose own
 //! interpolation error against the direct truncated law is measured and reported). Cost:
-//! particle-steps per second of the settling run (wall clock, this machine, both cores).
+//! particle-steps per second of the settling run (wall clock, rayon's default thread pool).
 //!
 //! dem-core reads moduli only from tables, so the direct truncated law cannot drive a run; the
 //! reference table stands in for it.
