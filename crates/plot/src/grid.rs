@@ -47,10 +47,23 @@ pub fn heat_map(title: &str, values: &[Vec<f64>], lo: f64, hi: f64) -> String {
     s
 }
 
-/// A colour map of `z[col][row]` (log10 shown) over x columns and y rows (y upwards), with
-/// polylines drawn over it (e.g. analytic band edges): Fig 14b.
+/// What the axes, the colour and the overlaid lines of a [`colour_map`] show; written in its
+/// captions as `"{x}: x0 … x1; colour log10 {z} over 8 decades; lines: {lines}"` under the map
+/// (x range to 2 decimals) and `"{y}: y0 … y1"` along its left edge (y range to integers).
+#[derive(Clone, Copy, Debug)]
+pub struct MapLabels<'a> {
+    pub x: &'a str,
+    pub y: &'a str,
+    pub z: &'a str,
+    pub lines: &'a str,
+}
+
+/// A colour map of `z[col][row]` (log10 shown, over the 8 decades below its largest value) over
+/// x columns and y rows (y upwards), with polylines `overlay[k][col]` drawn over it (e.g. a
+/// spectrum against a parameter, with the analytic band edges).
 pub fn colour_map(
     title: &str,
+    labels: MapLabels,
     x: &[f64],
     y: &[f64],
     z: &[Vec<f64>],
@@ -111,15 +124,19 @@ pub fn colour_map(
     }
     let _ = writeln!(
         s,
-        r#"<text x="{}" y="{}" font-size="12" text-anchor="middle">ψ/π: {x0:.2} … {x1:.2}; colour log10 PSD over 8 decades; lines: analytic band edges</text>"#,
+        r#"<text x="{}" y="{}" font-size="12" text-anchor="middle">{}: {x0:.2} … {x1:.2}; colour log10 {} over 8 decades; lines: {}</text>"#,
         w / 2.0,
-        h - 22.0
+        h - 22.0,
+        esc(labels.x),
+        esc(labels.z),
+        esc(labels.lines)
     );
     let _ = writeln!(
         s,
-        r#"<text x="16" y="{}" font-size="12" transform="rotate(-90 16 {})" text-anchor="middle">f (Hz): {y0:.0} … {y1:.0}</text>"#,
+        r#"<text x="16" y="{}" font-size="12" transform="rotate(-90 16 {})" text-anchor="middle">{}: {y0:.0} … {y1:.0}</text>"#,
         h / 2.0,
-        h / 2.0
+        h / 2.0,
+        esc(labels.y)
     );
     s.push_str("</svg>\n");
     s
@@ -138,7 +155,13 @@ mod tests {
         assert_eq!(svg.matches("<rect").count(), 4);
         let (x, y) = ([0.0, 0.5, 1.0], [10.0, 20.0]);
         let z = vec![vec![1.0, 1e-3]; 3];
-        let svg = colour_map("map <&>", &x, &y, &z, &[vec![12.0, f64::NAN, 15.0]]);
+        let labels = MapLabels {
+            x: "a",
+            y: "b (m)",
+            z: "c & d",
+            lines: "e",
+        };
+        let svg = colour_map("map <&>", labels, &x, &y, &z, &[vec![12.0, f64::NAN, 15.0]]);
         well_formed(&svg).unwrap();
         assert_eq!(svg.matches("<rect").count(), 6);
     }

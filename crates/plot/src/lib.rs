@@ -43,7 +43,7 @@ mod check;
 pub use axes::{nice_ticks, tick_label};
 pub use chart::{xy_plot, Mark, Plot, Series};
 pub use colour::{blue_white_red, viridis, ColourScale, FAILED, PALETTE};
-pub use grid::{colour_map, heat_map};
+pub use grid::{colour_map, heat_map, MapLabels};
 pub use polar::{polar_map, PolarPanel};
 
 /// Escapes text for SVG.

@@ -187,6 +187,12 @@ fn run(a: Args) -> Result<()> {
         a.out.join("fig14b.svg"),
         svg_plot::colour_map(
             "Fig 14b: PSD of the force on the last sphere against ψ",
+            svg_plot::MapLabels {
+                x: "ψ/π",
+                y: "f (Hz)",
+                z: "PSD",
+                lines: "analytic band edges",
+            },
             &psis,
             &fr,
             &cols,
