@@ -8,6 +8,7 @@ use std::time::Instant;
 use aniso_elastic::symmetry::Symmetry;
 use aniso_elastic::{Material, Quadrature};
 use anyhow::{bail, Context, Result};
+use contact_table::random::XorShift64;
 use contact_table::{format as table_format, Law, ModulusTable};
 use dem_core::{MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
 use glam::{DQuat, DVec3};
@@ -130,26 +131,26 @@ pub fn impact(a: ImpactArgs) -> Result<std::process::ExitCode> {
     let e0 = w.kinetic_energy();
     let (mut start, mut end) = (None, None);
     let (mut max_f, mut max_d, mut worst_e) = (0.0_f64, 0.0_f64, 0.0_f64);
-    while w.step < 1_000_000 {
+    while w.step() < 1_000_000 {
         w.advance()?;
         let (d, _) = w.max_overlap();
         if d > 0.0 {
-            start.get_or_insert(w.time);
+            start.get_or_insert(w.time());
             max_d = max_d.max(d);
-            max_f = max_f.max(w.contact_force_sum[0]);
+            max_f = max_f.max(w.contact_force_sum()[0]);
             if a.gamma_n == 0.0 {
                 worst_e = worst_e.max(((w.kinetic_energy() + w.elastic_energy() - e0) / e0).abs());
             }
         } else if start.is_some() {
-            end = Some(w.time);
+            end = Some(w.time());
             break;
         }
     }
     let end = end.context("the spheres did not part within 10⁶ steps")?;
     let v_after = if a.wall {
-        w.particles.velocity[0].z
+        w.particles().velocity[0].z
     } else {
-        w.particles.velocity[1].x - w.particles.velocity[0].x
+        w.particles().velocity[1].x - w.particles().velocity[0].x
     };
     let restitution = v_after / v;
     let energy_error = if a.gamma_n == 0.0 {
@@ -165,7 +166,7 @@ pub fn impact(a: ImpactArgs) -> Result<std::process::ExitCode> {
         "restitution": restitution,
         "energy_error_rel": if energy_error.is_nan() { serde_json::Value::Null } else { json!(energy_error) },
         "energy_error_during_contact_rel": if a.gamma_n == 0.0 { json!(worst_e) } else { serde_json::Value::Null },
-        "steps": w.step,
+        "steps": w.step(),
         "dt_s": dt,
     });
     println!("{out}");
@@ -237,16 +238,8 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
         order.sort_by_key(|&i| key(i));
     }
     let mut p = Particles::default();
-    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-    let mut u = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    let orientations: Vec<DQuat> = (0..data.id.len())
-        .map(|_| DQuat::from_xyzw(u(), u(), u(), u()).normalize())
-        .collect();
+    let mut rng = XorShift64::new(0x9e37_79b9_7f4a_7c15);
+    let orientations: Vec<DQuat> = (0..data.id.len()).map(|_| rng.cube_quaternion()).collect();
     for &i in &order {
         let mut s = Sphere::new(data.position[i], data.diameter[i], data.density[i]);
         s.velocity = data.velocity[i];

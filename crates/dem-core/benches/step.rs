@@ -21,6 +21,7 @@
 use std::sync::Arc;
 
 use aniso_elastic::{Body, Material, Quadrature};
+use contact_table::random::XorShift64;
 use contact_table::{Law, ModulusTable};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use dem_core::{MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
@@ -38,13 +39,8 @@ const STEPS: u64 = 20;
 /// The lattice, with orientations (used by the anisotropic law only) and velocities from one
 /// xorshift stream.
 fn particles(speed: f64) -> (Particles, SimBox) {
-    let mut s = 0x9e37_79b9_7f4a_7c15u64;
-    let mut u = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut rng = XorShift64::new(0x9e37_79b9_7f4a_7c15);
+    let mut u = move || rng.symmetric();
     // Sites (i, j, k) h with i + j + k even, h = half the cubic cell: neighbours at h√2.
     let h = half_cell();
     let mut p = Particles::default();
@@ -138,7 +134,7 @@ fn bench(c: &mut Criterion) {
             eprintln!(
                 "{scene} {label}: {:.2} contact pairs per sphere after {} steps",
                 w.contact_pairs() as f64 / n as f64,
-                w.step
+                w.step()
             );
         }
         g.finish();

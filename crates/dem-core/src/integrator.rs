@@ -276,7 +276,8 @@ pub fn orientation_step(q: DQuat, omega: DVec3, dt: f64) -> DQuat {
     (q + dq * dt).normalize()
 }
 
-/// Orientation update of every free particle, refreshing the derived rotation matrices.
+/// Orientation update of every free particle ([`orientation_step`]). (The world derives its
+/// rotation matrices from the new orientations.)
 pub fn integrate_orientations(p: &mut Particles, dt: f64) {
     for i in 0..p.len() {
         if p.fixed[i] {
@@ -284,7 +285,6 @@ pub fn integrate_orientations(p: &mut Particles, dt: f64) {
         }
         p.orientation[i] = orientation_step(p.orientation[i], p.angular_velocity[i], dt);
     }
-    p.refresh_orientations();
 }
 
 #[cfg(test)]

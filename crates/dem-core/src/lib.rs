@@ -5,8 +5,9 @@
 //!
 //! - [`particles`]: spheres with orientations (unit quaternions);
 //! - [`neighbours`]: cell grid and Verlet list with a skin, periodic in x and y;
-//! - [`world`]: the contact loop (eqs 56–59 with the table-based law of eq 58), walls, gravity,
-//!   energies, the time-step check, checkpoints;
+//! - [`world`]: the [`World`] and its parts: parameters, materials, walls, the force kernel
+//!   (eqs 56–59 with the table-based law of eq 58), stepping and the time-step check, energies,
+//!   checkpoints;
 //! - [`integrator`]: semi-implicit Euler and the quaternion update of eqs 52–53;
 //! - `team`: how a step's phases are shared between threads (a spinning team inside
 //!   [`World::run`]);
@@ -35,14 +36,11 @@ pub use world::{
 /// Test helpers shared by the crate's unit tests.
 #[cfg(test)]
 pub(crate) mod test_support {
+    use contact_table::random::XorShift64;
+
     /// A deterministic uniform generator on [0, 1) (xorshift64, the top 53 bits).
     pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
-        move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        }
+        let mut rng = XorShift64::new(seed);
+        move || rng.uniform()
     }
 }

@@ -16,12 +16,12 @@ pub fn csv_header(out: &mut impl Write) -> std::io::Result<()> {
 }
 
 pub fn csv_row(out: &mut impl Write, w: &World) -> std::io::Result<()> {
-    let fz = w.wall_force.first().map_or(0.0, |f| f.z);
+    let fz = w.wall_force().first().map_or(0.0, |f| f.z);
     writeln!(
         out,
         "{:.9e},{},{:.9e},{:.9e},{:.9e},{:.9e},{}",
-        w.time,
-        w.step,
+        w.time(),
+        w.step(),
         w.kinetic_energy(),
         w.elastic_energy(),
         w.potential_energy(),
@@ -34,12 +34,13 @@ pub fn csv_row(out: &mut impl Write, w: &World) -> std::io::Result<()> {
 /// `velocity`, `force_sum` (Σ_j |F_ij|, N) and the crystal axes `axis_x1`, `axis_x2`, `axis_x3`
 /// (the body frame's unit vectors in global components), for glyphs in ParaView.
 pub fn vtk_snapshot(out: &mut impl Write, w: &World) -> std::io::Result<()> {
-    let p = &w.particles;
+    let p = w.particles();
     let n = p.len();
     writeln!(
         out,
         "# vtk DataFile Version 3.0\naniso-dem step {} t = {:e} s\nASCII\nDATASET POLYDATA",
-        w.step, w.time
+        w.step(),
+        w.time()
     )?;
     writeln!(out, "POINTS {n} double")?;
     for x in &p.position {
@@ -57,7 +58,7 @@ pub fn vtk_snapshot(out: &mut impl Write, w: &World) -> std::io::Result<()> {
         writeln!(out, "{r:e}")?;
     }
     writeln!(out, "SCALARS force_sum double 1\nLOOKUP_TABLE default")?;
-    for f in &w.contact_force_sum {
+    for f in w.contact_force_sum() {
         writeln!(out, "{f:e}")?;
     }
     writeln!(out, "VECTORS velocity double")?;

@@ -265,9 +265,9 @@ pub(crate) fn fast_cpu() -> bool {
 /// when [`fast_cpu`] says so, and compiled portably otherwise: one source, two compilations, the
 /// same bits. (Parameters are plain names; destructure them in the body.)
 macro_rules! fast_or_portable {
-    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
+    ($(#[$doc:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
         $(#[$doc])*
-        fn $name($($arg: $ty),*) $(-> $ret)? {
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
             #[inline(always)]
             fn body($($arg: $ty),*) $(-> $ret)? $body
             #[cfg(target_arch = "x86_64")]

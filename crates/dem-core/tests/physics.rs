@@ -5,6 +5,7 @@
 use std::sync::Arc;
 
 use aniso_elastic::{Material, Quadrature};
+use contact_table::random::XorShift64;
 use contact_table::{Law, ModulusTable};
 use dem_core::neighbours::NeighbourList;
 use dem_core::{
@@ -83,9 +84,9 @@ fn impact(
     let e0 = w.kinetic_energy();
     let v_rel = |w: &World| {
         if wall {
-            -w.particles.velocity[0].z
+            -w.particles().velocity[0].z
         } else {
-            w.particles.velocity[0].x - w.particles.velocity[1].x
+            w.particles().velocity[0].x - w.particles().velocity[1].x
         }
     };
     let (mut start, mut end) = (None, None);
@@ -94,14 +95,14 @@ fn impact(
         w.advance().unwrap();
         let touching = w.max_overlap().0 > 0.0;
         if touching && start.is_none() {
-            start = Some(w.time);
+            start = Some(w.time());
         }
         if start.is_some() {
             let e = w.kinetic_energy() + w.elastic_energy();
             worst = worst.max(((e - e0) / e0).abs());
         }
         if start.is_some() && !touching {
-            end = Some(w.time);
+            end = Some(w.time());
             break;
         }
     }
@@ -241,16 +242,12 @@ fn anisotropic_duration_follows_the_composite_modulus() {
 }
 
 fn random_packing(n: usize, seed: u64, polydisperse: bool, periodic: bool) -> (Particles, SimBox) {
-    let mut s = seed
+    let s = seed
         .wrapping_mul(6364136223846793005)
         .wrapping_add(1442695040888963407)
         | 1;
-    let mut u = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = XorShift64::new(s);
+    let mut u = move || rng.uniform();
     let l = 0.06;
     let bx = SimBox {
         lo: DVec3::ZERO,
@@ -301,13 +298,13 @@ fn momentum_is_conserved_in_a_dense_packing() {
         params,
     )
     .unwrap();
-    let fmax = w.force.iter().map(|f| f.length()).fold(0.0, f64::max);
+    let fmax = w.force().iter().map(|f| f.length()).fold(0.0, f64::max);
     assert!(
         fmax > 0.0 && w.contact_pairs() > 50,
         "a dense packing: {} contacts",
         w.contact_pairs()
     );
-    let total: DVec3 = w.force.iter().sum();
+    let total: DVec3 = w.force().iter().sum();
     assert!(
         total.length() < 1e-12 * fmax * 300.0,
         "third law: net force {total:?}"
@@ -315,7 +312,7 @@ fn momentum_is_conserved_in_a_dense_packing() {
     let p0 = w.momentum();
     w.run(200).unwrap();
     let p1 = w.momentum();
-    let scale: f64 = w.particles.mass.iter().sum::<f64>() * 0.1;
+    let scale: f64 = w.particles().mass.iter().sum::<f64>() * 0.1;
     assert!(
         (p1 - p0).length() < 1e-12 * scale,
         "momentum {p0:?} -> {p1:?}"
@@ -393,12 +390,12 @@ fn forces_equal_a_brute_force_sum_of_pair_forces() {
             });
             for i in 0..n {
                 assert!(
-                    (w.force[i] - force[i]).length() <= 1e-12 * fmax,
+                    (w.force()[i] - force[i]).length() <= 1e-12 * fmax,
                     "{materials} material(s), {threads} thread(s), particle {i}: {:?} vs {:?}",
-                    w.force[i],
+                    w.force()[i],
                     force[i]
                 );
-                assert!((w.contact_force_sum[i] - sum[i]).abs() <= 1e-12 * fmax);
+                assert!((w.contact_force_sum()[i] - sum[i]).abs() <= 1e-12 * fmax);
             }
             assert_eq!(w.contact_pairs(), touching);
             let mut listed = vec![0.0; n];
@@ -461,14 +458,14 @@ fn damped_bed_settles_with_floor_reaction_equal_to_weight() {
         params,
     )
     .unwrap();
-    let weight: f64 = w.particles.mass.iter().sum::<f64>() * 9.81;
+    let weight: f64 = w.particles().mass.iter().sum::<f64>() * 9.81;
     // Settled: every particle's net force (gravity included) below 1e-8 of its weight, so that
     // the floor reaction, which balances the sum of those net forces, is the weight to 1e-7.
     let mut settled = false;
     for _ in 0..400 {
         w.run(500).unwrap();
-        let worst = (0..w.particles.len())
-            .map(|i| w.force[i].length() / (w.particles.mass[i] * 9.81))
+        let worst = (0..w.particles().len())
+            .map(|i| w.force()[i].length() / (w.particles().mass[i] * 9.81))
             .fold(0.0, f64::max);
         if worst < 1e-8 {
             settled = true;
@@ -478,10 +475,10 @@ fn damped_bed_settles_with_floor_reaction_equal_to_weight() {
     assert!(
         settled,
         "not settled after {} steps: kinetic energy {}",
-        w.step,
+        w.step(),
         w.kinetic_energy()
     );
-    let reaction = -w.wall_force[0].z;
+    let reaction = -w.wall_force()[0].z;
     assert!(
         (reaction / weight - 1.0).abs() < 1e-6,
         "floor {reaction} N vs weight {weight} N"
@@ -524,7 +521,7 @@ fn bit_identical_across_threads_lists_and_restarts() {
                     w = w2;
                 }
             }
-            w.particles.position.clone()
+            w.particles().position.clone()
         })
     };
     let run = |threads: usize, split: Option<u64>| run_with(threads, split, 3e-4);
@@ -579,13 +576,8 @@ fn trajectory_does_not_depend_on_the_list() {
         hi: DVec3::new(side as f64 * 0.98 * d, side as f64 * 0.98 * d, 1.0),
         periodic_xy: true,
     };
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut u = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rng = XorShift64::new(0x2545_f491_4f6c_dd1d);
+    let mut u = move || rng.uniform() - 0.5;
     let mut p = Particles::default();
     for k in 0..side {
         for j in 0..side {
@@ -637,7 +629,7 @@ fn trajectory_does_not_depend_on_the_list() {
             }
             w.run(200 - restart_at.unwrap_or(0)).unwrap();
             let pairs = w.contact_pairs();
-            (w.particles.position.clone(), w.list_builds(), pairs)
+            (w.particles().position.clone(), w.list_builds(), pairs)
         };
         let (narrow, wide) = (run(1e-5, None), run(4e-3, None));
         assert!(narrow.2 > 2 * side.pow(3), "{} contact pairs", narrow.2);
@@ -698,21 +690,23 @@ fn modulus_reuse_is_off_while_bodies_turn() {
             params,
         )
         .unwrap();
-        let q0 = w.particles.orientation[1];
+        let q0 = w.particles().orientation[1];
         w.run(100).unwrap();
         assert!(w.contact_pairs() == 1, "still in contact");
-        let turned = q0.angle_between(w.particles.orientation[1]);
+        let turned = q0.angle_between(w.particles().orientation[1]);
         assert!(turned > 0.02, "turned {turned} rad");
-        (w.particles.position[1], w.particles.velocity[1])
+        (w.particles().position[1], w.particles().velocity[1])
     };
     assert_eq!(run(dem_core::DEFAULT_REFRESH_ANGLE), run(0.0));
 }
 
-/// The force loop reads positions by the list's indices without a check per pair; particles
-/// removed behind the world's back (its fields are public) are caught once per step by name.
+/// A world's state changes only through setters that check the new value: particles whose
+/// arrays differ in length are refused when the world is made (the force loop reads them by the
+/// list's indices without a check per pair), and a negative time step, an unstable one, a NaN
+/// orientation, a missing particle or wall and a NaN wall are refused by name, leaving the world
+/// as it was.
 #[test]
-#[should_panic(expected = "the Verlet list names particle 1, but there are 1")]
-fn a_list_for_removed_particles_is_refused() {
+fn invalid_states_are_refused_by_name() {
     let mut p = Particles::default();
     p.push(Sphere::new(DVec3::new(0.0, 0.0, 0.0), 0.01, RHO));
     p.push(Sphere::new(DVec3::new(0.0099, 0.0, 0.0), 0.01, RHO));
@@ -722,9 +716,42 @@ fn a_list_for_removed_particles_is_refused() {
         ..Params::default()
     };
     let mats = vec![MaterialModel::Isotropic { e_star: E_STEEL }];
-    let mut w = World::new(p, mats, vec![], open_box(), params).unwrap();
-    w.particles.position.truncate(1);
-    w.compute_forces();
+    let mut short = p.clone();
+    short.position.truncate(1);
+    let err = World::new(short, mats.clone(), vec![], open_box(), params.clone())
+        .err()
+        .expect("arrays of unequal lengths are refused");
+    assert!(err.to_string().contains("lengths"), "{err}");
+    let floor = Wall::floor(-0.5);
+    let mut w = World::new(p, mats, vec![floor.clone()], open_box(), params.clone()).unwrap();
+    let negative = Params {
+        dt: -1.0,
+        ..params.clone()
+    };
+    let msg = w.set_params(negative).unwrap_err().to_string();
+    assert!(msg.contains("dt = -1"), "{msg}");
+    let unstable = Params {
+        dt: 1.0,
+        allow_unstable_dt: false,
+        ..params.clone()
+    };
+    assert!(matches!(
+        w.set_params(unstable),
+        Err(DemError::UnstableTimeStep { .. })
+    ));
+    assert_eq!(w.params(), &params);
+    let nan = DQuat::from_xyzw(f64::NAN, 0.0, 0.0, 1.0);
+    let msg = w.set_orientation(0, nan).unwrap_err().to_string();
+    assert!(
+        msg.contains("orientation") && msg.contains("particle 0"),
+        "{msg}"
+    );
+    assert!(w.set_orientation(2, DQuat::IDENTITY).is_err());
+    assert_eq!(w.particles().orientation[0], DQuat::IDENTITY);
+    let msg = w.set_wall(1, Wall::floor(0.0)).unwrap_err().to_string();
+    assert!(msg.contains("wall 1"), "{msg}");
+    assert!(w.set_wall(0, Wall::floor(f64::NAN)).is_err());
+    assert_eq!(w.walls(), &[floor]);
 }
 
 #[test]
@@ -885,7 +912,6 @@ fn modulus_cache_stays_within_its_bound() {
                 p.material[k] = (k % 2) as u16;
             }
         }
-        p.refresh_orientations();
         let params = Params {
             dt: 1e-7,
             gravity: DVec3::ZERO,
@@ -905,7 +931,7 @@ fn modulus_cache_stays_within_its_bound() {
         )
         .unwrap();
         w.run(100).unwrap();
-        w.contact_force_sum.clone()
+        w.contact_force_sum().to_vec()
     };
     let run = |angle: f64| run_on(angle, false);
     let exact = run(0.0);
@@ -974,7 +1000,6 @@ fn batched_path_equals_per_pair_path_and_ignores_threads() {
                     p.material[k] = (k % 2) as u16;
                 }
             }
-            p.refresh_orientations();
             let params = Params {
                 dt: 1e-7,
                 gamma_n: 1.0,
@@ -986,7 +1011,7 @@ fn batched_path_equals_per_pair_path_and_ignores_threads() {
             let mats = vec![model.clone(), model.clone()];
             let mut w = World::new(p, mats, vec![], bx, params).unwrap();
             w.run(20).unwrap();
-            w.force.clone()
+            w.force().to_vec()
         })
     };
     // The table (two lookups per contact) and the isotropic constant (Ẽ* = E/(1 − ν²) of steel).
@@ -1057,13 +1082,8 @@ fn team_run_equals_single_thread_and_single_steps() {
     let build = || {
         let (side, d) = (14usize, 0.004);
         let spacing = 0.985 * d;
-        let mut s = 0x5eed_1234_u64;
-        let mut u = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rng = XorShift64::new(0x5eed_1234);
+        let mut u = move || rng.uniform() - 0.5;
         let mut p = Particles::default();
         for k in 0..side * side * side {
             let (x, y, z) = (k % side, (k / side) % side, k / (side * side));
@@ -1113,9 +1133,9 @@ fn team_run_equals_single_thread_and_single_steps() {
             }
             assert!(w.contact_pairs() > 1000, "{} contacts", w.contact_pairs());
             (
-                w.particles.position.clone(),
-                w.particles.velocity.clone(),
-                w.force.clone(),
+                w.particles().position.clone(),
+                w.particles().velocity.clone(),
+                w.force().to_vec(),
             )
         })
     };
@@ -1189,8 +1209,8 @@ fn modulus_cache_follows_its_pairs_through_a_list_rebuild() {
             candidates + 1,
             "the drifter became a candidate"
         );
-        assert!(w.contact_force_sum[16] == 0.0, "without touching");
-        w.contact_force_sum.clone()
+        assert!(w.contact_force_sum()[16] == 0.0, "without touching");
+        w.contact_force_sum().to_vec()
     };
     let exact = run(0.0);
     let cached = run(1e-3);
@@ -1233,35 +1253,37 @@ fn far_particles_reach_walls_and_moved_walls_are_seen() {
     let mut peak = 0.0_f64;
     for _ in 0..40_000 {
         w.advance().unwrap();
-        peak = peak.max(w.wall_force[0].z.abs());
-        if w.particles.velocity[0].z > 1.9 {
+        peak = peak.max(w.wall_force()[0].z.abs());
+        if w.particles().velocity[0].z > 1.9 {
             break;
         }
     }
     assert!(w.list_builds() > 10, "the sphere crossed many skins");
     assert!(peak > 0.0, "the floor pushed");
     assert!(
-        w.particles.velocity[0].z > 1.9,
+        w.particles().velocity[0].z > 1.9,
         "the sphere bounced: v_z = {}",
-        w.particles.velocity[0].z
+        w.particles().velocity[0].z
     );
 
     // A sphere far from the floor; then the caller lifts the floor into it by δ.
     let mut p = Particles::default();
     p.push(Sphere::new(DVec3::new(0.0, 0.0, 0.5), d, RHO));
     let mut w = World::new(p, vec![iso], vec![Wall::floor(0.0)], open_box(), params).unwrap();
-    assert_eq!(w.wall_force[0], DVec3::ZERO);
+    assert_eq!(w.wall_force()[0], DVec3::ZERO);
     let delta = 1e-6;
-    w.walls[0].point.z = 0.5 - r + delta;
+    let mut floor = w.walls()[0].clone();
+    floor.point.z = 0.5 - r + delta;
+    w.set_wall(0, floor).unwrap();
     w.compute_forces();
     let hertz = 4.0 / 3.0 * E_STEEL * r.sqrt() * delta.powf(1.5);
-    let f = w.force[0].z;
+    let f = w.force()[0].z;
     // δ comes from positions of order 0.5 m: its rounding is 0.5 · 2⁻⁵³ / 1e-6 ≈ 6e-11 relative.
     assert!(
         ((f - hertz) / hertz).abs() < 1e-9,
         "force on the sphere {f} N, Hertz {hertz} N"
     );
-    assert!(((w.wall_force[0].z + hertz) / hertz).abs() < 1e-9);
+    assert!(((w.wall_force()[0].z + hertz) / hertz).abs() < 1e-9);
 }
 
 /// A zirconia sphere pressed into a rigid floor feels F = 4/3 Ẽ*_B(n) √R δ^{3/2} + γ_n δ̇ (Johnson
@@ -1275,7 +1297,7 @@ fn wall_contacts_follow_the_sphere_orientation() {
     let table = truncated_table(&zr);
     let (d, rho, gamma) = (0.01, 5680.0, 5.0);
     let expected = |w: &World| {
-        let p = &w.particles;
+        let p = w.particles();
         let delta = 0.5 * d - p.position[0].z;
         let crystal_from_global = glam::DMat3::from_quat(p.orientation[0]).transpose();
         let e = table.lookup(crystal_from_global * DVec3::NEG_Z);
@@ -1299,17 +1321,16 @@ fn wall_contacts_follow_the_sphere_orientation() {
         };
         let mats = vec![MaterialModel::Table(table.clone())];
         let mut w = World::new(p, mats, vec![Wall::floor(0.0)], open_box(), params).unwrap();
-        let q0 = w.particles.orientation[0];
+        let q0 = w.particles().orientation[0];
         for _ in 0..3 {
             w.run(40).unwrap();
             if !rotations {
                 // Turned by hand between calls.
-                w.particles.orientation[0] =
-                    DQuat::from_rotation_y(0.9) * w.particles.orientation[0];
-                w.particles.refresh_orientations();
+                let q = DQuat::from_rotation_y(0.9) * w.particles().orientation[0];
+                w.set_orientation(0, q).unwrap();
                 w.run(1).unwrap();
             }
-            let f = w.wall_force[0].length();
+            let f = w.wall_force()[0].length();
             let want = expected(&w);
             assert!(
                 want > 0.0 && (f - want).abs() <= 1e-12 * want,
@@ -1317,13 +1338,13 @@ fn wall_contacts_follow_the_sphere_orientation() {
             );
         }
         assert!(
-            q0.angle_between(w.particles.orientation[0]) > 0.2,
+            q0.angle_between(w.particles().orientation[0]) > 0.2,
             "it turned"
         );
     }
 }
 
-/// Orientations set by hand between calls (then `refresh_orientations`) reach the modulus
+/// Orientations set by hand between calls (`World::set_orientation`) reach the modulus
 /// reuse: after a zirconia sphere pressed against a fixed one is turned, the next step's forces
 /// are those of a new world built at that state (which looks every modulus up afresh), bit for
 /// bit; with the reuse's stale entries they would differ by about |∇ ln Ẽ*| times the turn.
@@ -1342,12 +1363,12 @@ fn orientations_set_by_hand_reach_the_modulus_reuse() {
     let mats = vec![MaterialModel::Table(table.clone())];
     let mut w = World::new(p, mats.clone(), vec![], open_box(), params.clone()).unwrap();
     w.run(10).unwrap();
-    w.particles.orientation[1] = DQuat::from_rotation_y(0.8) * w.particles.orientation[1];
-    w.particles.refresh_orientations();
+    let q = DQuat::from_rotation_y(0.8) * w.particles().orientation[1];
+    w.set_orientation(1, q).unwrap();
     w.run(1).unwrap();
     assert_eq!(w.contact_pairs(), 1);
-    let fresh = World::new(w.particles.clone(), mats, vec![], open_box(), params).unwrap();
-    assert_eq!(w.force, fresh.force);
+    let fresh = World::new(w.particles().clone(), mats, vec![], open_box(), params).unwrap();
+    assert_eq!(w.force(), fresh.force());
 }
 
 /// A version-2 checkpoint (the modulus reuse's entries in session 6's 32-byte encoding) is read
@@ -1381,6 +1402,6 @@ fn version_2_checkpoints_restore_with_fresh_lookups() {
     let mut new = world(old.particles).unwrap();
     restored.run(5).unwrap();
     new.run(5).unwrap();
-    assert_eq!(restored.particles.position, new.particles.position);
-    assert_eq!(restored.force, new.force);
+    assert_eq!(restored.particles().position, new.particles().position);
+    assert_eq!(restored.force(), new.force());
 }

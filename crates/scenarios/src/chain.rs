@@ -293,11 +293,11 @@ pub fn run(
     pole: DVec3,
 ) -> Result<Vec<f64>, dem_core::DemError> {
     let mut w = build(cfg, table, pole)?;
-    let last = w.particles.len() - 1;
+    let last = w.particles().len() - 1;
     let mut signal = Vec::with_capacity(cfg.steps as usize);
     for _ in 0..cfg.steps {
         w.advance()?;
-        signal.push(w.contact_force_sum[last] - cfg.f0);
+        signal.push(w.contact_force_sum()[last] - cfg.f0);
     }
     Ok(signal)
 }

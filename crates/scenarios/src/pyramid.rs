@@ -275,28 +275,30 @@ pub fn run(
     progress: &dyn Fn(u64),
 ) -> Result<(PyramidResult, World), DemError> {
     let mut w = build(cfg, table, arrangement, pole)?;
-    let g = w.params.gravity.length();
-    let mg = w.particles.mass[0] * g;
-    let weight: f64 = w.particles.mass.iter().sum::<f64>() * g;
+    let g = w.params().gravity.length();
+    let mg = w.particles().mass[0] * g;
+    let weight: f64 = w.particles().mass.iter().sum::<f64>() * g;
     let mut history = vec![];
     let mut settled = false;
-    while w.step < cfg.max_steps {
+    while w.step() < cfg.max_steps {
         // 500 steps, recording every `record_every`-th; between records the world runs on its
-        // own (`World::run`, which keeps its per-call caches; the same trajectory as single
-        // steps).
+        // own (`World::run`: the same trajectory as single steps).
         let every = cfg.record_every.max(1);
         let mut done = 0;
         while done < 500 {
-            let k = (every - w.step % every).min(500 - done);
+            let k = (every - w.step() % every).min(500 - done);
             w.run(k)?;
             done += k;
-            if w.step % every == 0 {
-                history.push((w.time, w.contact_force_sum.iter().map(|f| f / mg).collect()));
+            if w.step() % every == 0 {
+                history.push((
+                    w.time(),
+                    w.contact_force_sum().iter().map(|f| f / mg).collect(),
+                ));
             }
         }
-        progress(w.step);
-        let worst = (0..w.particles.len())
-            .map(|i| w.force[i].length() / (w.particles.mass[i] * g))
+        progress(w.step());
+        let worst = (0..w.particles().len())
+            .map(|i| w.force()[i].length() / (w.particles().mass[i] * g))
             .fold(0.0, f64::max);
         if worst < cfg.force_tolerance {
             settled = true;
@@ -314,15 +316,15 @@ pub fn run(
             fz_over_mg: floor[k].z / mg,
         })
         .collect();
-    let side = [1, 2, 3, 4].map(|wi| w.wall_force[wi].length());
+    let side = [1, 2, 3, 4].map(|wi| w.wall_force()[wi].length());
     Ok((
         PyramidResult {
             weight_n: weight,
-            floor_reaction_sum_n: -w.wall_force[0].z,
+            floor_reaction_sum_n: -w.wall_force()[0].z,
             side_wall_reaction_n: side,
             settled,
-            steps: w.step,
-            settle_time_s: w.time,
+            steps: w.step(),
+            settle_time_s: w.time(),
             base,
             force_history: history,
         },

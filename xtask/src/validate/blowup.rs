@@ -86,17 +86,21 @@ pub fn build(table: Arc<ModulusTable>, dt: Option<f64>) -> Result<(World, f64)> 
     };
     let mut w = World::new(p, vec![MaterialModel::Table(table)], walls, bx, params)?;
     let est = w.stable_time_step();
-    w.params.dt = dt.unwrap_or(est);
+    let dt = dt.unwrap_or(est);
+    w.set_params(Params {
+        dt,
+        ..w.params().clone()
+    })?;
     Ok((w, est))
 }
 
 /// Total energy with velocities synchronised to the positions (J).
 pub fn energy(w: &World) -> f64 {
-    let p = &w.particles;
-    let dt = w.params.dt;
+    let p = w.particles();
+    let dt = w.params().dt;
     let kin: f64 = (0..p.len())
         .map(|i| {
-            let v = p.velocity[i] + w.force[i] * (0.5 * dt / p.mass[i]);
+            let v = p.velocity[i] + w.force()[i] * (0.5 * dt / p.mass[i]);
             0.5 * p.mass[i] * v.length_squared()
         })
         .sum();
@@ -129,12 +133,12 @@ pub fn run(
         let err = energy(&w) / e0 - 1.0;
         max_err = max_err.max(err.abs());
         last = err;
-        if w.step % stride == 0 {
-            series.push((w.time, err));
+        if w.step() % stride == 0 {
+            series.push((w.time(), err));
         }
     }
-    if series.last().map(|s| s.0) != Some(w.time) && stopped.is_none() {
-        series.push((w.time, last));
+    if series.last().map(|s| s.0) != Some(w.time()) && stopped.is_none() {
+        series.push((w.time(), last));
     }
     Ok(BlowUpRun {
         multiple,
@@ -147,7 +151,7 @@ pub fn run(
         },
         final_energy_error: last,
         stopped,
-        steps: w.step,
+        steps: w.step(),
     })
 }
 
@@ -203,8 +207,8 @@ mod tests {
     #[test]
     fn the_chain_is_isolated_and_starts_apart() {
         let (w, est) = build(zirconia_table().unwrap(), None).unwrap();
-        assert_eq!(w.params.gamma_n, 0.0);
-        assert_eq!(w.params.gravity, DVec3::ZERO);
+        assert_eq!(w.params().gamma_n, 0.0);
+        assert_eq!(w.params().gravity, DVec3::ZERO);
         assert_eq!(w.contact_pairs(), 0);
         assert_eq!(w.elastic_energy(), 0.0);
         // No contact at the start: the synchronised energy is the kinetic energy.

@@ -116,7 +116,7 @@ fn settle(
         r.steps,
         secs,
         r.settled,
-        w.particles.len(),
+        w.particles().len(),
     ))
 }
 

@@ -1,0 +1,341 @@
+//! Pass 1's law when every particle is of one material, a chunk of [`PAIR_CHUNK`] candidate
+//! pairs at a time: the contacts among the candidates found four at a time, their geometry and
+//! Hertz's law (eq 58) four contacts per instruction, both bodies' crystal-frame normals looked
+//! up together (eq 40 for the composite modulus, with the first-order modulus reuse where it is
+//! on), then the damping (eq 59), each force added to both particles' sums in the pairs' order.
+//! The same operations as the pair-at-a-time law ([`super::pair`]), so the same values.
+
+use contact_table::batch::composite_moduli;
+use contact_table::law::sphere_force;
+use contact_table::ModulusTable;
+use glam::{DMat3, DVec3};
+
+use super::segments::Sink;
+use super::PAIR_CHUNK;
+use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, Touching};
+use crate::reuse::ModulusCache;
+use crate::team::fast_or_portable;
+
+/// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
+/// zeroing per chunk). Slot q < m describes the q-th contact of the chunk. The contacts' numbers
+/// are kept as separate arrays (structure of arrays) so that the square roots and divisions of
+/// the contact geometry and of Hertz's law run four contacts per instruction.
+pub(in crate::world) struct Batch {
+    found: Touching<PAIR_CHUNK>,
+    /// Squared centre distance (m²).
+    dist: [f64; PAIR_CHUNK],
+    /// Separation x_j − x_i (m), then the unit normal from i to j.
+    normal: [[f64; PAIR_CHUNK]; 3],
+    /// Radii of i and j (m).
+    ri: [f64; PAIR_CHUNK],
+    rj: [f64; PAIR_CHUNK],
+    /// Overlap (m).
+    overlap: [f64; PAIR_CHUNK],
+    /// Composite radius (m).
+    r_eff: [f64; PAIR_CHUNK],
+    /// Composite modulus of contact q (Pa), then its elastic force (N).
+    composite: [f64; PAIR_CHUNK],
+    /// The crystal-frame normals of contact q: body 1 at q, body 2 at m + q.
+    dir: [DVec3; 2 * PAIR_CHUNK],
+    modulus: [f64; 2 * PAIR_CHUNK],
+    /// With the modulus reuse, the refreshed contacts (slots q), their lookup points and stored
+    /// normals, and the gradients of the lookups in `dir` (crystal frame, as `dir`).
+    stale: [u8; PAIR_CHUNK],
+    at: [DVec3; PAIR_CHUNK],
+    nq: [[i16; 3]; PAIR_CHUNK],
+    gradient: [DVec3; 2 * PAIR_CHUNK],
+}
+
+impl Default for Batch {
+    fn default() -> Self {
+        Self {
+            found: Touching::default(),
+            dist: [0.0; PAIR_CHUNK],
+            normal: [[0.0; PAIR_CHUNK]; 3],
+            ri: [0.0; PAIR_CHUNK],
+            rj: [0.0; PAIR_CHUNK],
+            overlap: [0.0; PAIR_CHUNK],
+            r_eff: [0.0; PAIR_CHUNK],
+            composite: [0.0; PAIR_CHUNK],
+            dir: [DVec3::ZERO; 2 * PAIR_CHUNK],
+            modulus: [0.0; 2 * PAIR_CHUNK],
+            stale: [0; PAIR_CHUNK],
+            at: [DVec3::ZERO; PAIR_CHUNK],
+            nq: [[0; 3]; PAIR_CHUNK],
+            gradient: [DVec3::ZERO; 2 * PAIR_CHUNK],
+        }
+    }
+}
+
+/// What the batched pass 1 reads: the particles' state, the list, and the law's parameters.
+pub(super) struct ChunkInput<'a> {
+    pub(super) position: &'a [DVec3],
+    pub(super) radius: &'a [f64],
+    pub(super) velocity: &'a [DVec3],
+    pub(super) crystal_from_global: &'a [DMat3],
+    pub(super) list: &'a NeighbourList,
+    pub(super) image: MinimumImage,
+    pub(super) modulus: SharedModulus<'a>,
+    pub(super) gamma: f64,
+    /// Largest sane overlap as a fraction of the smaller radius.
+    pub(super) max_overlap: f64,
+    /// Squared refresh angle of the modulus cache (rad²; used only with a cache).
+    pub(super) refresh2: f64,
+    pub(super) excess: &'a std::sync::atomic::AtomicBool,
+}
+
+/// `s[i]` without the bounds check, for indices validated once per chunk.
+///
+/// # Safety
+/// `i < s.len()`.
+#[inline(always)]
+unsafe fn at<T: Copy>(s: &[T], i: usize) -> T {
+    debug_assert!(i < s.len());
+    *s.get_unchecked(i)
+}
+
+/// The one material every particle is made of.
+#[derive(Clone, Copy)]
+pub(super) enum SharedModulus<'a> {
+    /// Anisotropic: both bodies' moduli from the table, along their crystal-frame normals.
+    Table(&'a ModulusTable),
+    /// Isotropic: the composite modulus Ẽ*/2 of two bodies of Ẽ* (Pa).
+    Constant(f64),
+}
+
+fast_or_portable! {
+    /// Pass 1 for the pairs `ks` of one segment, chunk by chunk ([`shared_material_chunk`]),
+    /// added to the segment's sums; with the modulus cache, the segment's entries and its chunks'
+    /// masks of touching pairs. Returns the number of pairs with a positive force.
+    pub(super) fn shared_material_block(
+        c: &ChunkInput,
+        b: &mut Batch,
+        ks: std::ops::Range<usize>,
+        sink: &mut Sink,
+        cache: Option<(&mut [ModulusCache], &mut [u64])>,
+    ) -> usize {
+        let mut cache = cache;
+        let mut positive = 0;
+        for (q, k0) in ks.clone().step_by(PAIR_CHUNK).enumerate() {
+            let len = PAIR_CHUNK.min(ks.end - k0);
+            let part = cache
+                .as_mut()
+                .map(|(cc, masks)| (&mut cc[k0 - ks.start..k0 - ks.start + len], &mut masks[q]));
+            positive += shared_material_chunk(c, b, k0..k0 + len, sink, part);
+        }
+        positive
+    }
+}
+
+/// Pass 1 for the pairs `ks` (at most `PAIR_CHUNK`) when every particle is of one material: the
+/// contacts among the candidates ([`touching`], which also gives their separations), their
+/// normals and overlaps, for a table both crystal-frame normals looked up together
+/// ([`ModulusTable::lookup_many`]), then eq 40 (the two bodies' compliances add) and eq 58 with
+/// damping (eq 59), added to both particles' sums in the pairs' order. Pairs not in contact add
+/// nothing. Returns the number of pairs with a positive force.
+#[inline(always)]
+fn shared_material_chunk(
+    c: &ChunkInput,
+    b: &mut Batch,
+    ks: std::ops::Range<usize>,
+    sink: &mut Sink,
+    cache: Option<(&mut [ModulusCache], &mut u64)>,
+) -> usize {
+    // One specialised loop per case, chosen once per chunk.
+    match (c.modulus, cache) {
+        (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT>(c, b, ks, sink, None, e),
+        (SharedModulus::Table(_), None) => chunk_with::<TABLE>(c, b, ks, sink, None, 0.0),
+        (SharedModulus::Table(_), Some(cc)) => chunk_with::<CACHED>(c, b, ks, sink, Some(cc), 0.0),
+    }
+}
+
+/// The cases of [`shared_material_chunk`]: an isotropic constant, a table, a table with the
+/// per-pair modulus cache.
+const CONSTANT: u8 = 0;
+const TABLE: u8 = 1;
+const CACHED: u8 = 2;
+
+#[inline(always)]
+fn chunk_with<const MODE: u8>(
+    c: &ChunkInput,
+    b: &mut Batch,
+    ks: std::ops::Range<usize>,
+    sink: &mut Sink,
+    cache: Option<(&mut [ModulusCache], &mut u64)>,
+    e_body: f64,
+) -> usize {
+    let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
+    let n = c.position.len();
+    assert!(rad.len() == n && vel.len() == n && rot.len() == n);
+    assert!(cache.as_ref().is_none_or(|(cc, _)| cc.len() == ks.len()));
+    let (owners, partners) = (&c.list.owner[ks.clone()], &c.list.partner[ks]);
+    assert!(owners.len() <= PAIR_CHUNK && c.position.len() == n);
+    // SAFETY: the list's indices are below n (`compute_forces_with` checks its largest index
+    // against n once per step), which the unchecked loads below rely on too.
+    let m =
+        unsafe { touching_unchecked(&c.image, c.position, rad, owners, partners, &mut b.found) };
+    let f = &b.found;
+    // Gather each contact's numbers into the chunk's arrays.
+    for q in 0..m {
+        // SAFETY: q < m ≤ the chunk's length ≤ PAIR_CHUNK, slots are positions in the chunk, and
+        // the list's indices are below n = rad.len() = rot.len() (checked once per step).
+        unsafe {
+            let l = at(&f.slot, q) as usize;
+            let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
+            b.dist[q] = at(&f.len2, l);
+            for (d, s) in b.normal.iter_mut().zip(&f.sep) {
+                d[q] = at(s, l);
+            }
+            b.ri[q] = at(rad, i);
+            b.rj[q] = at(rad, j);
+        }
+    }
+    // The geometry, four contacts per instruction where the CPU allows (each operation is one
+    // correctly rounded IEEE operation per lane, so every compilation gives the same bits), over
+    // whole groups of four: the last group is padded with two unit spheres two apart, whose
+    // overlap and force are zero.
+    let m4 = m.div_ceil(4) * 4;
+    for q in m..m4 {
+        b.dist[q] = 4.0;
+        for d in &mut b.normal {
+            d[q] = 0.0;
+        }
+        (b.ri[q], b.rj[q]) = (1.0, 1.0);
+    }
+    for g in (0..m4).step_by(4) {
+        let r = g..g + 4;
+        let four = |a: &[f64; PAIR_CHUNK]| -> [f64; 4] { a[r.clone()].try_into().expect("four") };
+        let (ri, rj) = (four(&b.ri), four(&b.rj));
+        let dist = four(&b.dist).map(f64::sqrt);
+        let overlap: [f64; 4] = std::array::from_fn(|l| ri[l] + rj[l] - dist[l]);
+        let r_eff: [f64; 4] = std::array::from_fn(|l| ri[l] * rj[l] / (ri[l] + rj[l]));
+        // The unit normal: one division, then three products.
+        let inv = dist.map(|d| 1.0 / d);
+        for comp in 0..3 {
+            let x = four(&b.normal[comp]);
+            let unit: [f64; 4] = std::array::from_fn(|l| x[l] * inv[l]);
+            b.normal[comp][r.clone()].copy_from_slice(&unit);
+        }
+        b.overlap[r.clone()].copy_from_slice(&overlap);
+        b.r_eff[r].copy_from_slice(&r_eff);
+    }
+    let mut too_deep = false;
+    for ((&o, &ri), &rj) in b.overlap[..m].iter().zip(&b.ri[..m]).zip(&b.rj[..m]) {
+        // (Radii are positive and finite, so the plain select is `min`.)
+        too_deep |= o > c.max_overlap * if ri < rj { ri } else { rj };
+    }
+    if too_deep {
+        c.excess.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+    let table = match c.modulus {
+        SharedModulus::Table(t) => Some(t),
+        SharedModulus::Constant(_) => None,
+    };
+    let normal = |b: &Batch, q: usize| DVec3::new(b.normal[0][q], b.normal[1][q], b.normal[2][q]);
+    match (MODE, table) {
+        (TABLE, Some(t)) => {
+            // Both crystal-frame normals, their lookups and eq 40 (the two bodies' compliances
+            // add) for the chunk's contacts at once; the single-contact law to the bit.
+            let nb = &b.normal;
+            let pair = |q: usize| {
+                let l = f.slot[q] as usize;
+                let (i, j) = (owners[l] as usize, partners[l] as usize);
+                (&rot[i], &rot[j], DVec3::new(nb[0][q], nb[1][q], nb[2][q]))
+            };
+            composite_moduli(t, t, pair, &mut b.composite[..m]);
+        }
+        (CACHED, Some(t)) => {
+            let (cc, was_touching) = cache.expect("a cache in the cached case");
+            // Reuse a pair's modulus to first order while its normal has turned less than the
+            // refresh angle; look the others up with their gradients. First every contact's
+            // first-order value and whether it is stale, without a branch, so that the entries'
+            // loads (often cache misses in large scenes) overlap; then the refreshes, which
+            // replace the stale values, in stages over all of them: the bodies' rotations and
+            // the table's cells are cache misses in large scenes too, and short loops of
+            // independent iterations overlap them (one refresh after another did not).
+            let mut stale = 0u64;
+            for q in 0..m {
+                let (value, fresh_enough) =
+                    cc[f.slot[q] as usize].first_order(normal(b, q), c.refresh2);
+                b.composite[q] = value;
+                stale |= (!fresh_enough as u64) << q;
+            }
+            let ns = stale.count_ones() as usize;
+            if ns > 0 {
+                let mut k = 0;
+                while stale != 0 {
+                    b.stale[k] = stale.trailing_zeros() as u8;
+                    stale &= stale - 1;
+                    k += 1;
+                }
+                for k in 0..ns {
+                    let q = b.stale[k] as usize;
+                    let l = f.slot[q] as usize;
+                    let (i, j) = (owners[l] as usize, partners[l] as usize);
+                    let (nq, at) = ModulusCache::lookup_point(normal(b, q));
+                    (b.nq[k], b.at[k]) = (nq, at);
+                    b.dir[2 * k] = rot[i] * at;
+                    b.dir[2 * k + 1] = rot[j] * at;
+                }
+                // Four per register: a loop of single lookups does not overlap one with the
+                // next (the same bits as `lookup_with_gradient`, which the per-pair path uses).
+                t.lookup_many_with_gradient(
+                    &b.dir[..2 * ns],
+                    &mut b.modulus[..2 * ns],
+                    &mut b.gradient[..2 * ns],
+                );
+                for k in 0..ns {
+                    let q = b.stale[k] as usize;
+                    let l = f.slot[q] as usize;
+                    let (i, j) = (owners[l] as usize, partners[l] as usize);
+                    // As `table_modulus_and_gradient`: the gradients back to the global frame.
+                    let lookups = (
+                        (b.modulus[2 * k], rot[i].transpose() * b.gradient[2 * k]),
+                        (
+                            b.modulus[2 * k + 1],
+                            rot[j].transpose() * b.gradient[2 * k + 1],
+                        ),
+                    );
+                    (cc[l], b.composite[q]) =
+                        ModulusCache::from_lookups(normal(b, q), b.nq[k], b.at[k], lookups);
+                }
+            }
+            // An entry lives only while its pair touches: the entries of the pairs that touched
+            // at the last step (the chunk's mask) and no longer do are zeroed, and the mask is
+            // renewed. The other entries are not read at all.
+            const _: () = assert!(PAIR_CHUNK <= 64, "a chunk's contacts as one u64 mask");
+            let touching = f.slot[..m].iter().fold(0u64, |a, &l| a | 1 << l);
+            let mut ended = *was_touching & !touching;
+            while ended != 0 {
+                cc[ended.trailing_zeros() as usize] = ModulusCache::default();
+                ended &= ended - 1;
+            }
+            *was_touching = touching;
+        }
+        // Two bodies of modulus Ẽ* each (computed as the per-pair path does).
+        _ => b.composite[..m].fill(e_body * e_body / (e_body + e_body)),
+    }
+    // Eq 58's elastic force, four contacts per instruction as above (the padding's modulus is 0).
+    b.composite[m..m4].fill(0.0);
+    for g in (0..m4).step_by(4) {
+        let r = g..g + 4;
+        let four = |a: &[f64; PAIR_CHUNK]| -> [f64; 4] { a[r.clone()].try_into().expect("four") };
+        let (e, re, delta) = (four(&b.composite), four(&b.r_eff), four(&b.overlap));
+        let fe: [f64; 4] = std::array::from_fn(|l| sphere_force(e[l], re[l], delta[l]).0);
+        b.composite[r].copy_from_slice(&fe);
+    }
+    let mut positive = 0;
+    for q in 0..m {
+        // SAFETY: as above.
+        unsafe {
+            let l = at(&f.slot, q) as usize;
+            let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
+            let nrm = normal(b, q);
+            let delta_dot = -(at(vel, j) - at(vel, i)).dot(nrm);
+            let fn_ = (at(&b.composite, q) + c.gamma * delta_dot).max(0.0);
+            positive += (fn_ > 0.0) as usize;
+            sink.add(i, j, nrm * fn_, fn_);
+        }
+    }
+    positive
+}

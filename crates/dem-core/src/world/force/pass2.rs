@@ -1,0 +1,151 @@
+//! Pass 2, particle by particle: pass 1's spills (in segment order) and own sums, then the wall
+//! contacts (eq 58 with R* = R, the composite modulus of eq 40 with the wall as body 2, damping by
+//! eq 59) and gravity; each wall's reaction per particle.
+
+use contact_table::law::sphere_force;
+use glam::{DMat3, DVec3};
+
+use super::segments::Segments;
+use super::Sum4;
+use crate::particles::Particles;
+use crate::team::{fast_or_portable, Shared};
+use crate::world::material::MaterialModel;
+use crate::world::wall::{wall_modulus, Wall};
+
+/// What pass 2 reads: the state, pass 1's sums and spills, the walls.
+pub(super) struct Pass2Input<'a> {
+    pub(super) p: &'a Particles,
+    /// Rᵀ of each particle's orientation (global → crystal).
+    pub(super) crystal_from_global: &'a [DMat3],
+    pub(super) segments: &'a Segments,
+    /// Pass 1's sums and spills, which pass 2 reads once each and leaves zeroed for the next
+    /// step (every entry belongs to one particle, so blocks of particles take disjoint entries).
+    pub(super) own: &'a Shared<'a, Sum4>,
+    pub(super) spill: &'a Shared<'a, Sum4>,
+    pub(super) walls: &'a [Wall],
+    pub(super) wall_rt: &'a [DMat3],
+    pub(super) near: &'a [u32],
+    pub(super) mats: &'a [MaterialModel],
+    /// The composite modulus of each near particle and wall ([`wall_modulus`]), by near particle
+    /// then wall (Pa), or NaN until a contact needs it (each entry belongs to one particle).
+    pub(super) near_e: &'a Shared<'a, f64>,
+    pub(super) g: DVec3,
+    pub(super) gamma: f64,
+    pub(super) frac: f64,
+    pub(super) stride: usize,
+    pub(super) excess: &'a std::sync::atomic::AtomicBool,
+}
+
+fast_or_portable! {
+    /// Pass 2 for the particles `r`: their forces, force sums and wall reactions.
+    pub(super) fn pass2_block(
+        c: &Pass2Input,
+        r: std::ops::Range<usize>,
+        force: &mut [DVec3],
+        csum: &mut [f64],
+        on_walls: &mut [DVec3],
+    ) {
+        let Pass2Input {
+            p,
+            crystal_from_global,
+            segments,
+            own,
+            spill,
+            walls,
+            wall_rt,
+            near,
+            mats,
+            near_e,
+            g,
+            gamma,
+            frac,
+            stride,
+            excess,
+        } = *c;
+        let n = p.len();
+        assert!(r.end <= n && segments.first.last() == Some(&n));
+        assert!(force.len() == r.len() && csum.len() == r.len());
+        assert!(on_walls.len() == r.len() * stride);
+        // The block's particles near a wall (see `near_walls`), in increasing order.
+        let mut next = near.partition_point(|&q| (q as usize) < r.start);
+        let seg = &segments;
+        // Pass 1's sums a run of particles at a time (within one segment, in a scratch that stays
+        // in the L1 cache): the spills that reach the run, in segment order, then the run's own
+        // sums, each entry left zeroed; then walls and gravity, particle by particle.
+        const SUMS: usize = 128;
+        let mut sums = [[0.0f64; 4]; SUMS];
+        let add_and_clear = |run: &mut [Sum4], src: &mut [Sum4]| {
+            for (d, v) in run.iter_mut().zip(src) {
+                for (a, b) in d.iter_mut().zip(*v) {
+                    *a += b;
+                }
+                *v = [0.0; 4];
+            }
+        };
+        let mut s0 = r.start;
+        while s0 < r.end {
+            let t = seg.first.partition_point(|&f| f <= s0) - 1;
+            let s1 = r.end.min(seg.first[t + 1]).min(s0 + SUMS);
+            let run = &mut sums[..s1 - s0];
+            run.fill([0.0; 4]);
+            for &sg in &seg.reach[seg.reach0[t]..seg.reach0[t + 1]] {
+                let (start, base) = (seg.first[sg + 1], seg.spill0[sg]);
+                let len = seg.spill0[sg + 1] - base;
+                let (a, b) = (s0.max(start), s1.min(start + len));
+                if a < b {
+                    // SAFETY: these spill entries are those of the particles a..b, which are in
+                    // this block only.
+                    let src = unsafe { spill.part(base + a - start..base + b - start) };
+                    add_and_clear(&mut run[a - s0..b - s0], src);
+                }
+            }
+            // SAFETY: as above.
+            add_and_clear(run, unsafe { own.part(s0..s1) });
+            for (q, i) in (s0..s1).enumerate() {
+                let o = i - r.start;
+                let [fx, fy, fz, mut sum] = run[q];
+                let mut f = DVec3::new(fx, fy, fz);
+                if near.get(next) == Some(&(i as u32)) {
+                    next += 1;
+                    let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
+                    let mut worst = 0.0_f64;
+                    for (wi, w) in walls.iter().enumerate() {
+                        let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                        if delta <= 0.0 {
+                            on_walls[wi] = DVec3::ZERO;
+                            continue;
+                        }
+                        worst = worst.max(delta);
+                        // Contact normal from the particle (body 1) to the wall (body 2).
+                        let nrm = -w.normal;
+                        let slot = (next - 1) * stride + wi;
+                        // SAFETY: the entry is particle i's, and i is in this block only.
+                        let known = unsafe { near_e.part(slot..slot + 1) };
+                        if known[0].is_nan() {
+                            known[0] = wall_modulus(
+                                mats,
+                                p.material[i],
+                                &crystal_from_global[i],
+                                w,
+                                &wall_rt[wi],
+                            );
+                        }
+                        let e = known[0];
+                        let (fe, _) = sphere_force(e, p.radius[i], delta);
+                        let delta_dot = p.velocity[i].dot(nrm);
+                        let fw = (fe + gamma * delta_dot).max(0.0);
+                        f += w.normal * fw;
+                        sum += fw;
+                        on_walls[wi] = -w.normal * fw;
+                    }
+                    if worst > frac * p.radius[i] {
+                        excess.store(true, std::sync::atomic::Ordering::Relaxed);
+                    }
+                }
+                force[o] = f + g * p.mass[i];
+                csum[o] = sum;
+            }
+            s0 = s1;
+        }
+    }
+}

@@ -1,0 +1,366 @@
+//! The DEM world (§6.1, Appendices G–H): particles, materials, walls, gravity, the contact
+//! forces (eqs 56–59 with the table-based normal law of eq 58) and the semi-implicit Euler step.
+//!
+//! [`World`] owns its state: it is read through accessors and changed only through setters that
+//! check the new value and record what it makes stale, which the next force computation handles
+//! first (a changed wall needs a new near-wall list; a changed orientation its rotation matrix,
+//! at once, and fresh moduli for the reuse's entries and the walls). No cache can go stale behind
+//! the world's back. The modules, each owning one part:
+//!
+//! - `params`: [`Params`] and their checks;
+//! - `material`: [`MaterialModel`], a body's modulus along a normal (and its gradient);
+//! - `wall`: [`Wall`], the near-wall list and a particle's modulus against a wall;
+//! - `force`: the force kernel and its determinism invariant (pass 1 by segments, batched or
+//!   pair by pair; pass 2 per particle);
+//! - `step`: the time step, its stability check, runs, and the diagnosis of a failed step;
+//! - `rebuild`: Verlet-list rebuilds, which carry the modulus reuse's entries to the new pairs;
+//! - `energy`: kinetic, elastic and gravitational energies, momentum, the largest overlap;
+//! - `checkpoint`: [`Checkpoint`], its byte format, and restarts.
+
+mod checkpoint;
+mod energy;
+mod force;
+mod material;
+mod params;
+mod rebuild;
+mod step;
+mod wall;
+
+use glam::{DMat3, DQuat, DVec3};
+
+pub use self::checkpoint::{Checkpoint, SavedModulus};
+pub use self::material::MaterialModel;
+pub use self::params::{Params, DEFAULT_REFRESH_ANGLE};
+pub use self::wall::Wall;
+
+use self::force::{Batch, Segments, Sum4};
+use self::wall::MAX_WALLS;
+use crate::error::DemError;
+use crate::neighbours::{NeighbourList, SimBox};
+use crate::particles::Particles;
+use crate::reuse::ModulusCache;
+
+/// The world.
+pub struct World {
+    particles: Particles,
+    /// Rᵀ of each particle's orientation (global → crystal), derived from it: set with it
+    /// ([`World::set_orientation`], integrated rotations, restores) and never otherwise.
+    crystal_from_global: Vec<DMat3>,
+    materials: Vec<MaterialModel>,
+    walls: Vec<Wall>,
+    bx: SimBox,
+    params: Params,
+    time: f64,
+    step: u64,
+    /// Net force on each particle at the last force computation (N), including gravity.
+    force: Vec<DVec3>,
+    /// Force each wall received at the last force computation (N), particle-summed.
+    wall_force: Vec<DVec3>,
+    /// Σ_j |F_ij| over each particle's contacts (pairs and walls) at the last force computation.
+    contact_force_sum: Vec<f64>,
+    /// What was set since the last force computation, which that computation handles first.
+    changes: Changes,
+    list: NeighbourList,
+    /// Each wall's crystal-from-global rotation ([`Wall`]'s orientation; identity if rigid).
+    wall_rt: Vec<DMat3>,
+    /// Pass 1's split of the particles and the list (`force::Segments`), its sums per particle
+    /// and its spills.
+    segments: Segments,
+    own_buf: Vec<Sum4>,
+    spill_buf: Vec<Sum4>,
+    /// Pass 1's scratch, one per segment (kept, not zeroed, from step to step).
+    batches: Vec<Box<Batch>>,
+    /// Pairs with a positive force at the last force computation.
+    positive_pairs: usize,
+    cache_buf: Vec<ModulusCache>,
+    /// Per chunk of `PAIR_CHUNK` pairs, which of them had a set cache entry (touched) at the
+    /// last force computation (bit l for pair k0 + l); with one material and the cache only.
+    touch_buf: Vec<u64>,
+    wall_buf: Vec<DVec3>,
+    /// The particles that may touch a wall before the next list build (`wall::near_walls`), by
+    /// increasing index.
+    near_wall: Vec<u32>,
+    /// The composite modulus of each near particle and wall (Pa; `stride` per particle), NaN
+    /// until a contact needs it, forgotten when the near-wall list is found anew and whenever
+    /// orientations are set (every step when they are integrated): a frictionless sphere does
+    /// not turn.
+    near_wall_e: Vec<f64>,
+    near_wall_e_valid: bool,
+    /// Some pair or wall contact overlapped beyond `max_overlap_fraction` of a radius at the last
+    /// force computation (`diagnose` then finds and names the particle).
+    overlap_excess: bool,
+}
+
+/// What the setters (and integrated rotations) changed since the last force computation.
+#[derive(Clone, Copy, Debug, Default)]
+struct Changes {
+    /// Walls set: the near-wall list is found anew (and with it the walls' moduli).
+    walls: bool,
+    /// Orientations set: the modulus reuse's entries and the walls' moduli were found with the
+    /// old ones.
+    orientations: bool,
+}
+
+impl World {
+    /// A world; checks the particles, materials, walls, box, parameters ([`Params::check`]) and
+    /// time step ([`World::check_time_step`]), and computes the forces at the initial state.
+    pub fn new(
+        particles: Particles,
+        materials: Vec<MaterialModel>,
+        walls: Vec<Wall>,
+        bx: SimBox,
+        params: Params,
+    ) -> Result<Self, DemError> {
+        check_particles(&particles, materials.len())?;
+        if walls.len() > MAX_WALLS {
+            return Err(DemError::Config(format!(
+                "{} walls given; at most {MAX_WALLS} are supported",
+                walls.len()
+            )));
+        }
+        for w in &walls {
+            w.check(materials.len())?;
+        }
+        params.check()?;
+        check_box(&bx, &particles, params.skin)?;
+        let n = particles.len();
+        let wall_rt = walls.iter().map(Wall::crystal_from_global).collect();
+        let list = NeighbourList::build(&bx, &particles.position, &particles.radius, params.skin);
+        let mut w = World {
+            crystal_from_global: rotations_of(&particles.orientation),
+            force: vec![DVec3::ZERO; n],
+            contact_force_sum: vec![0.0; n],
+            wall_force: vec![DVec3::ZERO; walls.len()],
+            changes: Changes {
+                walls: true,
+                orientations: true,
+            },
+            segments: Segments::default(),
+            own_buf: vec![],
+            spill_buf: vec![],
+            batches: vec![],
+            positive_pairs: 0,
+            cache_buf: vec![],
+            touch_buf: vec![],
+            wall_buf: vec![],
+            near_wall: vec![],
+            near_wall_e: vec![],
+            near_wall_e_valid: false,
+            overlap_excess: false,
+            particles,
+            materials,
+            walls,
+            bx,
+            params,
+            time: 0.0,
+            step: 0,
+            list,
+            wall_rt,
+        };
+        if !w.params.allow_unstable_dt {
+            w.check_time_step()?;
+        }
+        w.compute_forces();
+        Ok(w)
+    }
+
+    /// The particles' state.
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// The walls, in the order given.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// The run parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn step(&self) -> u64 {
+        self.step
+    }
+
+    /// Net force on each particle at the last force computation (N), including gravity.
+    pub fn force(&self) -> &[DVec3] {
+        &self.force
+    }
+
+    /// Force each wall received at the last force computation (N), summed over the particles.
+    pub fn wall_force(&self) -> &[DVec3] {
+        &self.wall_force
+    }
+
+    /// Σ_j |F_ij| over each particle's contacts (pairs and walls) at the last force computation
+    /// (N).
+    pub fn contact_force_sum(&self) -> &[f64] {
+        &self.contact_force_sum
+    }
+
+    /// Number of pairs in contact at the last force computation (walls excluded).
+    pub fn contact_pairs(&self) -> usize {
+        self.positive_pairs
+    }
+
+    /// Number of Verlet-list builds so far.
+    pub fn list_builds(&self) -> usize {
+        self.list.builds
+    }
+
+    /// Replaces the parameters after checking them as [`World::new`] does (the parameters
+    /// themselves, the periodic box against the interaction range, and the time step unless
+    /// `allow_unstable_dt`); on an error the world keeps its old parameters. A new skin rebuilds
+    /// the Verlet list at once (carrying the modulus reuse's entries over). The forces are those
+    /// of the last computation until the next one (the end of the next step, or
+    /// [`World::compute_forces`]).
+    pub fn set_params(&mut self, params: Params) -> Result<(), DemError> {
+        params.check()?;
+        check_box(&self.bx, &self.particles, params.skin)?;
+        let old = std::mem::replace(&mut self.params, params);
+        if !self.params.allow_unstable_dt {
+            if let Err(e) = self.check_time_step() {
+                self.params = old;
+                return Err(e);
+            }
+        }
+        if self.params.skin != old.skin {
+            let builds = self.list.builds;
+            self.rebuild_list();
+            self.list.builds = builds + 1;
+        }
+        Ok(())
+    }
+
+    /// Replaces wall `k` after checking it as [`World::new`] does; it takes effect at the next
+    /// force computation (the end of the next step, or [`World::compute_forces`]), which finds
+    /// the particles near the walls anew.
+    pub fn set_wall(&mut self, k: usize, wall: Wall) -> Result<(), DemError> {
+        if k >= self.walls.len() {
+            return Err(DemError::Config(format!(
+                "wall {k} does not exist (the world has {} walls)",
+                self.walls.len()
+            )));
+        }
+        wall.check(self.materials.len())?;
+        self.wall_rt[k] = wall.crystal_from_global();
+        self.walls[k] = wall;
+        self.changes.walls = true;
+        Ok(())
+    }
+
+    /// Sets particle `i`'s orientation to `q` normalised (it maps crystal-frame components to
+    /// global ones) and its rotation matrix with it; the next force computation looks up its
+    /// moduli afresh (the modulus reuse's entries and the walls' moduli were found with the old
+    /// orientation). Errors if there is no particle `i` or `q` is not finite and non-zero.
+    pub fn set_orientation(&mut self, i: usize, q: DQuat) -> Result<(), DemError> {
+        let n = self.particles.len();
+        if i >= n {
+            return Err(DemError::Config(format!(
+                "particle {i} does not exist (the world has {n})"
+            )));
+        }
+        if !(q.is_finite() && q.length() > 0.0) {
+            return Err(DemError::Config(format!(
+                "orientation {q:?} of particle {i} is not a finite, non-zero quaternion"
+            )));
+        }
+        let q = q.normalize();
+        self.particles.orientation[i] = q;
+        self.crystal_from_global[i] = DMat3::from_quat(q).transpose();
+        self.changes.orientations = true;
+        Ok(())
+    }
+
+    /// The rotation matrices anew from the orientations (after the integrator turned them),
+    /// with what they make stale.
+    fn refresh_orientations(&mut self) {
+        self.crystal_from_global = rotations_of(&self.particles.orientation);
+        self.changes.orientations = true;
+    }
+}
+
+/// Rᵀ of each orientation (global → crystal).
+fn rotations_of(orientation: &[DQuat]) -> Vec<DMat3> {
+    orientation
+        .iter()
+        .map(|q| DMat3::from_quat(*q).transpose())
+        .collect()
+}
+
+/// Errors unless every per-particle array has one entry per particle, every material index is
+/// defined, and the state is finite with positive radii and masses and unit orientations.
+fn check_particles(p: &Particles, materials: usize) -> Result<(), DemError> {
+    let n = p.len();
+    let lengths = [
+        p.velocity.len(),
+        p.radius.len(),
+        p.mass.len(),
+        p.material.len(),
+        p.orientation.len(),
+        p.angular_velocity.len(),
+        p.fixed.len(),
+    ];
+    if lengths.iter().any(|&l| l != n) {
+        return Err(DemError::Config(format!(
+            "the particles' arrays have different lengths: {n} positions; velocity, radius, \
+             mass, material, orientation, angular velocity, fixed: {lengths:?}"
+        )));
+    }
+    for (i, &m) in p.material.iter().enumerate() {
+        if m as usize >= materials {
+            return Err(DemError::Config(format!(
+                "particle {i} has material {m}, but only {materials} materials are defined"
+            )));
+        }
+    }
+    for i in 0..n {
+        let ok = p.position[i].is_finite()
+            && p.velocity[i].is_finite()
+            && p.radius[i].is_finite()
+            && p.radius[i] > 0.0
+            && p.mass[i].is_finite()
+            && p.mass[i] > 0.0;
+        if !ok {
+            return Err(DemError::Config(format!(
+                "particle {i} has a non-finite or non-positive state"
+            )));
+        }
+        let q = p.orientation[i];
+        if !(q.is_finite() && (q.length() - 1.0).abs() <= 1e-6) {
+            return Err(DemError::Config(format!(
+                "particle {i} has orientation {q:?}, not a unit quaternion"
+            )));
+        }
+        if !p.angular_velocity[i].is_finite() {
+            return Err(DemError::Config(format!(
+                "particle {i} has angular velocity {:?} rad/s, not finite",
+                p.angular_velocity[i]
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Errors if a box periodic in x and y is narrower than twice the interaction range (the largest
+/// pair reach plus the skin), where the minimum image would miss pairs.
+fn check_box(bx: &SimBox, p: &Particles, skin: f64) -> Result<(), DemError> {
+    let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
+    if bx.periodic_xy {
+        let l = bx.hi - bx.lo;
+        let range = 2.0 * r_max + skin;
+        if l.x < 2.0 * range || l.y < 2.0 * range {
+            return Err(DemError::Config(format!(
+                "periodic box {l:?} m is smaller than twice the interaction range {range} m"
+            )));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,132 @@
+//! Run parameters ([`Params`]) and their checks: the time step of the semi-implicit Euler
+//! step (Appendix H), gravity, the normal damping γ_n of eq 59, the Verlet skin, the overlap
+//! limit and the first-order modulus reuse's refresh angle.
+
+use glam::DVec3;
+
+use crate::error::DemError;
+#[cfg(doc)]
+use crate::World;
+
+/// Run parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    /// Time step (s).
+    pub dt: f64,
+    pub gravity: DVec3,
+    /// Normal viscous damping γ_n (N s/m), eq 59.
+    pub gamma_n: f64,
+    /// Verlet skin (m).
+    pub skin: f64,
+    /// Integrate orientations: each free sphere turns at its constant angular velocity (eqs
+    /// 52–53). Nothing in the engine exerts a torque yet (frictionless spheres feel none,
+    /// footnote 6), so the angular velocities never change: this only spins spheres set spinning.
+    /// Torques come with tangential (friction) forces, which the engine does not have yet. With
+    /// it set, the modulus reuse is off ([`Params::reuse_refresh2`]) and the walls' moduli are
+    /// looked up again every step.
+    pub rotations: bool,
+    /// Run even if the step exceeds the stability estimate.
+    pub allow_unstable_dt: bool,
+    /// Largest overlap accepted, as a fraction of the smaller radius, before the run stops.
+    pub max_overlap_fraction: f64,
+    /// Reuse a pair's composite modulus to first order while its normal has moved less than this
+    /// (rad, at most 0.1) since the modulus and its gradient on the sphere were looked up
+    /// (`ModulusTable::lookup_with_gradient`): Ẽ*(n) ≈ Ẽ*(n₀) + ∇Ẽ*(n₀)·(n − n₀). 0 looks up
+    /// every step; the default is [`DEFAULT_REFRESH_ANGLE`]. The error this admits is at most
+    /// ½ (θ + ε)² max|∇² ln Ẽ*| plus θ times the gradient's error plus the stored modulus'
+    /// rounding (ε = 2.6e-5 and the roundings are those of the 16-byte entries, docs/dem.md):
+    /// for zirconia and θ = 1e-4 rad 4.4e-8 relative, forty times below the default table's
+    /// interpolation error.
+    /// A pair's entry lives while the pair
+    /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
+    /// checkpoints, so the trajectory depends neither on the list nor on restarts. Off (lookups
+    /// every step) when `rotations` is set: the reuse follows the normal, not the bodies'
+    /// orientations. Orientations set by hand ([`World::set_orientation`]) make the world drop
+    /// its entries at the next force computation.
+    ///
+    /// The reuse pays in packings, where normals hardly turn. Where most normals turn past θ
+    /// every few steps (fast flows, strong vibration), the refreshes cost more than looking up at
+    /// every step: 2.6–2.9× an isotropic step against 2.0–2.1× with 0
+    /// (`cargo bench -p dem-core --bench step`, the shaken lattice; docs/dem.md). Use 0 there.
+    pub modulus_refresh_angle: f64,
+}
+
+impl Params {
+    /// Errors, naming the field and its value, unless every parameter is one a run can use.
+    /// (The box and the time step are checked against the scene by the world:
+    /// [`World::check_time_step`].)
+    pub fn check(&self) -> Result<(), DemError> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(DemError::Config(format!(
+                "time step dt = {} s must be positive and finite",
+                self.dt
+            )));
+        }
+        if !(self.gamma_n.is_finite() && self.gamma_n >= 0.0) {
+            return Err(DemError::Config(format!(
+                "normal damping gamma_n = {} N s/m must be finite and non-negative (a negative \
+                 value feeds energy into every contact)",
+                self.gamma_n
+            )));
+        }
+        if !self.gravity.is_finite() {
+            return Err(DemError::Config(format!(
+                "gravity {:?} m/s² must be finite",
+                self.gravity
+            )));
+        }
+        let f = self.max_overlap_fraction;
+        if !(f.is_finite() && f > 0.0 && f <= 1.0) {
+            return Err(DemError::Config(format!(
+                "largest overlap fraction max_overlap_fraction = {f} of the radius must be in \
+                 (0, 1]"
+            )));
+        }
+        let angle = self.modulus_refresh_angle;
+        if !(angle.is_finite() && (0.0..=0.1).contains(&angle)) {
+            return Err(DemError::Config(format!(
+                "modulus refresh angle modulus_refresh_angle = {angle} rad must be in [0, 0.1]"
+            )));
+        }
+        if !(self.skin.is_finite() && self.skin > 0.0) {
+            return Err(DemError::Config(format!(
+                "Verlet skin = {} m must be positive and finite",
+                self.skin
+            )));
+        }
+        Ok(())
+    }
+
+    /// The square of the refresh angle the modulus reuse runs with (rad²; 0: lookups every step):
+    /// [`Params::modulus_refresh_angle`], but 0 when orientations are integrated, since a body's
+    /// modulus along a fixed normal then changes as it turns, which the reuse (keyed by the
+    /// global normal) does not follow.
+    pub fn reuse_refresh2(&self) -> f64 {
+        if self.rotations {
+            0.0
+        } else {
+            self.modulus_refresh_angle.powi(2)
+        }
+    }
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            dt: 1e-6,
+            gravity: DVec3::new(0.0, 0.0, -9.81),
+            gamma_n: 0.0,
+            skin: 1e-4,
+            rotations: false,
+            allow_unstable_dt: false,
+            max_overlap_fraction: 0.2,
+            modulus_refresh_angle: DEFAULT_REFRESH_ANGLE,
+        }
+    }
+}
+
+/// The default [`Params::modulus_refresh_angle`] (rad): its error bound for zirconia, 4.4e-8
+/// relative (with the 16-byte reuse entries), is a fortieth of the default table's interpolation
+/// error, and it spares the two table lookups of almost every contact of a packing
+/// (docs/dem.md).
+pub const DEFAULT_REFRESH_ANGLE: f64 = 1e-4;

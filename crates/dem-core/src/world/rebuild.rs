@@ -1,0 +1,95 @@
+//! Verlet-list rebuilds and what depends on the list: the first-order modulus reuse's entries
+//! (keyed by pair index) carried over to the pairs' new indices, so that a rebuild never changes
+//! a modulus (the determinism invariant of `force`), and the particles near the walls.
+
+use glam::DVec3;
+
+use super::checkpoint::SavedModulus;
+use super::force::Segments;
+use super::wall::near_walls;
+use super::World;
+use crate::neighbours::NeighbourList;
+use crate::reuse::ModulusCache;
+
+impl World {
+    /// A new Verlet list at the current positions, and what depends on it: the modulus cache
+    /// (keyed by pair index) carries its entries over to the pairs' new indices, and the
+    /// near-wall list is found anew.
+    pub(super) fn rebuild_list(&mut self) {
+        let entries = self.saved_moduli();
+        self.rebuild_list_with(&entries);
+    }
+
+    /// [`World::rebuild_list`] with the modulus cache set from `entries` (those of pairs that are
+    /// not in the new list are dropped: they were not touching, so their entries were zero).
+    pub(super) fn rebuild_list_with(&mut self, entries: &[SavedModulus]) {
+        self.list = NeighbourList::build(
+            &self.bx,
+            &self.particles.position,
+            &self.particles.radius,
+            self.params.skin,
+        );
+        self.segments = Segments::of(&self.list);
+        // (Zeroed sums in the new layout at the next force computation.)
+        self.spill_buf.clear();
+        self.cache_buf.clear();
+        // The masks are found anew from the entries at the next force computation.
+        self.touch_buf.clear();
+        if !entries.is_empty() {
+            // An entry that does not decode (from another encoding) is dropped: the pair is then
+            // looked up afresh, which is exact.
+            let widen = |v: [f32; 3]| DVec3::from_array(v.map(f64::from));
+            let by_pair: std::collections::HashMap<(u32, u32), ModulusCache> = entries
+                .iter()
+                .filter_map(|e| {
+                    let entry =
+                        ModulusCache::from_physical(widen(e.normal), e.modulus, widen(e.gradient))?;
+                    Some(((e.i, e.j), entry))
+                })
+                .collect();
+            let list = &self.list;
+            self.cache_buf = (0..list.pairs())
+                .map(|k| {
+                    let key = (list.owner[k], list.partner[k]);
+                    by_pair.get(&key).copied().unwrap_or_default()
+                })
+                .collect();
+        }
+        self.refresh_near_walls();
+    }
+
+    /// The modulus cache's entries, by pair (empty without reuse).
+    pub(super) fn saved_moduli(&self) -> Vec<SavedModulus> {
+        let list = &self.list;
+        (self.cache_buf.iter().enumerate())
+            .filter(|(_, c)| c.is_set())
+            .map(|(k, c)| {
+                let (normal, modulus, gradient) = c.to_physical();
+                SavedModulus {
+                    i: list.owner[k],
+                    j: list.partner[k],
+                    normal: normal.as_vec3().to_array(),
+                    gradient: gradient.as_vec3().to_array(),
+                    modulus,
+                }
+            })
+            .collect()
+    }
+
+    /// The near-wall list for the current walls and list, with every wall reaction zeroed (pass 2
+    /// writes only those of near particles).
+    pub(super) fn refresh_near_walls(&mut self) {
+        self.near_wall = near_walls(
+            &self.walls,
+            &self.bx,
+            &self.list.built_at,
+            &self.particles.radius,
+            self.list.skin,
+        );
+        self.near_wall_e_valid = false;
+        let stride = self.walls.len().max(1);
+        self.wall_buf.clear();
+        self.wall_buf
+            .resize(self.particles.len() * stride, DVec3::ZERO);
+    }
+}
