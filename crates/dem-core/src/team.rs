@@ -6,7 +6,7 @@
 //! for the whole run: a phase is published with one atomic store and its blocks are claimed with
 //! compare-and-swap, so every thread starts on it within a microsecond. With plain rayon tasks the
 //! idle workers went to sleep between phases (about five times per step on the benchmark scene)
-//! and waking one took about 100 µs on the development VM, against a step of about 1 ms
+//! and waking one can take about 100 µs on a virtual machine, against a step of about 1 ms
 //! (docs/dem.md).
 //!
 //! Each thread first runs its own share of a phase's blocks (the same share in every phase, so
@@ -52,16 +52,28 @@ impl Exec<'_> {
     }
 }
 
-/// At most this many blocks per phase (they are counted in 16 bits of the ticket).
+/// At most this many blocks per phase.
 pub(crate) const MAX_BLOCKS: usize = 4096;
+
+/// The bit of a block's [`Team::open`] entry that says it was claimed. Epochs stay below it: a
+/// run would need 2⁶³ phases, some 3 · 10⁵ years at one phase per microsecond.
+const CLAIMED: u64 = 1 << 63;
 
 /// The state a team's threads share.
 pub(crate) struct Team {
     threads: usize,
-    /// epoch (32 bits) | blocks of the phase (16) | 0 (16).
+    /// The epoch of the current phase: one more for every phase published, in 64 bits, so it
+    /// never wraps (a 32-bit epoch wrapped after 2³² phases, 1.4e9 steps of one run, and the
+    /// team then waited forever for blocks nobody could claim).
     ticket: AtomicU64,
-    /// Per block, the last epoch in which it was claimed (only ever raised).
-    claimed: Vec<AtomicU64>,
+    /// The number of blocks of the current phase (stored before its epoch is published).
+    blocks: AtomicUsize,
+    /// Per block, the epoch of the phase in which it is open to be claimed, with [`CLAIMED`] set
+    /// once a thread has claimed it. Claiming is a compare-and-swap from the current epoch, so
+    /// a thread still on an older phase (or that read a later phase's block count) claims
+    /// nothing: every epoch is published once, and an entry holds the current epoch only while
+    /// its block is open in the current phase.
+    open: Vec<AtomicU64>,
     /// The current phase's closure (valid while the phase has unfinished blocks).
     job: AtomicPtr<Job>,
     /// Claimed or unclaimed blocks of the current phase not yet finished.
@@ -78,11 +90,16 @@ struct Job {
 }
 
 impl Team {
-    pub fn new(threads: usize) -> Self {
+    /// A team of `threads` whose last phase had epoch `epoch` (0 for a new run; tests start
+    /// elsewhere to cross what would be a wrap of a narrower counter).
+    fn starting_at(threads: usize, epoch: u64) -> Self {
+        assert!(epoch < CLAIMED - (1 << 32), "epoch {epoch} too large");
         Self {
             threads,
-            ticket: AtomicU64::new(0),
-            claimed: (0..MAX_BLOCKS).map(|_| AtomicU64::new(0)).collect(),
+            ticket: AtomicU64::new(epoch),
+            blocks: AtomicUsize::new(0),
+            // (0 is never an open entry: the first phase published is epoch + 1 ≥ 1.)
+            open: (0..MAX_BLOCKS).map(|_| AtomicU64::new(0)).collect(),
             job: AtomicPtr::new(std::ptr::null_mut()),
             remaining: AtomicUsize::new(0),
             panicked: AtomicBool::new(false),
@@ -104,10 +121,14 @@ impl Team {
         self.remaining.store(blocks, Ordering::Relaxed);
         self.job
             .store(&job as *const Job as *mut Job, Ordering::Relaxed);
-        let epoch = (self.ticket.load(Ordering::Relaxed) >> 32) + 1;
-        // Release: the job and the data the previous phases wrote are visible to claimers.
-        self.ticket
-            .store(epoch << 32 | (blocks as u64) << 16, Ordering::Release);
+        let epoch = self.ticket.load(Ordering::Relaxed) + 1;
+        self.blocks.store(blocks, Ordering::Relaxed);
+        for b in &self.open[..blocks] {
+            b.store(epoch, Ordering::Relaxed);
+        }
+        // Release: the job, the count, the open blocks and the data the previous phases wrote
+        // are visible to claimers.
+        self.ticket.store(epoch, Ordering::Release);
         self.work(epoch, 0);
         while self.remaining.load(Ordering::Acquire) != 0 {
             std::hint::spin_loop();
@@ -124,17 +145,23 @@ impl Team {
     /// in one phase are in its own cache when it reads them in the next; then it takes over
     /// whatever the others have not started.
     fn work(&self, epoch: u64, me: usize) {
-        let t = self.ticket.load(Ordering::Acquire);
-        if t >> 32 != epoch {
+        if self.ticket.load(Ordering::Acquire) != epoch {
             return;
         }
-        let blocks = ((t >> 16) & 0xffff) as usize;
+        // This phase's count, or a later one's if the phase has ended meanwhile (then every
+        // claim below fails).
+        let blocks = self.blocks.load(Ordering::Relaxed);
         let start = me * blocks / self.threads;
         for k in 0..blocks {
             let b = (start + k) % blocks;
-            // Claim b for this epoch unless someone has (flags only rise: a thread still on an
-            // older epoch finds every flag at or above it and claims nothing).
-            if self.claimed[b].fetch_max(epoch, Ordering::AcqRel) >= epoch {
+            // Claim b for this epoch unless someone has (or the phase is over).
+            let claim = self.open[b].compare_exchange(
+                epoch,
+                epoch | CLAIMED,
+                Ordering::AcqRel,
+                Ordering::Relaxed,
+            );
+            if claim.is_err() {
                 continue;
             }
             // SAFETY: block `b` of this epoch is claimed and not finished, so the publisher is
@@ -151,13 +178,14 @@ impl Team {
 
     /// A helper thread: works on each phase as it is published, until [`Team::stop`].
     pub fn helper(&self, me: usize) {
-        // Epoch 0 is before the first phase; a helper that starts late joins the current one.
-        let mut seen = 0;
+        // Before the first phase the ticket holds the team's starting epoch, whose blocks are
+        // none; a helper that starts late joins the current phase.
+        let mut seen = None;
         let mut idle = 0u32;
         while !self.stop.load(Ordering::Acquire) {
-            let epoch = self.ticket.load(Ordering::Acquire) >> 32;
-            if epoch != seen {
-                seen = epoch;
+            let epoch = self.ticket.load(Ordering::Acquire);
+            if seen != Some(epoch) {
+                seen = Some(epoch);
                 self.work(epoch, me);
                 idle = 0;
             } else {
@@ -181,8 +209,13 @@ impl Team {
     /// Runs `body` with a team of all the current pool's threads (T − 1 helpers spawned as rayon
     /// tasks), stopping the helpers when it returns or unwinds.
     pub fn with_team<R: Send>(body: impl FnOnce(Exec) -> R + Send) -> R {
+        Self::with_team_from(0, body)
+    }
+
+    /// [`Team::with_team`] with the phases' epochs counted from `epoch`.
+    fn with_team_from<R: Send>(epoch: u64, body: impl FnOnce(Exec) -> R + Send) -> R {
         let threads = rayon::current_num_threads();
-        let team = Team::new(threads);
+        let team = Team::starting_at(threads, epoch);
         struct StopOnDrop<'a>(&'a Team);
         impl Drop for StopOnDrop<'_> {
             fn drop(&mut self) {
@@ -345,6 +378,36 @@ mod tests {
                 })
             }));
             assert!(caught.is_err());
+        });
+    }
+
+    /// The phase counter does not wrap within a run: a team whose epochs start 100 phases
+    /// before 2³² (where the 32-bit counter of an earlier design wrapped, and the team then
+    /// waited forever for blocks nobody could claim) runs 300 phases across it, every block
+    /// exactly once in each, with helpers on three threads.
+    #[test]
+    fn phases_run_across_the_32_bit_wrap() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let start = (1u64 << 32) - 100;
+            Team::with_team_from(start, |exec| {
+                let Exec::Team(team) = exec else {
+                    panic!("a team")
+                };
+                for phase in 0..300 {
+                    let blocks = 1 + phase % 13;
+                    let count: Vec<AtomicUsize> =
+                        (0..blocks).map(|_| AtomicUsize::new(0)).collect();
+                    exec.for_each_block(blocks, &|b| {
+                        count[b].fetch_add(1, Ordering::Relaxed);
+                    });
+                    assert!(count.iter().all(|c| c.load(Ordering::Relaxed) == 1));
+                }
+                assert_eq!(team.ticket.load(Ordering::Relaxed), start + 300);
+            });
         });
     }
 }
