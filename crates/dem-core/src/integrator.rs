@@ -412,17 +412,36 @@ mod tests {
         }
     }
 
+    /// A start orientation that is not the identity and an angular velocity along neither its
+    /// axis nor a coordinate axis: (0, ω) ⊗ q and q ⊗ (0, ω) differ here (the cross product of ω
+    /// and q's vector part is far from zero), so a body-frame/space-frame mix-up fails.
+    fn non_commuting_case() -> (DQuat, DVec3) {
+        let q0 = DQuat::from_euler(glam::EulerRot::ZYX, 0.4, 1.0, 0.3);
+        let omega = DVec3::new(0.7, -1.1, 0.4);
+        let (axis, _) = q0.to_axis_angle();
+        assert!(axis.cross(omega).length() > 0.5 * omega.length());
+        (q0, omega)
+    }
+
+    /// ω constant in the global frame for 1 s turns the body by exp(ω t) applied on the left
+    /// (space frame): q(t) = exp(½ (0, ω) t) ⊗ q₀, the closed form of eq 52 with ω global.
+    /// `orientation_step` converges to it linearly in dt, while the body-frame answer
+    /// q₀ ⊗ exp(½ (0, ω) t) is far from it.
     #[test]
     fn constant_spin_follows_the_exact_rotation() {
-        // ω about z at 2 rad/s for 1 s: the exact orientation is a rotation by 2 rad; first-order
-        // integration converges linearly in dt.
-        let omega = DVec3::new(0.0, 0.0, 2.0);
-        let exact = DQuat::from_rotation_z(2.0);
+        let (q0, omega) = non_commuting_case();
+        let t = 1.0;
+        let exact = DQuat::from_scaled_axis(omega * t) * q0;
+        let body_frame = q0 * DQuat::from_scaled_axis(omega * t);
+        assert!(
+            exact.angle_between(body_frame) > 0.5,
+            "a case that tells them apart"
+        );
         let mut errs = vec![];
         for steps in [1000, 2000, 4000] {
-            let mut q = DQuat::IDENTITY;
+            let mut q = q0;
             for _ in 0..steps {
-                q = orientation_step(q, omega, 1.0 / steps as f64);
+                q = orientation_step(q, omega, t / steps as f64);
             }
             assert!((q.length() - 1.0).abs() < 1e-14);
             errs.push(q.angle_between(exact));
@@ -433,21 +452,32 @@ mod tests {
         );
     }
 
+    /// One `orientation_step` is q + dt q̇ normalised with q̇ = ½ A(q) ω, A of eq 53 (Euler
+    /// parameters ε0 = w, ε1..3 = x, y, z) written out here component by component.
     #[test]
-    fn matches_eq_53_matrix_form() {
-        // q̇ = ½ A(q) ω with A of eq 53 (Euler parameters ε0 = w, ε1..3 = x, y, z).
-        let q = DQuat::from_xyzw(0.1, -0.3, 0.5, 0.8).normalize();
-        let w = DVec3::new(0.7, -1.1, 0.4);
+    fn orientation_step_matches_eq_53_matrix_form() {
+        let (q, w) = non_commuting_case();
+        let dt = 0.05;
         let (e0, e1, e2, e3) = (q.w, q.x, q.y, q.z);
         let a = [[-e1, -e2, -e3], [e0, e3, -e2], [-e3, e0, e1], [e2, -e1, e0]];
         let qdot: Vec<f64> = a
             .iter()
             .map(|r| 0.5 * (r[0] * w.x + r[1] * w.y + r[2] * w.z))
             .collect();
-        let ours = DQuat::from_xyzw(w.x, w.y, w.z, 0.0) * q * 0.5;
+        let stepped: Vec<f64> = [e0, e1, e2, e3]
+            .iter()
+            .zip(&qdot)
+            .map(|(e, d)| e + dt * d)
+            .collect();
+        let norm = stepped.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let ours = orientation_step(q, w, dt);
         let ours = [ours.w, ours.x, ours.y, ours.z];
         for k in 0..4 {
-            assert!((qdot[k] - ours[k]).abs() < 1e-15, "{qdot:?} vs {ours:?}");
+            let want = stepped[k] / norm;
+            assert!(
+                (ours[k] - want).abs() < 1e-15,
+                "{ours:?} vs {stepped:?} / {norm}"
+            );
         }
     }
 }
