@@ -874,9 +874,13 @@ proptest! {
 /// The per-pair first-order modulus reuse changes forces by no more than its stated bound,
 /// ½ (θ + ε)² max|∇² ln Ẽ*| plus θ times the gradient's error (2e-4 per radian,
 /// `ModulusTable::lookup_with_gradient`, plus its storage rounding) plus the stored modulus'
-/// rounding, far less than a zeroth-order reuse would (θ × max
-/// |∇ ln Ẽ*|), and the chunked and per-pair paths decide and store alike. The curvature is
-/// measured here by second differences of the table (step 0.01 rad) over 2000 directions.
+/// rounding, far less than a zeroth-order reuse would (θ × max |∇ ln Ẽ*|), and the chunked and
+/// per-pair paths decide and store alike. The bound is on one force computation: after 100 steps
+/// of a dense packing with the reuse on (its entries of every age), the forces at that state
+/// against fresh lookups at the same state, without damping (so that each force is proportional
+/// to its modulus). (The trajectories with and without the reuse drift further apart than this
+/// over the 100 steps, as any perturbation of a dense packing does.) The curvature is measured
+/// here by second differences of the table (step 0.01 rad) over 2000 directions.
 #[test]
 fn modulus_cache_stays_within_its_bound() {
     let zr = Material::builtin("zirconia").unwrap();
@@ -931,14 +935,13 @@ fn modulus_cache_stays_within_its_bound() {
         )
         .unwrap();
         w.run(100).unwrap();
-        w.contact_force_sum().to_vec()
+        w
     };
-    let run = |angle: f64| run_on(angle, false);
-    let exact = run(0.0);
     let angle = 1e-3;
-    let cached = run(angle);
+    let mut w = run_on(angle, false);
+    let cached = w.contact_force_sum().to_vec();
     // The chunked cache decides and stores exactly as the per-pair one.
-    let per_pair = run_on(angle, true);
+    let per_pair = run_on(angle, true).contact_force_sum().to_vec();
     let apart = cached
         .iter()
         .zip(&per_pair)
@@ -946,14 +949,28 @@ fn modulus_cache_stays_within_its_bound() {
         .map(|(a, b)| ((a - b) / a).abs())
         .fold(0.0, f64::max);
     assert!(apart < 1e-9, "chunked vs per-pair cache: {apart:e}");
+    // The forces at this state with the reuse's entries, and with fresh lookups.
+    let undamped = Params {
+        gamma_n: 0.0,
+        ..w.params().clone()
+    };
+    w.set_params(undamped.clone()).unwrap();
+    w.compute_forces();
+    let fresh = Params {
+        modulus_refresh_angle: 0.0,
+        ..undamped
+    };
+    let (_, bx) = random_packing(300, 5, true, true);
+    let mats = vec![MaterialModel::Table(table.clone()); 2];
+    let exact = World::new(w.particles().clone(), mats, vec![], bx, fresh).unwrap();
     let worst = exact
+        .contact_force_sum()
         .iter()
-        .zip(&cached)
+        .zip(w.contact_force_sum())
         .filter(|(a, _)| **a > 0.0)
         .map(|(a, b)| ((a - b) / a).abs())
         .fold(0.0, f64::max);
     assert!(worst > 0.0, "the cache was used");
-    // Force errors also feed back through the dynamics over 100 steps: allow a factor 10.
     // The bound of docs/dem.md with the entries' encoding (the `reuse` module): the stored
     // normal starts up to ε = √3/2 / 32767 from the pair's, the stored ∇ ln Ẽ* is rounded to
     // 2/32767 rad⁻¹ per component, the stored modulus to 2⁻²⁸.
@@ -963,7 +980,7 @@ fn modulus_cache_stays_within_its_bound() {
         + 2f64.powi(-28);
     eprintln!("largest force difference {worst:e}, bound {bound:e}");
     assert!(
-        worst < 10.0 * bound,
+        worst < bound,
         "force difference {worst:e} vs bound {bound:e}"
     );
     assert!(
