@@ -280,8 +280,7 @@ unsafe fn touching_avx2<const N: usize>(
         let l0 = 4 * g;
         // Four scalar loads per component rather than AVX2 gathers: where the microcode
         // mitigates Gather Data Sampling (Skylake to Ice Lake) a gather took ~26 cycles, three
-        // times as long as four loads, and the touching test half of a step (docs/dem.md,
-        // session 8).
+        // times as long as four loads, and the touching test half of a step (docs/dem.md).
         let (oi, pj) = (
             std::ptr::read_unaligned(owners.as_ptr().add(l0) as *const [u32; 4]),
             std::ptr::read_unaligned(partners.as_ptr().add(l0) as *const [u32; 4]),

@@ -4,7 +4,11 @@
 
 use glam::{DQuat, DVec3};
 
-/// All particles of a scene.
+/// All particles of a scene, one entry per particle in each array. A scene is built here
+/// ([`Particles::push`]) and handed to [`crate::World::new`], which checks it and owns it from
+/// then on: the world's particles are read through [`crate::World::particles`] and changed only
+/// by its steps and setters, and the world derives what it needs from them (the rotation
+/// matrices of the orientations).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     pub position: Vec<DVec3>,

@@ -62,9 +62,9 @@ const CLAIMED: u64 = 1 << 63;
 /// The state a team's threads share.
 pub(crate) struct Team {
     threads: usize,
-    /// The epoch of the current phase: one more for every phase published, in 64 bits, so it
-    /// never wraps (a 32-bit epoch wrapped after 2³² phases, 1.4e9 steps of one run, and the
-    /// team then waited forever for blocks nobody could claim).
+    /// The epoch of the current phase: one more for every phase published, in 64 bits so that
+    /// it never wraps (a 32-bit epoch would wrap after 2³² phases, 1.4e9 steps of one run, and
+    /// the team would then wait forever for blocks nobody can claim).
     ticket: AtomicU64,
     /// The number of blocks of the current phase (stored before its epoch is published).
     blocks: AtomicUsize,
@@ -284,7 +284,7 @@ pub(crate) fn block_range(
 /// Whether this CPU runs the AVX2 + FMA compilations of the hot loops: the workspace's one
 /// switch, [`contact_table::cpu::simd`]. The same source is compiled both ways, and Rust never fuses a multiply
 /// and an add on its own, so the two give the same bits; unit tests switch the fast one off
-/// ([`tests_use_portable`]) to check that.
+/// (`tests_use_portable`) to check that.
 #[inline(always)]
 pub(crate) fn fast_cpu() -> bool {
     #[cfg(test)]
@@ -382,9 +382,9 @@ mod tests {
     }
 
     /// The phase counter does not wrap within a run: a team whose epochs start 100 phases
-    /// before 2³² (where the 32-bit counter of an earlier design wrapped, and the team then
-    /// waited forever for blocks nobody could claim) runs 300 phases across it, every block
-    /// exactly once in each, with helpers on three threads.
+    /// before 2³² (where a 32-bit counter wraps, after which no block could be claimed and the
+    /// team would spin forever) runs 300 phases across it, every block exactly once in each,
+    /// with helpers on three threads.
     #[test]
     fn phases_run_across_the_32_bit_wrap() {
         let pool = rayon::ThreadPoolBuilder::new()

@@ -1307,7 +1307,7 @@ fn far_particles_reach_walls_and_moved_walls_are_seen() {
 /// 1985, eq 4.22 with R* = R and a rigid body 2, eq 40; eq 59) with Ẽ*_B along the floor's normal in its crystal
 /// frame, looked up here directly: while it spins with rotations integrated (the wall modulus
 /// then follows it every step), and after the caller turns it by hand between calls without
-/// rotations (the world finds the wall moduli anew at every public call).
+/// rotations (`World::set_orientation` makes the world find the wall moduli anew).
 #[test]
 fn wall_contacts_follow_the_sphere_orientation() {
     let zr = Material::builtin("zirconia").unwrap();
@@ -1388,7 +1388,7 @@ fn orientations_set_by_hand_reach_the_modulus_reuse() {
     assert_eq!(w.force(), fresh.force());
 }
 
-/// A version-2 checkpoint (the modulus reuse's entries in session 6's 32-byte encoding) is read
+/// A version-2 checkpoint (the modulus reuse's entries in that version's 32-byte encoding) is read
 /// with its entries dropped: the restored world continues exactly as a new world at that state,
 /// whose pairs are all looked up afresh; a version-3 checkpoint keeps its entries.
 #[test]

@@ -128,7 +128,7 @@ fast_or_portable! {
 }
 
 /// Pass 1 for the pairs `ks` (at most `PAIR_CHUNK`) when every particle is of one material: the
-/// contacts among the candidates ([`touching`], which also gives their separations), their
+/// contacts among the candidates ([`touching`](crate::neighbours::touching), which also gives their separations), their
 /// normals and overlaps, for a table both crystal-frame normals looked up together
 /// ([`ModulusTable::lookup_many`]), then eq 40 (the two bodies' compliances add) and eq 58 with
 /// damping (eq 59), added to both particles' sums in the pairs' order. Pairs not in contact add
@@ -252,7 +252,7 @@ fn chunk_with<const MODE: u8>(
             // loads (often cache misses in large scenes) overlap; then the refreshes, which
             // replace the stale values, in stages over all of them: the bodies' rotations and
             // the table's cells are cache misses in large scenes too, and short loops of
-            // independent iterations overlap them (one refresh after another did not).
+            // independent iterations overlap them (whole refreshes one after another do not).
             let mut stale = 0u64;
             for q in 0..m {
                 let (value, fresh_enough) =
