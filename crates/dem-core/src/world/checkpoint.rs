@@ -3,7 +3,7 @@
 //! (`magic | u32 format version | u64 payload length | bincode payload | u64 FNV-1a`), and
 //! restarts.
 
-use super::{check_particles, rotations_of, World};
+use super::{check_box, check_particles, rotations_of, World};
 use crate::error::DemError;
 use crate::particles::Particles;
 #[cfg(doc)]
@@ -21,7 +21,8 @@ impl World {
     }
 
     /// Resumes from a checkpoint (the materials, walls, box and parameters are the caller's),
-    /// after checking its particles as [`World::new`] does; the forces are computed at once.
+    /// after checking its particles (and the periodic box against them) as [`World::new`] does;
+    /// the forces are computed at once.
     pub fn restore(&mut self, c: Checkpoint) -> Result<(), DemError> {
         if c.particles.len() != self.particles.len() {
             return Err(DemError::Checkpoint(format!(
@@ -31,6 +32,7 @@ impl World {
             )));
         }
         check_particles(&c.particles, self.materials.len())?;
+        check_box(&self.bx, &c.particles, self.params.skin)?;
         self.crystal_from_global = rotations_of(&c.particles.orientation);
         self.particles = c.particles;
         // The checkpoint's reuse entries belong to these orientations: nothing set before the
