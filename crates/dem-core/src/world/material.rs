@@ -1,8 +1,8 @@
-//! The materials' contact moduli: how a body answers "what is your modulus Ẽ*_B along the
-//! contact normal n" (eq 58's modulus, per body; the two bodies' compliances add by eq 40 where a
-//! pair or a wall contact combines them), from an isotropic constant or from a table over the
-//! crystal frame (§5, the table-based law), with the gradient on the sphere that the first-order
-//! modulus reuse expands about.
+//! The materials' contact moduli: how a body answers "what is your equivalent plane strain
+//! modulus Ẽ*_B along the contact normal n" (eq 37; the two bodies' compliances add by eq 40 into
+//! eq 58's composite modulus where a pair or a wall contact combines them), from an isotropic
+//! constant or from a precomputed table over the crystal frame (Appendices D–E), with the
+//! gradient on the sphere that the first-order modulus reuse expands about.
 
 use std::sync::Arc;
 

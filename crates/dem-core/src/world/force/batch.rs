@@ -2,7 +2,7 @@
 //! pairs at a time: the contacts among the candidates found four at a time, their geometry and
 //! Hertz's law (eq 58) four contacts per instruction, both bodies' crystal-frame normals looked
 //! up together (eq 40 for the composite modulus, with the first-order modulus reuse where it is
-//! on), then the damping (eq 59), each force added to both particles' sums in the pairs' order.
+//! on), then the damping (eq 59) and the normal force of eq 57, each force added to both particles' sums in the pairs' order.
 //! The same operations as the pair-at-a-time law ([`super::pair`]), so the same values.
 
 use contact_table::batch::composite_moduli;

@@ -1,5 +1,5 @@
 //! The contact law one pair at a time: eq 40 for the composite modulus (with the first-order
-//! modulus reuse where it is on), eq 58 for the elastic force and eq 59 for the damping. Used by
+//! modulus reuse where it is on), eq 58 for the elastic force, eq 59 for the damping and eq 57 for their sum, never negative. Used by
 //! pass 1 when the particles are of several materials and by [`World::pair_forces`]; it does the
 //! batched law's operations ([`super::batch`]), so it gives the same values.
 

@@ -1,6 +1,6 @@
 //! Pass 2, particle by particle: pass 1's spills (in segment order) and own sums, then the wall
 //! contacts (eq 58 with R* = R, the composite modulus of eq 40 with the wall as body 2, damping by
-//! eq 59) and gravity; each wall's reaction per particle.
+//! eq 59, their sum by eq 57) and gravity; each wall's reaction per particle.
 
 use contact_table::law::sphere_force;
 use glam::{DMat3, DVec3};

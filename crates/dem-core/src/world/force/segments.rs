@@ -1,7 +1,8 @@
 //! Pass 1's split of the particles and the list into segments, which run in parallel, and
-//! where a segment adds its pair forces ([`Sink`]): its own particles' running sums, and its
-//! spill for the later particles its pairs reach. The split depends on the number of particles
-//! only, which is what keeps the sums independent of the threads ([`super`], Determinism).
+//! where a segment adds its pair forces ([`Sink`]; each particle's sum over its contacts of eq
+//! 56's F_ij): its own particles' running sums, and its spill for the later particles its pairs
+//! reach. The split depends on the number of particles only, which is what keeps the sums
+//! independent of the threads ([`super`], Determinism).
 
 use glam::DVec3;
 
