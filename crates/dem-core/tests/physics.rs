@@ -754,6 +754,47 @@ fn invalid_states_are_refused_by_name() {
     assert_eq!(w.walls(), &[floor]);
 }
 
+/// A new skin set between steps (`World::set_params`) rebuilds the Verlet list at once, carrying
+/// the modulus reuse's entries over, and leaves the trajectory as it was: a dense packing of
+/// zirconia spheres in random orientations runs bit-identically with and without the change.
+#[test]
+fn a_new_skin_rebuilds_the_list_and_keeps_the_trajectory() {
+    let zr = Material::builtin("zirconia").unwrap();
+    let table = truncated_table(&zr);
+    let run = |new_skin: Option<f64>| {
+        let (mut p, bx) = random_packing(400, 13, true, true);
+        let mut rng = XorShift64::new(17);
+        for q in p.orientation.iter_mut() {
+            *q = rng.cube_quaternion();
+        }
+        let params = Params {
+            dt: 1e-7,
+            gravity: DVec3::ZERO,
+            gamma_n: 1.0,
+            skin: 3e-4,
+            allow_unstable_dt: true,
+            max_overlap_fraction: 1.0,
+            ..Params::default()
+        };
+        let mats = vec![MaterialModel::Table(table.clone())];
+        let mut w = World::new(p, mats, vec![], bx, params).unwrap();
+        w.run(60).unwrap();
+        if let Some(skin) = new_skin {
+            let builds = w.list_builds();
+            let wider = Params {
+                skin,
+                ..w.params().clone()
+            };
+            w.set_params(wider).unwrap();
+            assert_eq!(w.list_builds(), builds + 1);
+        }
+        w.run(60).unwrap();
+        assert!(w.contact_pairs() > 20, "{} contacts", w.contact_pairs());
+        (w.particles().position.clone(), w.force().to_vec())
+    };
+    assert!(run(None) == run(Some(1e-3)));
+}
+
 #[test]
 fn unstable_step_is_refused_and_divergence_is_diagnosed() {
     let mut p = Particles::default();

@@ -232,9 +232,7 @@ impl World {
             }
         }
         if self.params.skin != old.skin {
-            let builds = self.list.builds;
             self.rebuild_list();
-            self.list.builds = builds + 1;
         }
         Ok(())
     }

@@ -14,10 +14,12 @@ use crate::reuse::ModulusCache;
 impl World {
     /// A new Verlet list at the current positions, and what depends on it: the modulus cache
     /// (keyed by pair index) carries its entries over to the pairs' new indices, and the
-    /// near-wall list is found anew.
+    /// near-wall list is found anew. Counted in [`World::list_builds`].
     pub(super) fn rebuild_list(&mut self) {
         let entries = self.saved_moduli();
+        let builds = self.list.builds;
         self.rebuild_list_with(&entries);
+        self.list.builds = builds + 1;
     }
 
     /// [`World::rebuild_list`] with the modulus cache set from `entries` (those of pairs that are

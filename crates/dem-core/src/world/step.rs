@@ -88,9 +88,7 @@ impl World {
         self.time += dt;
         self.step += 1;
         if self.list.moved_too_far(report.max_displacement2) {
-            let builds = self.list.builds;
             self.rebuild_list();
-            self.list.builds = builds + 1;
         }
         self.compute_forces_with(exec);
         if report.non_finite || self.overlap_excess {
