@@ -105,8 +105,7 @@ impl World {
         let positive = std::sync::atomic::AtomicUsize::new(0);
         let image = MinimumImage::of(&self.bx);
         // One material for every particle (the common case): pairs in chunks, contacts found four
-        // at a time and their crystal-frame normals looked up together. A pair's result does not
-        // depend on its chunk or thread, so neither does the run.
+        // at a time and their crystal-frame normals looked up together.
         let shared = match p.material.first() {
             Some(&m0) if p.material.iter().all(|&m| m == m0) => Some(match &mats[m0 as usize] {
                 MaterialModel::Table(t) => SharedModulus::Table(t.as_ref()),

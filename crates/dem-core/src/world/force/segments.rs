@@ -1,8 +1,8 @@
 //! Pass 1's split of the particles and the list into segments, which run in parallel, and
 //! where a segment adds its pair forces ([`Sink`]; each particle's sum over its contacts of eq
 //! 56's F_ij): its own particles' running sums, and its spill for the later particles its pairs
-//! reach. The split depends on the number of particles only, which is what keeps the sums
-//! independent of the threads ([`super`], Determinism).
+//! reach. The split depends on the number of particles only (the determinism invariant of
+//! [`super`]).
 
 use glam::DVec3;
 
@@ -62,8 +62,8 @@ const SEGMENTS_MAX: usize = 16;
 /// threads or the list) and their pairs (i, j), i in the segment; it adds each pair's force to the
 /// running sums of i and j ([`Sink`]) where j is its own, and to its spill where j is beyond it.
 /// A particle's force is then the sum, in segment order, of the spills that reach it, plus its
-/// own sum: every partial sum runs over the touching pairs in the list's order, non-touching pairs
-/// add nothing, and so the result depends neither on the threads nor on the list.
+/// own sum: every partial sum runs over the touching pairs in the list's order, and non-touching
+/// pairs add nothing (the determinism invariant of [`super`]).
 #[derive(Clone, Debug, Default)]
 pub(in crate::world) struct Segments {
     pub(super) first: Vec<usize>,
