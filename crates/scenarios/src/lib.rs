@@ -5,6 +5,22 @@
 //! [`orientation`], how the crystal orientations
 //! of the scenes are found from the contact-modulus map. Outputs: SVG figures (drawn with
 //! `svg-plot` by the binaries), CSV and JSON.
+//!
+//! The chain's pass bands (eqs 68–70) reduce, for equal contact stiffnesses κ, to those of a
+//! uniform chain folded four times: mω² = 2κ(1 − cos q), so the spectrum reaches
+//! f_max = √(κ/m)/π with no gap between the four bands.
+//!
+//! ```
+//! use scenarios::chain::pass_bands;
+//!
+//! let (kappa, m) = (2.0e7, 1.5e-3); // N/m, kg
+//! let bands = pass_bands([kappa; 3], m); // [f_low, f_high] in Hz, four branches
+//! let f_max = (kappa / m).sqrt() / std::f64::consts::PI;
+//! assert!((bands[3][1] / f_max - 1.0).abs() < 1e-9);
+//! for b in 0..3 {
+//!     assert!((bands[b][1] - bands[b + 1][0]).abs() < 1e-9 * f_max); // no gap
+//! }
+//! ```
 
 pub mod chain;
 pub mod orientation;
