@@ -118,7 +118,7 @@ impl ModulusTable {
                     Law::AdHoc => body.adhoc(n).map(|a| a.e_star),
                 };
                 let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                if d % 256 == 0 || d == total {
+                if d.is_multiple_of(256) || d == total {
                     progress(d, total);
                 }
                 v
@@ -293,7 +293,7 @@ impl ModulusTable {
         let mut g = 0.0_f64;
         for k in 0..nodes.len() {
             for other in [k + 1, k + row] {
-                if other < nodes.len() && (other != k + 1 || (k + 1) % row != 0) {
+                if other < nodes.len() && (other != k + 1 || !(k + 1).is_multiple_of(row)) {
                     let ang = nodes[k].angle_between(nodes[other]);
                     if ang > 1e-9 && ang < 0.2 {
                         g = g.max((self.data.values[other] / self.data.values[k]).ln().abs() / ang);

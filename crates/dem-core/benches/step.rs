@@ -46,7 +46,7 @@ fn particles(speed: f64) -> (Particles, SimBox) {
     let mut p = Particles::default();
     for k in 0..LAYERS {
         for j in 0..2 * CELLS {
-            for i in (0..2 * CELLS).filter(|i| (i + j + k) % 2 == 0) {
+            for i in (0..2 * CELLS).filter(|i| (i + j + k).is_multiple_of(2)) {
                 let z = 0.5 * D - OVERLAP + k as f64 * h;
                 let mut sp = Sphere::new(DVec3::new(i as f64 * h, j as f64 * h, z), D, 5680.0);
                 sp.velocity = speed * DVec3::new(u(), u(), u());

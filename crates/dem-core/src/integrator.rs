@@ -346,23 +346,23 @@ mod tests {
         };
         let mut u = crate::test_support::uniform(0x1234_5678_9abc_def1u64);
         let dt = 1e-3;
-        for n in [37, 38, 39, 40] {
+        for n in [37usize, 38, 39, 40] {
             let mut p = Particles::default();
             let mut force = vec![];
             let mut reference = vec![];
             for k in 0..n {
                 // Near a face of the box, moving across it in one step, every third particle.
                 let mut x = DVec3::new(-0.3 + u(), 0.1 + 0.5 * u(), 2.0 * u());
-                if k % 3 == 0 {
-                    x.x = if k % 2 == 0 { 0.6999 } else { -0.2999 };
-                    x.y = if k % 4 == 0 { 0.1001 } else { 0.5999 };
+                if k.is_multiple_of(3) {
+                    x.x = if k.is_multiple_of(2) { 0.6999 } else { -0.2999 };
+                    x.y = if k.is_multiple_of(4) { 0.1001 } else { 0.5999 };
                 }
                 let mut s = Sphere::new(x, 0.01, 1000.0);
                 s.velocity = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5);
-                if k % 3 == 0 {
+                if k.is_multiple_of(3) {
                     s.velocity = DVec3::new(
-                        if k % 2 == 0 { 0.5 } else { -0.5 },
-                        if k % 4 == 0 { -0.5 } else { 0.5 },
+                        if k.is_multiple_of(2) { 0.5 } else { -0.5 },
+                        if k.is_multiple_of(4) { -0.5 } else { 0.5 },
                         0.0,
                     );
                 }

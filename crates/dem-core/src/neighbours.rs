@@ -515,7 +515,7 @@ mod tests {
             let image = MinimumImage::of(&bx);
             let pairs: Vec<(u32, u32)> = (0..n as u32)
                 .flat_map(|i| (i + 1..n as u32).map(move |j| (i, j)))
-                .filter(|&(i, j)| (i + 7 * j) % 5 != 0 || i < 4)
+                .filter(|&(i, j)| !(i + 7 * j).is_multiple_of(5) || i < 4)
                 .take(4000)
                 .collect();
             let mut found_any = 0;

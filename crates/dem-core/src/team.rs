@@ -192,7 +192,7 @@ impl Team {
                 idle = idle.wrapping_add(1);
                 // Give the CPU away now and then (an oversubscribed machine, a long serial
                 // stretch such as a list rebuild), without ever sleeping.
-                if idle % 1024 == 0 {
+                if idle.is_multiple_of(1024) {
                     std::thread::yield_now();
                 } else {
                     std::hint::spin_loop();
@@ -355,7 +355,7 @@ mod tests {
                     assert_eq!(parts[blocks - 1].end, n);
                     for w in parts.windows(2) {
                         assert_eq!(w[0].end, w[1].start);
-                        assert!(w[0].end % 64 == 0 || w[0].end == n);
+                        assert!(w[0].end.is_multiple_of(64) || w[0].end == n);
                     }
                 }
             }

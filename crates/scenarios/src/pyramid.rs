@@ -289,7 +289,7 @@ pub fn run(
             let k = (every - w.step() % every).min(500 - done);
             w.run(k)?;
             done += k;
-            if w.step() % every == 0 {
+            if w.step().is_multiple_of(every) {
                 history.push((
                     w.time(),
                     w.contact_force_sum().iter().map(|f| f / mg).collect(),

@@ -54,7 +54,7 @@ pub fn build(table: Arc<ModulusTable>, dt: Option<f64>) -> Result<(World, f64)> 
         let x = GAP + 0.5 * DIAMETER + i as f64 * (DIAMETER + GAP);
         let mut s = Sphere::new(DVec3::new(x, 0.0, 0.0), DIAMETER, DENSITY);
         let speed = 0.2 + 0.3 * ((i * 5) % 7) as f64 / 6.0;
-        s.velocity = DVec3::new(if i % 2 == 0 { speed } else { -speed }, 0.0, 0.0);
+        s.velocity = DVec3::new(if i.is_multiple_of(2) { speed } else { -speed }, 0.0, 0.0);
         s.orientation = orientation(i);
         p.push(s);
     }
@@ -133,7 +133,7 @@ pub fn run(
         let err = energy(&w) / e0 - 1.0;
         max_err = max_err.max(err.abs());
         last = err;
-        if w.step() % stride == 0 {
+        if w.step().is_multiple_of(stride) {
             series.push((w.time(), err));
         }
     }

@@ -129,7 +129,7 @@ impl World {
     ) -> Result<(), DemError> {
         let mut good = self.checkpoint();
         for k in 0..steps {
-            if keep_every > 0 && k % keep_every == 0 {
+            if keep_every > 0 && k.is_multiple_of(keep_every) {
                 good = self.checkpoint();
             }
             if let Err(e) = self.advance() {
