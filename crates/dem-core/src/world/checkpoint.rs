@@ -21,8 +21,9 @@ impl World {
     }
 
     /// Resumes from a checkpoint (the materials, walls, box and parameters are the caller's),
-    /// after checking its particles (and the periodic box against them) as [`World::new`] does;
-    /// the forces are computed at once.
+    /// after checking its contents against this world ([`Checkpoint::check`]: the particles as
+    /// [`World::new`] checks them, the time and the reuse's entries) and the periodic box against
+    /// its particles; the forces are computed at once. On an error the world is unchanged.
     pub fn restore(&mut self, c: Checkpoint) -> Result<(), DemError> {
         if c.particles.len() != self.particles.len() {
             return Err(DemError::Checkpoint(format!(
@@ -31,8 +32,9 @@ impl World {
                 self.particles.len()
             )));
         }
-        check_particles(&c.particles, self.materials.len())?;
-        check_box(&self.bx, &c.particles, self.params.skin)?;
+        c.check(self.materials.len())?;
+        check_box(&self.bx, &c.particles, self.params.skin)
+            .map_err(|e| DemError::Checkpoint(format!("particles: {e}")))?;
         self.crystal_from_global = rotations_of(&c.particles.orientation);
         self.particles = c.particles;
         // The checkpoint's reuse entries belong to these orientations: nothing set before the
@@ -78,6 +80,58 @@ const CHECKPOINT_MAGIC: &[u8; 8] = b"ANISOCKP";
 const CHECKPOINT_VERSION: u32 = 3;
 
 impl Checkpoint {
+    /// Errors (naming the field, the particle or entry, and the value) unless the contents are
+    /// consistent for a world of `materials` materials: the particles as [`World::new`] checks
+    /// them (one entry per particle in every array, finite positions and velocities, finite
+    /// positive radii and masses, unit orientations, finite angular velocities, material indices
+    /// below `materials`), a finite non-negative time, and reuse entries of distinct pairs
+    /// i < j < N with finite values, a positive modulus and a normal of unit length (to 1e-3).
+    /// A checksum guards against damage in transit, not against contents that were wrong when
+    /// written; [`World::restore`] calls this first.
+    pub fn check(&self, materials: usize) -> Result<(), DemError> {
+        let bad = |m: String| Err(DemError::Checkpoint(m));
+        check_particles(&self.particles, materials).or_else(|e| match e {
+            DemError::Config(m) => bad(format!("particles: {m}")),
+            e => Err(e),
+        })?;
+        if !(self.time.is_finite() && self.time >= 0.0) {
+            return bad(format!(
+                "time {} s is not finite and non-negative",
+                self.time
+            ));
+        }
+        let n = self.particles.len();
+        let mut pairs = std::collections::HashSet::with_capacity(self.moduli.len());
+        for (k, e) in self.moduli.iter().enumerate() {
+            let at = |what: String| {
+                bad(format!(
+                    "modulus reuse entry {k} (pair {}, {}): {what}",
+                    e.i, e.j
+                ))
+            };
+            if !(e.i < e.j && (e.j as usize) < n) {
+                return at(format!("not a pair i < j < {n} of particles"));
+            }
+            if !pairs.insert((e.i, e.j)) {
+                return at("a second entry for this pair".into());
+            }
+            let normal = glam::Vec3::from_array(e.normal);
+            if !(normal.is_finite() && (normal.length() - 1.0).abs() <= 1e-3) {
+                return at(format!("normal {normal:?} is not a unit vector"));
+            }
+            if !glam::Vec3::from_array(e.gradient).is_finite() {
+                return at(format!("gradient {:?} Pa/rad is not finite", e.gradient));
+            }
+            if !(e.modulus.is_finite() && e.modulus > 0.0) {
+                return at(format!(
+                    "modulus {} Pa is not finite and positive",
+                    e.modulus
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// `magic | u32 format version | u64 payload length | bincode payload | u64 FNV-1a`.
     pub fn to_bytes(&self) -> Vec<u8> {
         let payload =
@@ -123,5 +177,207 @@ impl Checkpoint {
             c.moduli.clear();
         }
         Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{DQuat, DVec3};
+
+    use super::*;
+    use crate::neighbours::SimBox;
+    use crate::particles::Sphere;
+    use crate::world::{MaterialModel, Params};
+
+    /// Three spheres in a row, the first two pressed together, in a world of two materials.
+    fn world() -> World {
+        let mut p = Particles::default();
+        for x in [0.0, 0.0099, 0.05] {
+            let mut s = Sphere::new(DVec3::new(x, 0.0, 0.0), 0.01, 7850.0);
+            s.velocity = DVec3::new(-x, 0.0, 0.0);
+            p.push(s);
+        }
+        let mats = vec![MaterialModel::Isotropic { e_star: 2e8 }; 2];
+        let bx = SimBox {
+            lo: DVec3::splat(-1.0),
+            hi: DVec3::splat(1.0),
+            periodic_xy: false,
+        };
+        let params = Params {
+            gravity: DVec3::ZERO,
+            allow_unstable_dt: true,
+            ..Params::default()
+        };
+        World::new(p, mats, vec![], bx, params).unwrap()
+    }
+
+    fn entry(i: u32, j: u32) -> SavedModulus {
+        SavedModulus {
+            i,
+            j,
+            normal: [1.0, 0.0, 0.0],
+            gradient: [0.0; 3],
+            modulus: 1e8,
+        }
+    }
+
+    /// Each alteration of a good checkpoint, re-encoded with a valid checksum, is refused by
+    /// `restore` with a checkpoint error containing the words given (never a panic), and leaves
+    /// the world as it was; the good checkpoint restores.
+    #[test]
+    fn restore_refuses_inconsistent_contents_by_name() {
+        let mut w = world();
+        w.run(3).unwrap();
+        let good = w.checkpoint();
+        let mut cases: Vec<(Box<dyn Fn(&mut Checkpoint)>, &[&str])> = vec![
+            (
+                Box::new(|c| {
+                    c.particles.radius.pop();
+                }),
+                &["different lengths", "radius"],
+            ),
+            (
+                Box::new(|c| {
+                    c.particles.mass.push(1.0);
+                }),
+                &["different lengths", "mass"],
+            ),
+            (
+                Box::new(|c| {
+                    c.particles.orientation.clear();
+                }),
+                &["different lengths"],
+            ),
+            (
+                Box::new(|c| c.particles.material[1] = 2),
+                &["particle 1", "material 2", "2 materials"],
+            ),
+            (
+                Box::new(|c| c.particles.mass[2] = -1.0),
+                &["particle 2", "mass -1 kg"],
+            ),
+            (
+                Box::new(|c| c.particles.mass[0] = f64::INFINITY),
+                &["particle 0", "mass inf"],
+            ),
+            (
+                Box::new(|c| c.particles.radius[1] = 0.0),
+                &["particle 1", "radius 0 m"],
+            ),
+            (
+                Box::new(|c| c.particles.radius[1] = f64::NAN),
+                &["particle 1", "radius NaN"],
+            ),
+            (
+                Box::new(|c| c.particles.position[0].y = f64::NAN),
+                &["particle 0", "position"],
+            ),
+            (
+                Box::new(|c| c.particles.velocity[2].z = f64::INFINITY),
+                &["particle 2", "velocity"],
+            ),
+            (
+                Box::new(|c| c.particles.orientation[1] = DQuat::from_xyzw(0.0, 0.0, 0.0, 2.0)),
+                &["particle 1", "not a unit quaternion"],
+            ),
+            (
+                Box::new(|c| c.particles.angular_velocity[0].x = f64::NAN),
+                &["particle 0", "angular velocity"],
+            ),
+            (Box::new(|c| c.time = f64::NAN), &["time NaN"]),
+            (Box::new(|c| c.time = -1.0), &["time -1"]),
+            (
+                Box::new(|c| c.moduli = vec![entry(1, 0)]),
+                &["entry 0", "pair 1, 0", "i < j < 3"],
+            ),
+            (
+                Box::new(|c| c.moduli = vec![entry(0, 3)]),
+                &["pair 0, 3", "i < j < 3"],
+            ),
+            (Box::new(|c| c.moduli = vec![entry(1, 1)]), &["pair 1, 1"]),
+            (
+                Box::new(|c| c.moduli = vec![entry(0, 1), entry(1, 2), entry(0, 1)]),
+                &["entry 2", "second entry"],
+            ),
+            (
+                Box::new(|c| {
+                    c.moduli = vec![SavedModulus {
+                        modulus: -5.0,
+                        ..entry(0, 1)
+                    }]
+                }),
+                &["modulus -5 Pa"],
+            ),
+            (
+                Box::new(|c| {
+                    c.moduli = vec![SavedModulus {
+                        modulus: f64::NAN,
+                        ..entry(0, 1)
+                    }]
+                }),
+                &["modulus NaN"],
+            ),
+            (
+                Box::new(|c| {
+                    c.moduli = vec![SavedModulus {
+                        normal: [0.5, 0.0, 0.0],
+                        ..entry(0, 1)
+                    }]
+                }),
+                &["normal", "not a unit vector"],
+            ),
+            (
+                Box::new(|c| {
+                    c.moduli = vec![SavedModulus {
+                        normal: [f32::NAN, 0.0, 0.0],
+                        ..entry(0, 1)
+                    }]
+                }),
+                &["normal"],
+            ),
+            (
+                Box::new(|c| {
+                    c.moduli = vec![SavedModulus {
+                        gradient: [0.0, f32::INFINITY, 0.0],
+                        ..entry(0, 1)
+                    }]
+                }),
+                &["gradient"],
+            ),
+        ];
+        // A periodic box too narrow for the checkpoint's radii.
+        cases.push((
+            Box::new(|c| c.particles.radius[0] = 0.6),
+            &["particles", "periodic box"],
+        ));
+        for (k, (alter, words)) in cases.iter().enumerate() {
+            let mut c = Checkpoint::from_bytes(&good.to_bytes()).unwrap();
+            alter(&mut c);
+            let c = Checkpoint::from_bytes(&c.to_bytes()).unwrap();
+            let mut target = world();
+            if k + 1 == cases.len() {
+                target.bx.periodic_xy = true;
+            }
+            let at_start = target.particles().clone();
+            let e = (target.restore(c).err()).unwrap_or_else(|| panic!("case {k} restored"));
+            let m = e.to_string();
+            assert!(matches!(e, DemError::Checkpoint(_)), "case {k}: {m}");
+            for word in *words {
+                assert!(m.contains(word), "case {k}: {m:?} lacks {word:?}");
+            }
+            assert_eq!(target.particles(), &at_start, "case {k}");
+        }
+        // The good one (and valid entries of distinct pairs) restores.
+        let mut c = good.clone();
+        c.moduli = vec![entry(0, 1), entry(1, 2)];
+        let mut target = world();
+        target.restore(c).unwrap();
+        target.restore(good).unwrap();
+        assert_eq!(target.particles(), w.particles());
+        assert_ne!(
+            target.particles(),
+            world().particles(),
+            "moved since the start"
+        );
     }
 }

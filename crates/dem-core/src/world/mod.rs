@@ -320,16 +320,18 @@ fn check_particles(p: &Particles, materials: usize) -> Result<(), DemError> {
         }
     }
     for i in 0..n {
-        let ok = p.position[i].is_finite()
-            && p.velocity[i].is_finite()
-            && p.radius[i].is_finite()
-            && p.radius[i] > 0.0
-            && p.mass[i].is_finite()
-            && p.mass[i] > 0.0;
-        if !ok {
-            return Err(DemError::Config(format!(
-                "particle {i} has a non-finite or non-positive state"
-            )));
+        let bad = |what: String| Err(DemError::Config(format!("particle {i} has {what}")));
+        if !p.position[i].is_finite() {
+            return bad(format!("position {:?} m, not finite", p.position[i]));
+        }
+        if !p.velocity[i].is_finite() {
+            return bad(format!("velocity {:?} m/s, not finite", p.velocity[i]));
+        }
+        if !(p.radius[i].is_finite() && p.radius[i] > 0.0) {
+            return bad(format!("radius {} m, not finite and positive", p.radius[i]));
+        }
+        if !(p.mass[i].is_finite() && p.mass[i] > 0.0) {
+            return bad(format!("mass {} kg, not finite and positive", p.mass[i]));
         }
         let q = p.orientation[i];
         if !(q.is_finite() && (q.length() - 1.0).abs() <= 1e-6) {
