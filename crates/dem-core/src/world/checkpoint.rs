@@ -211,6 +211,9 @@ mod tests {
         World::new(p, mats, vec![], bx, params).unwrap()
     }
 
+    /// An alteration of a decoded checkpoint.
+    type Alter = Box<dyn Fn(&mut Checkpoint)>;
+
     fn entry(i: u32, j: u32) -> SavedModulus {
         SavedModulus {
             i,
@@ -229,7 +232,7 @@ mod tests {
         let mut w = world();
         w.run(3).unwrap();
         let good = w.checkpoint();
-        let mut cases: Vec<(Box<dyn Fn(&mut Checkpoint)>, &[&str])> = vec![
+        let mut cases: Vec<(Alter, &[&str])> = vec![
             (
                 Box::new(|c| {
                     c.particles.radius.pop();
