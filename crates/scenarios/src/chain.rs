@@ -57,9 +57,22 @@ impl Default for ChainConfig {
 /// default Δt, already too coarse for the narrowest gaps; the default is 40 000.
 pub const MIN_STEPS: u64 = 1000;
 
+/// Most steps [`run`] accepts: 2^28 recorded samples, 2 GiB of `f64` (and the spectrum needs a
+/// few times that again). More is refused by [`ChainConfig::check`] with the bytes it would need,
+/// rather than aborting on a failed allocation.
+pub const MAX_STEPS: u64 = 1 << 28;
+
+/// Largest static overlap δ⁰ accepted, as a fraction of the sphere radius: Hertz's law (eq 64) is
+/// a small-strain law, valid while the contact radius a = √(R* δ⁰) (R* = R/2 for equal spheres)
+/// is small against R. At δ⁰ = 5% of R, a ≈ 0.16 R; beyond it the linearised stiffnesses and the
+/// dispersion relation of eqs 66–71 lose their meaning, and at δ⁰ > 2R the spheres pass through
+/// each other. The default F0 = 10 N gives δ⁰ ≈ 0.04% of R.
+pub const MAX_OVERLAP_OF_RADIUS: f64 = 0.05;
+
 impl ChainConfig {
     /// Checks that a chain can be built and its spectrum taken: at least three spheres, positive
-    /// finite diameter, density, F0 and Δt, finite ψ and v0, at least [`MIN_STEPS`] steps.
+    /// finite diameter, density, F0 and Δt, finite ψ and v0, between [`MIN_STEPS`] and [`MAX_STEPS`] steps. The static overlap, which
+    /// needs the contact stiffnesses, is checked by [`check_overlaps`] (called by [`build`]).
     pub fn check(&self) -> Result<(), dem_core::DemError> {
         let bad = |what: String| Err(dem_core::DemError::Config(what));
         let positive = |x: f64| x.is_finite() && x > 0.0;
@@ -90,6 +103,15 @@ impl ChainConfig {
                 "{} steps give no usable spectrum: at least {MIN_STEPS} are needed (resolution \
                  1/(steps Δt))",
                 self.steps
+            ));
+        }
+        if self.steps > MAX_STEPS {
+            return bad(format!(
+                "{} steps would record {} bytes of force samples: at most {MAX_STEPS} steps \
+                 ({} bytes) are accepted",
+                self.steps,
+                u128::from(self.steps) * std::mem::size_of::<f64>() as u128,
+                MAX_STEPS * std::mem::size_of::<f64>() as u64
             ));
         }
         Ok(())
@@ -232,6 +254,35 @@ pub fn pass_bands(kappa: [f64; 3], mass: f64) -> [[f64; 2]; 4] {
     bands
 }
 
+/// Static overlaps δ⁰ = (F0/K)^{2/3} (m) of the three contact types (middle–middle, edge–middle,
+/// edge–edge).
+pub fn static_overlaps(k: [f64; 3], f0: f64) -> [f64; 3] {
+    k.map(|k| (f0 / k).powf(2.0 / 3.0))
+}
+
+/// Refuses a precompression whose largest static overlap exceeds [`MAX_OVERLAP_OF_RADIUS`] of the
+/// radius (or is not finite), naming F0, the overlap and the limit.
+pub fn check_overlaps(
+    table: &ModulusTable,
+    pole: DVec3,
+    cfg: &ChainConfig,
+) -> Result<(), dem_core::DemError> {
+    let radius = 0.5 * cfg.diameter;
+    let limit = MAX_OVERLAP_OF_RADIUS * radius;
+    let worst = static_overlaps(nonlinear_stiffness(table, pole, cfg), cfg.f0)
+        .into_iter()
+        .fold(0.0, |a: f64, b| if b.is_nan() { b } else { a.max(b) });
+    if worst.is_finite() && worst <= limit {
+        return Ok(());
+    }
+    Err(dem_core::DemError::Config(format!(
+        "precompression F0 {} N gives a static overlap δ⁰ = {worst:e} m, more than {}% of the \
+         radius {radius} m ({limit:e} m): Hertz contact is a small-strain law",
+        cfg.f0,
+        100.0 * MAX_OVERLAP_OF_RADIUS
+    )))
+}
+
 /// The chain world: `spheres` mobile spheres between two fixed wall spheres, precompressed so that
 /// every contact carries F0 (static overlap δ⁰ = (F0/K)^{2/3} of its own type), at rest except the
 /// first sphere, which moves at v0 towards the chain.
@@ -241,6 +292,7 @@ pub fn build(
     pole: DVec3,
 ) -> Result<World, dem_core::DemError> {
     cfg.check()?;
+    check_overlaps(&table, pole, cfg)?;
     let (qe, qm) = orientations(pole, cfg.psi);
     let k = nonlinear_stiffness(&table, pole, cfg);
     let n = cfg.spheres + 2;
@@ -295,12 +347,48 @@ pub fn run(
 ) -> Result<Vec<f64>, dem_core::DemError> {
     let mut w = build(cfg, table, pole)?;
     let last = w.particles().len() - 1;
-    let mut signal = Vec::with_capacity(cfg.steps as usize);
+    let mut signal = Vec::new();
+    let bytes = u128::from(cfg.steps) * std::mem::size_of::<f64>() as u128;
+    usize::try_from(cfg.steps)
+        .ok()
+        .and_then(|n| signal.try_reserve_exact(n).ok())
+        .ok_or_else(|| {
+            dem_core::DemError::Config(format!(
+                "{} steps: cannot allocate the {bytes} bytes of their force samples",
+                cfg.steps
+            ))
+        })?;
     for _ in 0..cfg.steps {
         w.advance()?;
         signal.push(w.contact_force_sum()[last] - cfg.f0);
     }
     Ok(signal)
+}
+
+/// Refuses a spectrum that says nothing: a PSD with a non-finite value or none positive (a chain
+/// that did not move, or whose spheres passed through each other), or a measured band edge that
+/// is not finite (no energy in that band).
+pub fn check_spectrum(p: &[f64], measured: &[[f64; 2]; 4]) -> Result<(), dem_core::DemError> {
+    let bad = |what: String| Err(dem_core::DemError::Config(what));
+    if let Some(i) = p.iter().position(|v| !v.is_finite()) {
+        return bad(format!("the PSD is not finite at bin {i}: {}", p[i]));
+    }
+    if !p.iter().any(|v| *v > 0.0) {
+        return bad(format!(
+            "the PSD is zero in all its {} bins: the force on the last sphere never changed",
+            p.len()
+        ));
+    }
+    for (b, e) in measured.iter().enumerate() {
+        if !e.iter().all(|x| x.is_finite()) {
+            return bad(format!(
+                "measured pass band {} has no edges ({:?}): no energy above 1% of its peak",
+                b + 1,
+                e
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// One-sided power spectral density of `signal` sampled at `dt` with a Hann window: (f in Hz,

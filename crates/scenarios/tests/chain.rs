@@ -329,3 +329,95 @@ fn invalid_chain_settings_are_named_errors() {
         assert!(msg.contains(needle), "{msg}");
     }
 }
+
+/// A precompression whose static overlap is not small against the radius (`--f0 1e9`: 0.33 m
+/// for spheres of 5 mm radius, which pass through each other) is refused by `build` and `run`,
+/// naming F0 and the overlap, before any step; the largest accepted F0 is just below the limit.
+#[test]
+fn precompression_beyond_small_strain_is_refused() {
+    let zr = aniso_elastic::Material::builtin("zirconia").unwrap();
+    let table = scenarios::truncated_table(&zr).unwrap();
+    let pole = chain::pole(&table);
+    let ok = ChainConfig::default();
+    chain::check_overlaps(&table, pole, &ok).expect("F0 = 10 N is small strain");
+    for f0 in [1e9, f64::MAX] {
+        let cfg = ChainConfig { f0, ..ok.clone() };
+        for msg in [
+            chain::build(&cfg, table.clone(), pole)
+                .err()
+                .expect("refused")
+                .to_string(),
+            chain::run(&cfg, table.clone(), pole)
+                .expect_err("refused")
+                .to_string(),
+        ] {
+            assert!(msg.contains("F0") && msg.contains(&f0.to_string()), "{msg}");
+            assert!(msg.contains("overlap") && msg.contains("radius"), "{msg}");
+        }
+    }
+    // The limit itself: the F0 that gives δ⁰ = 5% of R on the softest contact passes, 1% more fails.
+    let k = chain::nonlinear_stiffness(&table, pole, &ok);
+    let kmin = k.into_iter().fold(f64::INFINITY, f64::min);
+    let f_lim = kmin * (chain::MAX_OVERLAP_OF_RADIUS * 0.5 * ok.diameter).powf(1.5);
+    let at = |f0: f64| chain::check_overlaps(&table, pole, &ChainConfig { f0, ..ok.clone() });
+    assert!(at(0.99 * f_lim).is_ok());
+    assert!(at(1.01 * f_lim).is_err());
+}
+
+/// A spectrum that says nothing — a chain that never moves gives an all-zero PSD and no measured
+/// band edges — is an error, not a result.
+#[test]
+fn empty_spectrum_is_an_error() {
+    let bands = [[0.0, 1e3], [2e3, 3e3], [4e3, 5e3], [6e3, 7e3]];
+    let (f, p) = chain::psd(&[0.0; 4096], 1e-6);
+    let measured = chain::measured_bands(&f, &p, &bands);
+    let msg = chain::check_spectrum(&p, &measured)
+        .expect_err("all-zero PSD")
+        .to_string();
+    assert!(msg.contains("zero"), "{msg}");
+    let mut nan = p.clone();
+    nan[3] = f64::NAN;
+    assert!(chain::check_spectrum(&nan, &measured).is_err());
+    // A live spectrum with a band that has no edges.
+    let signal: Vec<f64> = (0..4096).map(|i| (0.01 * i as f64).sin()).collect();
+    let (f, p) = chain::psd(&signal, 1e-6);
+    let mut measured = chain::measured_bands(&f, &p, &bands);
+    measured[2] = [f64::NAN; 2];
+    let msg = chain::check_spectrum(&p, &measured)
+        .expect_err("band without edges")
+        .to_string();
+    assert!(msg.contains("band 3"), "{msg}");
+}
+
+/// `--steps 100000000000` would need 800 GB of samples: `check` refuses it by arithmetic alone,
+/// naming the steps and the bytes, and `run` refuses it before allocating.
+#[test]
+fn steps_beyond_the_recording_cap_are_refused() {
+    let steps = 100_000_000_000_u64;
+    let cfg = ChainConfig {
+        steps,
+        ..Default::default()
+    };
+    let msg = cfg.check().expect_err("refused").to_string();
+    assert!(msg.contains("100000000000 steps"), "{msg}");
+    assert!(msg.contains("800000000000 bytes"), "{msg}");
+    for steps in [chain::MAX_STEPS + 1, u64::MAX] {
+        let cfg = ChainConfig {
+            steps,
+            ..Default::default()
+        };
+        assert!(cfg.check().is_err(), "{steps}");
+    }
+    let at_cap = ChainConfig {
+        steps: chain::MAX_STEPS,
+        ..Default::default()
+    };
+    assert!(at_cap.check().is_ok());
+    let zr = aniso_elastic::Material::builtin("zirconia").unwrap();
+    let table = scenarios::truncated_table(&zr).unwrap();
+    let pole = chain::pole(&table);
+    let msg = chain::run(&cfg, table, pole)
+        .expect_err("refused")
+        .to_string();
+    assert!(msg.contains("bytes"), "{msg}");
+}

@@ -23,10 +23,12 @@ struct Args {
     /// Orientation of the middle particles, ψ/π.
     #[arg(long, default_value_t = 0.45)]
     psi_over_pi: f64,
-    /// Precompression force F0 (N); the paper does not give it.
+    /// Precompression force F0 (N); the paper does not give it. Its static overlap must stay
+    /// within 5% of the radius (Hertz contact is a small-strain law).
     #[arg(long, default_value_t = 10.0)]
     f0: f64,
-    /// Number of DEM steps of Δt = 1 µs (the spectrum's resolution is 1/(steps Δt)).
+    /// Number of DEM steps of Δt = 1 µs (the spectrum's resolution is 1/(steps Δt)); from 1000
+    /// to 2^28.
     #[arg(long, default_value_t = 40_000)]
     steps: u64,
 }
@@ -41,6 +43,8 @@ fn record(
     let signal = chain::run(cfg, table.clone(), pole)?;
     let (f, p) = chain::psd(&signal, cfg.dt);
     let measured = chain::measured_bands(&f, &p, &bands);
+    chain::check_spectrum(&p, &measured)
+        .with_context(|| format!("ψ/π = {}", cfg.psi / std::f64::consts::PI))?;
     let v = json!({
         "psi_over_pi": cfg.psi / std::f64::consts::PI,
         "f0_n": cfg.f0,
