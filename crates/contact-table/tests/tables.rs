@@ -213,7 +213,7 @@ fn committed_tables_are_reproducible() {
             let fresh = format::to_bytes(&table(name, law, law.default_grid()));
             assert!(
                 committed == fresh,
-                "{} differs from a fresh generation: run `cargo xtask gen-tables`",
+                "{} differs from a fresh generation: run `cargo xtask gen-tables --overwrite-committed`",
                 path.display()
             );
             checked += 1;
