@@ -10,7 +10,7 @@ use aniso_elastic::{Material, Quadrature};
 use anyhow::{bail, Context, Result};
 use contact_table::random::XorShift64;
 use contact_table::{Law, TableStore};
-use dem_core::{MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
+use dem_core::{DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
 use glam::{DQuat, DVec3};
 use serde_json::json;
 
@@ -253,9 +253,23 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
         .num_threads(a.threads.unwrap_or(0))
         .build()?;
     let n = p.len();
+    // The file's atom id of each particle, for messages (particles are in spatial order).
+    let ids: Vec<u64> = order.iter().map(|&i| data.id[i]).collect();
+    let named = |e: DemError| match e {
+        DemError::Diverged {
+            step,
+            particle,
+            what,
+        } => anyhow::anyhow!(
+            "run stopped at step {step}: atom id {} of {}: {what}",
+            ids[particle],
+            a.data.display()
+        ),
+        e => e.into(),
+    };
     let result = pool.install(|| -> Result<serde_json::Value> {
         let mut w = World::new(p, vec![material], vec![Wall::floor(0.0)], bx, params)?;
-        w.run(200)?;
+        w.run(200).map_err(named)?;
         let builds0 = w.list_builds();
         // Contact pairs are sampled every 50 steps, outside the timed region.
         let mut wall = 0.0;
@@ -264,7 +278,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
         while done < a.steps {
             let chunk = (a.steps - done).min(50);
             let start = Instant::now();
-            w.run(chunk)?;
+            w.run(chunk).map_err(named)?;
             wall += start.elapsed().as_secs_f64();
             done += chunk;
             pairs += w.contact_pairs();
