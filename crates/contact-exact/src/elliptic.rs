@@ -57,8 +57,12 @@ pub struct EllipticContact {
     pub stiffness: f64,
 }
 
-/// Tolerance of the eccentricity equation: |ln(I2/I1) − ln(N/M)| below this.
-pub const ECCENTRICITY_TOLERANCE: f64 = 1e-14;
+/// Relative tolerance of the eccentricity equation: converged when
+/// |ln I2 − ln I1 − ln(N/M)| ≤ this × (|ln I2| + |ln I1| + |ln(N/M)|, at least 1), i.e. I2/I1
+/// equals N/M to about 1e-12 (2e-11 at N/M = 1e4). The scale is that of the terms: each carries a
+/// round-off of a few ulps of its own size plus the integrals' relative error (about 1e-14, more
+/// as e → 1), so an absolute 1e-14 sat below what can be reached from N/M ≈ 120 on.
+pub const ECCENTRICITY_TOLERANCE: f64 = 1e-12;
 
 /// Solves I2(e)/I1(e) = N/M (eq 17/38) for e ∈ [0, 1).
 ///
@@ -73,22 +77,24 @@ pub fn eccentricity(gap: Gap) -> Result<f64, ContactError> {
     }
     let target = ratio.ln();
     let w_max = -(1.0 - E_MAX * E_MAX).ln();
-    // g and dg/dw, with dI/dw = (1 − q) dI/dq.
-    let g = |w: f64| -> Result<(f64, f64), ContactError> {
+    // g, dg/dw (with dI/dw = (1 − q) dI/dq) and the tolerance on g at w.
+    let g = |w: f64| -> Result<(f64, f64, f64), ContactError> {
         let q = -(-w).exp_m1();
         let (i, d) = Integrals::from_q_with_derivative(q, 0)?;
-        let val = (i.i2[0] / i.i1[0]).ln() - target;
+        let (l2, l1) = (i.i2[0].ln(), i.i1[0].ln());
+        let val = l2 - l1 - target;
         let der = (d.i2[0] / i.i2[0] - d.i1[0] / i.i1[0]) * (1.0 - q);
-        Ok((val, der))
+        let tol = ECCENTRICITY_TOLERANCE * (l2.abs() + l1.abs() + target.abs()).max(1.0);
+        Ok((val, der, tol))
     };
     let e0 = (2.0 * gap.eccentricity() / 3f64.sqrt()).min(0.99);
     let mut w = -(1.0 - e0 * e0).ln();
     let (mut lo, mut hi) = (0.0_f64, w_max);
-    let mut last = f64::NAN;
+    let (mut last, mut last_tol) = (f64::NAN, f64::NAN);
     for it in 0..100 {
-        let (gw, dg) = g(w)?;
-        last = gw;
-        if gw.abs() < ECCENTRICITY_TOLERANCE {
+        let (gw, dg, tol) = g(w)?;
+        (last, last_tol) = (gw, tol);
+        if gw.abs() <= tol {
             return Ok((-(-w).exp_m1()).sqrt());
         }
         if gw > 0.0 {
@@ -108,6 +114,7 @@ pub fn eccentricity(gap: Gap) -> Result<f64, ContactError> {
     Err(ContactError::EccentricityNotConverged {
         ratio,
         residual: last,
+        tolerance: last_tol,
         iterations: 100,
     })
 }

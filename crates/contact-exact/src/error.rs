@@ -16,11 +16,12 @@ pub enum ContactError {
     Modulus(f64),
     #[error(
         "the eccentricity equation did not converge for N/M = {ratio}: residual {residual:e} \
-         after {iterations} iterations"
+         (tolerance {tolerance:e}) after {iterations} iterations"
     )]
     EccentricityNotConverged {
         ratio: f64,
         residual: f64,
+        tolerance: f64,
         iterations: usize,
     },
     #[error(

@@ -55,6 +55,58 @@ fn barber_eccentricity(ratio: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// Large gap ratios N/M, where e → 1: eq 17 converges (to its relative tolerance, 1e-12 of the
+/// terms' scale) where an absolute tolerance of 1e-14 sat below round-off from N/M ≈ 120 on. The
+/// solved e is checked independently: Barber's elliptic-integral form of eq 17 (K, E by the AGM)
+/// gives N/M back, e agrees with a bisection of that form, e → 1 follows the limit
+/// N/M ≈ 1 / (k'² (ln(4/k') − 1)) (k'² = 1 − e², to O(k'² ln² k')), and the exact law with an
+/// isotropic Green's function solves the same gap to the same e. Beyond the largest e the
+/// integrals support (1 − e = 1e-6, N/M ≈ 7e4) the answer is an error, not a number.
+#[test]
+fn elliptic_hertz_converges_for_large_gap_ratios() {
+    let e_star = 200e9 / (1.0 - 0.09);
+    let (m, delta) = (1e3_f64, 1e-7_f64);
+    for ratio in [120.0, 130.0, 200.0, 500.0, 1e3, 3e3, 1e4, 3e4] {
+        let gap = Gap::new(m, m * ratio).unwrap();
+        let hz =
+            elliptic_hertz(e_star, gap, delta).unwrap_or_else(|err| panic!("N/M = {ratio}: {err}"));
+        let e = hz.e;
+        let k2 = (1.0 - e) * (1.0 + e);
+        let (k, ee) = ellip_ke(e);
+        let back = (ee / k2 - k) / (k - ee);
+        assert!(
+            rel(back, ratio) < 1e-9,
+            "N/M = {ratio}: Barber gives {back} at e = {e}"
+        );
+        let e_ref = barber_eccentricity(ratio);
+        assert!(
+            ((1.0 - e) - (1.0 - e_ref)).abs() < 1e-9 * (1.0 - e_ref),
+            "N/M = {ratio}: 1 - e = {} vs Barber {}",
+            1.0 - e,
+            1.0 - e_ref
+        );
+        let kp = k2.sqrt();
+        let limit = 1.0 / (k2 * ((4.0 / kp).ln() - 1.0));
+        assert!(
+            rel(limit, ratio) < 2.0 * k2 * (4.0 / kp).ln().powi(2),
+            "N/M = {ratio}: e → 1 limit {limit}"
+        );
+        assert!(hz.force.is_finite() && hz.force > 0.0 && hz.a2 < hz.a1);
+        if ratio <= 1e4 {
+            let ex = solve_exact(&isotropic_coefficients(e_star, 8), gap, delta)
+                .unwrap_or_else(|err| panic!("exact law, N/M = {ratio}: {err}"));
+            assert!(
+                (ex.contact.e - e).abs() < 1e-8 * (1.0 - e),
+                "N/M = {ratio}: exact e {} vs {e}",
+                ex.contact.e
+            );
+            assert!(rel(ex.contact.force, hz.force) < 1e-8);
+        }
+    }
+    let err = elliptic_hertz(e_star, Gap::new(m, m * 1e6).unwrap(), delta).unwrap_err();
+    assert!(err.to_string().contains("N/M = 1000000"), "{err}");
+}
+
 fn isotropic_coefficients(e_star: f64, order: usize) -> FourierCoefficients {
     let mut a = vec![0.0; order + 1];
     a[0] = 1.0 / (std::f64::consts::PI * e_star);
