@@ -1,10 +1,10 @@
 //! End-to-end tests of `cargo xtask contact`: JSON Lines in, one answer per line out, in order,
 //! errors reported per line and in the exit code.
 
-use std::io::Write;
+use std::io::{BufRead, BufReader, Write};
 use std::process::{Command, Stdio};
 
-fn run_batch(input: &str) -> (Vec<serde_json::Value>, bool) {
+fn run_batch(input: impl AsRef<[u8]>) -> (Vec<serde_json::Value>, bool) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
         .args(["contact", "--batch"])
         .stdin(Stdio::piped())
@@ -15,7 +15,7 @@ fn run_batch(input: &str) -> (Vec<serde_json::Value>, bool) {
         .stdin
         .take()
         .unwrap()
-        .write_all(input.as_bytes())
+        .write_all(input.as_ref())
         .unwrap();
     let out = child.wait_with_output().unwrap();
     let lines = String::from_utf8(out.stdout)
@@ -144,4 +144,180 @@ fn table_answers_agree_with_direct_and_bad_tables_are_errors() {
         "{}",
         out[4]
     );
+}
+
+/// One query from flags: the answer (or error) object and whether the exit code was 0.
+fn run_flags(args: &[&str]) -> (serde_json::Value, bool) {
+    let out = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .arg("contact")
+        .args(args)
+        .output()
+        .expect("xtask runs");
+    let text = String::from_utf8(out.stdout).unwrap();
+    let v = serde_json::from_str(text.trim()).unwrap_or_else(|e| panic!("{e}: {text:?}"));
+    (v, out.status.success())
+}
+
+#[test]
+fn a_line_that_is_not_utf8_is_an_error_for_that_line_only() {
+    let mut input = b"{\"material\":\"iron\",\"normal\":[0,0,1]}\n".to_vec();
+    input.extend_from_slice(b"{\"material\":\"ir\xffon\",\"normal\":[0,0,1]}\r\n");
+    input.extend_from_slice(b"{\"material\":\"iron\",\"normal\":[1,0,0]}\r\n\n");
+    input.extend_from_slice(b"\xc3\n{\"material\":\"iron\",\"normal\":[0,1,0]}");
+    let (out, ok) = run_batch(&input);
+    assert!(!ok, "a failed query makes the exit code non-zero");
+    assert_eq!(out.len(), 5, "{out:?}");
+    let err = out[1]["error"].as_str().unwrap();
+    assert!(
+        err.contains("line 2") && err.contains("not valid UTF-8"),
+        "{err}"
+    );
+    assert!(err.contains("0xff"), "{err}");
+    let err = out[3]["error"].as_str().unwrap();
+    assert!(
+        err.contains("line 5") && err.contains("not valid UTF-8"),
+        "{err}"
+    );
+    // Cubic iron: [001], [100] and [010] are the same direction of the crystal.
+    for k in [0, 2, 4] {
+        assert!(out[k]["e_star_pa"].as_f64().is_some(), "{}", out[k]);
+    }
+    assert_eq!(out[0]["e_star_pa"], out[2]["e_star_pa"]);
+    assert_eq!(out[0]["e_star_pa"], out[4]["e_star_pa"]);
+}
+
+/// A table file is read once per run: replaced by garbage after the first query that uses it,
+/// later queries still get the table's answer; a path that failed to load keeps its error even
+/// when the file appears later in the run.
+#[test]
+fn each_table_file_is_loaded_once_per_run() {
+    let root = format!("{}/..", env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("aniso-table-cache-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (copy, late) = (dir.join("quartz.bin"), dir.join("late.bin"));
+    let table = std::fs::read(format!("{root}/tables/quartz-truncated.bin")).unwrap();
+    std::fs::write(&copy, &table).unwrap();
+    let query = |path: &std::path::Path| {
+        format!(
+            "{{\"material\":\"quartz\",\"normal\":[0.2,0.5,0.7],\"table\":\"{}\"}}\n",
+            path.display()
+        )
+    };
+    let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(["contact", "--batch"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("xtask runs");
+    let mut stdin = child.stdin.take().unwrap();
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut ask = |q: String| -> serde_json::Value {
+        stdin.write_all(q.as_bytes()).unwrap();
+        stdin.flush().unwrap();
+        let mut line = String::new();
+        stdout.read_line(&mut line).unwrap();
+        serde_json::from_str(&line).unwrap_or_else(|e| panic!("{e}: {line:?}"))
+    };
+    let first = ask(query(&copy));
+    let missing = ask(query(&late));
+    std::fs::write(&copy, b"not a table").unwrap();
+    std::fs::write(&late, &table).unwrap();
+    let again = ask(query(&copy));
+    let still_missing = ask(query(&late));
+    drop(stdin);
+    let ok = child.wait().unwrap().success();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(first["from_table"], true, "{first}");
+    assert_eq!(again, first, "the table was read again");
+    let err = missing["error"].as_str().unwrap();
+    assert!(err.contains("late.bin"), "{err}");
+    assert_eq!(
+        still_missing["error"].as_str().unwrap(),
+        err.replace("line 2", "line 4")
+    );
+    assert!(!ok);
+}
+
+#[test]
+fn non_finite_numbers_are_named_by_field_and_huge_normals_are_directions() {
+    let cases: [(&[&str], &str); 5] = [
+        (&["--normal", "nan,0,1"], "normal: component 1 is NaN"),
+        (&["--normal", "0,inf,1"], "normal: component 2 is inf"),
+        (
+            &["--alpha", "nan", "--beta", "0.3"],
+            "alpha = NaN is not finite",
+        ),
+        (
+            &["--alpha", "0.2", "--beta=-inf"],
+            "beta = -inf is not finite",
+        ),
+        (
+            &[
+                "--normal", "0,0,1", "--m", "1e6", "--n", "NaN", "--delta", "1e-7",
+            ],
+            "n = NaN is not finite",
+        ),
+    ];
+    for (args, want) in cases {
+        let mut all = vec!["--material", "iron"];
+        all.extend_from_slice(args);
+        let (v, ok) = run_flags(&all);
+        assert!(!ok, "{args:?}");
+        assert_eq!(v["error"].as_str(), Some(want), "{args:?}: {v}");
+    }
+    let (unit, ok) = run_flags(&["--material", "quartz", "--normal", "1,2,3"]);
+    assert!(ok, "{unit}");
+    for huge in ["1e300,2e300,3e300", "1e-310,2e-310,3e-310"] {
+        let (v, ok) = run_flags(&["--material", "quartz", "--normal", huge]);
+        assert!(ok, "{huge}: {v}");
+        let (a, b) = (
+            v["e_star_pa"].as_f64().unwrap(),
+            unit["e_star_pa"].as_f64().unwrap(),
+        );
+        assert!(((a - b) / b).abs() < 1e-14, "{huge}: {a} vs {b}");
+    }
+
+    let (out, ok) = run_batch(
+        "{\"material\":\"iron\",\"normal\":[null,0,1]}\n\
+         {\"material\":\"iron\",\"alpha\":\"nan\",\"beta\":0.3}\n\
+         {\"material\":\"iron\",\"normal\":[0,0,1],\"m\":null,\"n\":1e6,\"delta\":1e-7}\n\
+         {\"material\":\"iron\",\"normal\":[0,0,1],\"body2\":{\"material\":\"iron\",\"normal\":[0,\"nan\",1]}}\n\
+         {\"material\":\"iron\",\"normal\":[0,1]}\n\
+         {\"material\":\"quartz\",\"normal\":[1e300,2e300,3e300],\"gap_x\":[3e300,0,-1e300],\"m\":1e6,\"n\":2e6,\"delta\":1e-7}\n\
+         {\"material\":\"quartz\",\"normal\":[1,2,3],\"gap_x\":[3,0,-1],\"m\":1e6,\"n\":2e6,\"delta\":1e-7}\n",
+    );
+    assert!(!ok);
+    let err = |k: usize| {
+        out[k]["error"]
+            .as_str()
+            .unwrap_or_else(|| panic!("{}", out[k]))
+    };
+    assert!(err(0).contains("normal: component 1 is null"), "{}", err(0));
+    assert!(
+        err(1).contains("alpha: expected a finite number, got \"nan\""),
+        "{}",
+        err(1)
+    );
+    assert!(
+        err(2).contains("m: expected a finite number, got null"),
+        "{}",
+        err(2)
+    );
+    assert!(
+        err(3).contains("body2.normal: component 2 is \"nan\""),
+        "{}",
+        err(3)
+    );
+    assert!(
+        err(4).contains("normal: expected 3 components"),
+        "{}",
+        err(4)
+    );
+    for key in ["e_star_pa", "force_n", "phi_rad"] {
+        let (a, b) = (out[5][key].as_f64().unwrap(), out[6][key].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= 1e-13 * b.abs() + 1e-15,
+            "{key}: {a} vs {b}"
+        );
+    }
 }

@@ -18,22 +18,27 @@
 //! - `table`: `true` (the table of a built-in material, from `$ANISO_DEM_TABLES` or else the
 //!   committed `tables/`) or a path to a table file, to answer truncated/ad hoc queries from the table instead of the direct computation;
 //!   body 2 may carry its own `table`, and otherwise uses the committed table of its material when
-//!   `table` is `true`. A bad or mismatched table gives that query an `error`.
+//!   `table` is `true`. A bad or mismatched table gives that query an `error`. Each table file is
+//!   read once per run ([`Tables`]).
 //!
 //! Output: `law`, `e_star_pa` (composite, eq 40; not for the exact law), `e_star_body1_pa`,
 //! `e_star_body2_pa` (if elastic), for the ad hoc law `young_n_pa`, `poisson_n` (body 1); with a
 //! gap and overlap `force_n`, `eccentricity`, `phi_rad` (major axis from x towards y, in
 //! [−π/2, π/2)), `a1_m`, `a2_m`, `p0_pa`, `stiffness_n_per_m`; for the exact law also `residual`
 //! (largest relative residual of eqs 32a–d) and `phi_determined`. A bad query gets
-//! `{"error": "..."}`; the exit code is 1 if any query failed.
+//! `{"error": "..."}` (in a batch, naming its line; a line that is not UTF-8 is such a query); the
+//! exit code is 1 if any query failed. A number that is not finite is an error naming its field.
 
+use std::collections::HashMap;
 use std::io::{BufRead, Write};
+use std::path::PathBuf;
+use std::sync::Arc;
 
 use aniso_elastic::modulus::polar_axes;
 use aniso_elastic::{Body, ContactBasis, HalfSpace, Material, Quadrature};
 use anyhow::{anyhow, bail, Context, Result};
 use contact_exact::{elliptic_hertz, exact_law, ContactBody, ExactSettings, Gap};
-use contact_table::{format as table_format, Law, ModulusTable, TableStore};
+use contact_table::{format as table_format, Law, ModulusTable, TableError, TableStore};
 use glam::DVec3;
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
@@ -71,14 +76,58 @@ pub struct Args {
     gap_x: Option<[f64; 3]>,
 }
 
+/// A query as read from JSON: the number fields are kept as JSON values until [`RawQuery::parse`]
+/// names the field that is not a finite number (a `null` or a string such as `"nan"` included).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+struct RawQuery {
+    material: String,
+    #[serde(default, deserialize_with = "present")]
+    normal: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    alpha: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    beta: Option<Value>,
+    #[serde(default = "default_law")]
+    law: String,
+    body2: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    m: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    n: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    delta: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    gap_x: Option<Value>,
+    table: Option<Value>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBody2 {
+    material: String,
+    #[serde(default, deserialize_with = "present")]
+    normal: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    alpha: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    beta: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    gap_x: Option<Value>,
+    table: Option<Value>,
+}
+
+/// A field that is present is `Some`, even when it is `null` (which `Option` would make `None`).
+fn present<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Option<Value>, D::Error> {
+    Value::deserialize(d).map(Some)
+}
+
+/// A query with its numbers read (from flags or JSON), checked finite by [`Query::check`].
 struct Query {
     material: String,
     normal: Option<[f64; 3]>,
     alpha: Option<f64>,
     beta: Option<f64>,
-    #[serde(default = "default_law")]
     law: String,
     body2: Option<Value>,
     m: Option<f64>,
@@ -88,8 +137,6 @@ struct Query {
     table: Option<Value>,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 struct Body2 {
     material: String,
     normal: Option<[f64; 3]>,
@@ -99,58 +146,168 @@ struct Body2 {
     table: Option<Value>,
 }
 
+/// A JSON number field: a number, or an error naming the field and what it holds instead.
+fn number(field: &str, v: &Value) -> Result<f64> {
+    match v.as_f64() {
+        Some(x) => Ok(x),
+        None => bail!("{field}: expected a finite number, got {v}"),
+    }
+}
+
+fn optional_number(field: &str, v: &Option<Value>) -> Result<Option<f64>> {
+    v.as_ref().map(|v| number(field, v)).transpose()
+}
+
+/// A JSON `[x, y, z]` field.
+fn optional_vec3(field: &str, v: &Option<Value>) -> Result<Option<[f64; 3]>> {
+    let Some(v) = v else { return Ok(None) };
+    let Value::Array(items) = v else {
+        bail!("{field}: expected [x, y, z], got {v}");
+    };
+    if items.len() != 3 {
+        bail!(
+            "{field}: expected 3 components [x, y, z], got {}",
+            items.len()
+        );
+    }
+    let mut out = [0.0; 3];
+    for (k, (o, item)) in out.iter_mut().zip(items).enumerate() {
+        *o = item.as_f64().ok_or_else(|| {
+            anyhow!(
+                "{field}: component {} is {item}, expected a finite number",
+                k + 1
+            )
+        })?;
+    }
+    Ok(Some(out))
+}
+
+/// `field = value is not finite` for NaN and ±∞.
+fn finite(field: &str, x: Option<f64>) -> Result<()> {
+    match x {
+        Some(x) if !x.is_finite() => bail!("{field} = {x} is not finite"),
+        _ => Ok(()),
+    }
+}
+
+/// `field: component k is NaN` for a vector with a NaN or ±∞ component (k from 1).
+fn finite3(field: &str, v: Option<[f64; 3]>) -> Result<()> {
+    if let Some(v) = v {
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            bail!("{field}: component {} is {}", k + 1, v[k]);
+        }
+    }
+    Ok(())
+}
+
+impl RawQuery {
+    fn parse(self) -> Result<Query> {
+        Ok(Query {
+            normal: optional_vec3("normal", &self.normal)?,
+            alpha: optional_number("alpha", &self.alpha)?,
+            beta: optional_number("beta", &self.beta)?,
+            m: optional_number("m", &self.m)?,
+            n: optional_number("n", &self.n)?,
+            delta: optional_number("delta", &self.delta)?,
+            gap_x: optional_vec3("gap_x", &self.gap_x)?,
+            material: self.material,
+            law: self.law,
+            body2: self.body2,
+            table: self.table,
+        })
+    }
+}
+
+impl Query {
+    /// Every number finite, else an error naming the field and the value.
+    fn check(&self) -> Result<()> {
+        finite3("normal", self.normal)?;
+        finite("alpha", self.alpha)?;
+        finite("beta", self.beta)?;
+        finite("m", self.m)?;
+        finite("n", self.n)?;
+        finite("delta", self.delta)?;
+        finite3("gap_x", self.gap_x)
+    }
+}
+
+impl RawBody2 {
+    /// The numbers read; JSON numbers are always finite (there is no NaN literal).
+    fn parse(self) -> Result<Body2> {
+        Ok(Body2 {
+            normal: optional_vec3("body2.normal", &self.normal)?,
+            alpha: optional_number("body2.alpha", &self.alpha)?,
+            beta: optional_number("body2.beta", &self.beta)?,
+            gap_x: optional_vec3("body2.gap_x", &self.gap_x)?,
+            material: self.material,
+            table: self.table,
+        })
+    }
+}
+
 fn default_law() -> String {
     "truncated".into()
 }
 
 pub fn run(args: Args) -> Result<std::process::ExitCode> {
     let mut failed = 0usize;
+    let mut tables = Tables::new();
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.batch {
-        for (i, line) in std::io::stdin().lock().lines().enumerate() {
-            let line = line.context("reading standard input")?;
-            if line.trim().is_empty() {
-                continue;
+        // Bytes, not `lines()`: a line that is not UTF-8 is an error for that line only.
+        let mut input = std::io::stdin().lock();
+        let mut buf = Vec::new();
+        let mut number = 0usize;
+        loop {
+            buf.clear();
+            if input
+                .read_until(b'\n', &mut buf)
+                .context("reading standard input")?
+                == 0
+            {
+                break;
             }
-            let answer = match answer_line(&line) {
-                Ok(v) => v,
-                Err(e) => {
-                    failed += 1;
-                    json!({ "error": format!("line {}: {e:#}", i + 1) })
-                }
+            number += 1;
+            let bytes = buf.strip_suffix(b"\n").unwrap_or(&buf);
+            let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
+            let answer = match std::str::from_utf8(bytes) {
+                Ok(line) if line.trim().is_empty() => continue,
+                Ok(line) => answer_line(line, &mut tables),
+                Err(e) => Err(anyhow!(
+                    "not valid UTF-8 (byte {} of the line is 0x{:02x})",
+                    e.valid_up_to() + 1,
+                    bytes[e.valid_up_to()]
+                )),
             };
+            let answer = answer.unwrap_or_else(|e| {
+                failed += 1;
+                json!({ "error": format!("line {number}: {e:#}") })
+            });
             writeln!(out, "{answer}")?;
         }
     } else {
         let material = args
             .material
             .ok_or_else(|| anyhow!("--material is required without --batch"))?;
-        let mut q = json!({ "material": material, "law": args.law });
-        if let Some(n) = args.normal {
-            q["normal"] = json!(n);
-        }
-        if let Some(a) = args.alpha {
-            q["alpha"] = json!(a);
-        }
-        if let Some(b) = args.beta {
-            q["beta"] = json!(b);
-        }
-        for (k, v) in [("m", args.m), ("n", args.n), ("delta", args.delta)] {
-            if let Some(v) = v {
-                q[k] = json!(v);
-            }
-        }
-        if let Some(x) = args.gap_x {
-            q["gap_x"] = json!(x);
-        }
-        let answer = match answer_line(&q.to_string()) {
-            Ok(v) => v,
-            Err(e) => {
-                failed += 1;
-                json!({ "error": format!("{e:#}") })
-            }
+        // Straight from the flags: a JSON round trip would turn NaN into null.
+        let q = Query {
+            material,
+            normal: args.normal,
+            alpha: args.alpha,
+            beta: args.beta,
+            law: args.law,
+            body2: None,
+            m: args.m,
+            n: args.n,
+            delta: args.delta,
+            gap_x: args.gap_x,
+            table: None,
         };
+        let answer = answer(q, &mut tables).unwrap_or_else(|e| {
+            failed += 1;
+            json!({ "error": format!("{e:#}") })
+        });
         writeln!(out, "{answer}")?;
     }
     Ok(if failed == 0 {
@@ -170,14 +327,31 @@ pub fn parse_vec3(s: &str) -> std::result::Result<[f64; 3], String> {
         .map_err(|v| format!("expected 3 comma-separated numbers, got {}", v.len()))
 }
 
+/// `v` scaled by its largest component when its length would overflow (1e300, 1e300, 1e300) or
+/// underflow; the direction is unchanged. Other vectors are left as given, to the bit.
+fn scaled(v: [f64; 3]) -> DVec3 {
+    let v = DVec3::from_array(v);
+    let s = v.abs().max_element();
+    if s > 0.0 && s.is_finite() && !(1e-150..=1e150).contains(&s) {
+        v / s
+    } else {
+        v
+    }
+}
+
 fn direction(normal: Option<[f64; 3]>, alpha: Option<f64>, beta: Option<f64>) -> Result<DVec3> {
     let n = match (normal, alpha, beta) {
-        (Some(n), None, None) => DVec3::from_array(n),
+        (Some(n), None, None) => scaled(n),
         (None, Some(a), Some(b)) => aniso_elastic::modulus::normal_from_angles(a, b),
         (None, None, None) => bail!("give `normal` or `alpha` and `beta`"),
         _ => bail!("give either `normal` or both `alpha` and `beta`, not a mixture"),
     };
     Ok(aniso_elastic::green::unit(n)?)
+}
+
+/// The basis with normal `n` and the gap x axis `x` (the field `field`).
+fn gap_basis(field: &str, n: DVec3, x: [f64; 3]) -> Result<ContactBasis> {
+    ContactBasis::new(n, scaled(x)).with_context(|| format!("{field} {x:?}"))
 }
 
 /// The contact frame of one body: normal, and gap x axis (given, or e_α from the angles).
@@ -188,7 +362,7 @@ fn basis(
     beta: Option<f64>,
 ) -> Result<Option<ContactBasis>> {
     Ok(match (gap_x, alpha, beta) {
-        (Some(x), _, _) => Some(ContactBasis::new(n, DVec3::from_array(x))?),
+        (Some(x), _, _) => Some(gap_basis("gap_x", n, x)?),
         (None, Some(a), Some(b)) => Some(ContactBasis::new(n, polar_axes(a, b).0)?),
         _ => None,
     })
@@ -201,31 +375,95 @@ struct Side {
     table: Option<Value>,
 }
 
-/// The table a query asks for: `true` is the table of a built-in material that
-/// [`TableStore::new`] finds (`$ANISO_DEM_TABLES`, then the committed `tables/`; never generated
-/// here), a string is a path. The table is checked against the material and law.
-fn load_table(spec: &Value, material: &Material, law: Law) -> Result<ModulusTable> {
-    let path = match spec {
-        Value::Bool(true) => {
-            if Material::builtin(&material.name).is_none() {
-                bail!(
-                    "`table: true` needs a built-in material; give a table path for {:?}",
-                    material.name
-                );
-            }
-            return Ok(TableStore::new().load_existing(material, law)?.0);
-        }
-        Value::String(p) => std::path::PathBuf::from(p),
-        other => bail!("`table` must be true or a path, got {other}"),
-    };
-    let t = table_format::read(&path).with_context(|| format!("table {}", path.display()))?;
-    t.check(material, law)
-        .with_context(|| format!("table {}", path.display()))?;
-    Ok(t)
+/// The tables of one run, each file read and checked for integrity once: a query that names a
+/// table costs a look-up, not a file read. A file that fails to load keeps failing with the same
+/// error for the rest of the run (it is not read again). Whether a table fits the query's
+/// material and law ([`ModulusTable::check`], 36 comparisons) is checked for every query.
+struct Tables {
+    store: TableStore,
+    /// `table: true`: (material name, law) → the file [`TableStore`] finds, or why none.
+    found: HashMap<(String, Law), std::result::Result<PathBuf, String>>,
+    /// A path as given → the file it resolves to (canonical when it exists).
+    resolved: HashMap<PathBuf, PathBuf>,
+    /// A resolved file → its table, or the error reading it gave.
+    files: HashMap<PathBuf, std::result::Result<Arc<ModulusTable>, String>>,
 }
 
-fn answer_line(line: &str) -> Result<Value> {
-    let q: Query = serde_json::from_str(line).context("malformed query")?;
+impl Tables {
+    fn new() -> Self {
+        Self {
+            store: TableStore::new(),
+            found: HashMap::new(),
+            resolved: HashMap::new(),
+            files: HashMap::new(),
+        }
+    }
+
+    /// The table a query asks for: `true` is the table of a built-in material that
+    /// [`TableStore::new`] finds (`$ANISO_DEM_TABLES`, then the committed `tables/`; never
+    /// generated here), a string is a path. The table is checked against the material and law.
+    fn get(&mut self, spec: &Value, material: &Material, law: Law) -> Result<Arc<ModulusTable>> {
+        let path = match spec {
+            Value::Bool(true) => {
+                if Material::builtin(&material.name).is_none() {
+                    bail!(
+                        "`table: true` needs a built-in material; give a table path for {:?}",
+                        material.name
+                    );
+                }
+                let store = &self.store;
+                self.found
+                    .entry((material.name.clone(), law))
+                    .or_insert_with(|| {
+                        let candidates = store.candidates(&material.name, law);
+                        candidates
+                            .iter()
+                            .find(|p| p.exists())
+                            .cloned()
+                            .ok_or_else(|| {
+                                TableError::NotFound {
+                                    file: table_format::file_name(&material.name, law),
+                                    searched: candidates.clone(),
+                                }
+                                .to_string()
+                            })
+                    })
+                    .clone()
+                    .map_err(|e| anyhow!(e))?
+            }
+            Value::String(p) => PathBuf::from(p),
+            other => bail!("`table` must be true or a path, got {other}"),
+        };
+        let file = self
+            .resolved
+            .entry(path.clone())
+            .or_insert_with(|| std::fs::canonicalize(&path).unwrap_or(path))
+            .clone();
+        let table = self
+            .files
+            .entry(file.clone())
+            .or_insert_with(|| match table_format::read(&file) {
+                Ok(t) => Ok(Arc::new(t)),
+                // An I/O error names the file already.
+                Err(e @ TableError::Io { .. }) => Err(format!("table {e}")),
+                Err(e) => Err(format!("table {}: {e}", file.display())),
+            })
+            .clone()
+            .map_err(|e| anyhow!(e))?;
+        table
+            .check(material, law)
+            .with_context(|| format!("table {}", file.display()))?;
+        Ok(table)
+    }
+}
+
+fn answer_line(line: &str, tables: &mut Tables) -> Result<Value> {
+    let q: RawQuery = serde_json::from_str(line).context("malformed query")?;
+    answer(q.parse()?, tables)
+}
+
+fn answer(q: Query, tables: &mut Tables) -> Result<Value> {
+    q.check()?;
     let n1 = direction(q.normal, q.alpha, q.beta)?;
     let side1 = Side {
         material: Material::resolve(&q.material)?,
@@ -237,7 +475,8 @@ fn answer_line(line: &str) -> Result<Value> {
         None => None,
         Some(Value::String(s)) if s == "rigid" => None,
         Some(v @ Value::Object(_)) => {
-            let b: Body2 = serde_json::from_value(v.clone()).context("malformed body2")?;
+            let b: RawBody2 = serde_json::from_value(v.clone()).context("malformed body2")?;
+            let b = b.parse()?;
             let n2 = direction(b.normal, b.alpha, b.beta)?;
             let inherited = match (&b.table, &q.table) {
                 (Some(t), _) => Some(t.clone()),
@@ -248,7 +487,7 @@ fn answer_line(line: &str) -> Result<Value> {
                 material: Material::resolve(&b.material)?,
                 normal: n2,
                 basis: match b.gap_x {
-                    Some(x) => Some(ContactBasis::new(n2, DVec3::from_array(x))?),
+                    Some(x) => Some(gap_basis("body2.gap_x", n2, x)?),
                     None => None,
                 },
                 table: inherited.filter(|v| *v != Value::Bool(false)),
@@ -309,9 +548,9 @@ fn answer_line(line: &str) -> Result<Value> {
         "adhoc" => Law::AdHoc,
         other => bail!("unknown law {other:?} (expected \"truncated\", \"adhoc\" or \"exact\")"),
     };
-    let modulus = |side: &Side, out: Option<&mut Map<String, Value>>| -> Result<f64> {
+    let mut modulus = |side: &Side, out: Option<&mut Map<String, Value>>| -> Result<f64> {
         if let Some(spec) = &side.table {
-            return Ok(load_table(spec, &side.material, law)?.lookup(side.normal));
+            return Ok(tables.get(spec, &side.material, law)?.lookup(side.normal));
         }
         let body = Body::new(&side.material.stiffness);
         Ok(match law {
