@@ -57,12 +57,17 @@ pub struct EllipticContact {
     pub stiffness: f64,
 }
 
-/// Relative tolerance of the eccentricity equation: converged when
-/// |ln I2 − ln I1 − ln(N/M)| ≤ this × (|ln I2| + |ln I1| + |ln(N/M)|, at least 1), i.e. I2/I1
+/// Relative tolerance of the eccentricity equation: a solution is accepted when
+/// |ln(I2/I1) − ln(N/M)| ≤ this × (|ln I2| + |ln I1| + |ln(N/M)|, at least 1), i.e. I2/I1
 /// equals N/M to about 1e-12 (2e-11 at N/M = 1e4). The scale is that of the terms: each carries a
 /// round-off of a few ulps of its own size plus the integrals' relative error (about 1e-14, more
-/// as e → 1), so an absolute 1e-14 sat below what can be reached from N/M ≈ 120 on.
+/// as e → 1), so an absolute 1e-14 sits below what can be reached from N/M ≈ 120 on.
 pub const ECCENTRICITY_TOLERANCE: f64 = 1e-12;
+
+/// Newton stops at once below this |ln(I2/I1) − ln(N/M)| (round-off for moderate N/M); above it,
+/// it goes on while a step still reduces the residual, so that e is as accurate as the integrals
+/// allow, and accepts the best point if it is within [`ECCENTRICITY_TOLERANCE`].
+const ROUND_OFF: f64 = 1e-14;
 
 /// Solves I2(e)/I1(e) = N/M (eq 17/38) for e ∈ [0, 1).
 ///
@@ -77,25 +82,33 @@ pub fn eccentricity(gap: Gap) -> Result<f64, ContactError> {
     }
     let target = ratio.ln();
     let w_max = -(1.0 - E_MAX * E_MAX).ln();
+    let e_of = |w: f64| (-(-w).exp_m1()).sqrt();
     // g, dg/dw (with dI/dw = (1 − q) dI/dq) and the tolerance on g at w.
     let g = |w: f64| -> Result<(f64, f64, f64), ContactError> {
         let q = -(-w).exp_m1();
         let (i, d) = Integrals::from_q_with_derivative(q, 0)?;
-        let (l2, l1) = (i.i2[0].ln(), i.i1[0].ln());
-        let val = l2 - l1 - target;
+        let val = (i.i2[0] / i.i1[0]).ln() - target;
         let der = (d.i2[0] / i.i2[0] - d.i1[0] / i.i1[0]) * (1.0 - q);
-        let tol = ECCENTRICITY_TOLERANCE * (l2.abs() + l1.abs() + target.abs()).max(1.0);
-        Ok((val, der, tol))
+        let scale = i.i2[0].ln().abs() + i.i1[0].ln().abs() + target.abs();
+        Ok((val, der, ECCENTRICITY_TOLERANCE * scale.max(1.0)))
     };
     let e0 = (2.0 * gap.eccentricity() / 3f64.sqrt()).min(0.99);
     let mut w = -(1.0 - e0 * e0).ln();
     let (mut lo, mut hi) = (0.0_f64, w_max);
-    let (mut last, mut last_tol) = (f64::NAN, f64::NAN);
+    // The point of smallest |g| so far: (g, w, tolerance there).
+    let mut best = (f64::NAN, w, f64::NAN);
+    let accepted = |best: (f64, f64, f64)| best.0.abs() <= best.2;
     for it in 0..100 {
         let (gw, dg, tol) = g(w)?;
-        (last, last_tol) = (gw, tol);
-        if gw.abs() <= tol {
-            return Ok((-(-w).exp_m1()).sqrt());
+        if gw.abs() < ROUND_OFF {
+            return Ok(e_of(w));
+        }
+        if accepted(best) && gw.abs() >= best.0.abs() {
+            // A step that no longer helps: |g| is at its round-off floor.
+            return Ok(e_of(best.1));
+        }
+        if best.0.is_nan() || gw.abs() < best.0.abs() {
+            best = (gw, w, tol);
         }
         if gw > 0.0 {
             hi = hi.min(w);
@@ -111,10 +124,13 @@ pub fn eccentricity(gap: Gap) -> Result<f64, ContactError> {
         }
         w = next;
     }
+    if accepted(best) {
+        return Ok(e_of(best.1));
+    }
     Err(ContactError::EccentricityNotConverged {
         ratio,
-        residual: last,
-        tolerance: last_tol,
+        residual: best.0,
+        tolerance: best.2,
         iterations: 100,
     })
 }
