@@ -116,7 +116,20 @@ pub fn impact(a: ImpactArgs) -> Result<std::process::ExitCode> {
     } else {
         vec![]
     };
-    let mut w = World::new(p, vec![model], walls, bx, params)?;
+    // The step is also kept within the engine's stability estimate, which strong damping
+    // lowers below the Hertz duration's 1/2000 (World::stable_time_step).
+    let mut w = World::new(
+        p,
+        vec![model],
+        walls,
+        bx,
+        Params {
+            allow_unstable_dt: true,
+            ..params.clone()
+        },
+    )?;
+    let dt = dt.min(w.stable_time_step());
+    w.set_params(Params { dt, ..params })?;
     let e0 = w.kinetic_energy();
     let (mut start, mut end) = (None, None);
     let (mut max_f, mut max_d, mut worst_e) = (0.0_f64, 0.0_f64, 0.0_f64);
@@ -135,7 +148,18 @@ pub fn impact(a: ImpactArgs) -> Result<std::process::ExitCode> {
             break;
         }
     }
-    let end = end.context("the spheres did not part within 10⁶ steps")?;
+    let end = end.with_context(|| {
+        let hint = if a.gamma_n > 0.0 {
+            format!(
+                " (with γ_n = {} N s/m the contact may be overdamped: the spheres then part ever \
+                 more slowly and the restitution tends to 0)",
+                a.gamma_n
+            )
+        } else {
+            String::new()
+        };
+        format!("the spheres did not part within 10⁶ steps{hint}")
+    })?;
     let v_after = if a.wall {
         w.particles().velocity[0].z
     } else {

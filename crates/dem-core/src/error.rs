@@ -5,8 +5,8 @@ pub enum DemError {
     #[error("invalid scene: {0}")]
     Config(String),
     #[error(
-        "time step {dt:e} s exceeds the stability estimate {limit:e} s (stiffest contact); \
-         use a step below it, or allow_unstable_dt to run anyway"
+        "time step {dt:e} s exceeds the stability estimate {limit:e} s (stiffest contact and \
+         its normal damping γ_n); use a step below it, or allow_unstable_dt to run anyway"
     )]
     UnstableTimeStep { dt: f64, limit: f64 },
     #[error("run stopped at step {step}: particle {particle}: {what}")]

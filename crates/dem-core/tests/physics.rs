@@ -1463,3 +1463,56 @@ fn version_2_checkpoints_restore_with_fresh_lookups() {
     assert_eq!(restored.particles().position, new.particles().position);
     assert_eq!(restored.force(), new.force());
 }
+
+/// Strong normal damping lowers the stable step: two zirconia-like spheres (d = 10 mm) meeting at
+/// ±1 m/s with γ_n = 10⁶ N s/m (deeply overdamped) at 1/2000 of the Hertz duration, a step that
+/// is stable without damping, gained energy (restitution 5.9 after two steps). The step is now
+/// refused, and at the engine's estimate the kinetic energy never exceeds its initial value.
+#[test]
+fn strong_damping_lowers_the_stable_step() {
+    let (d, v, rho): (f64, f64, f64) = (0.01, 1.0, 5680.0);
+    let e_star: f64 = 120e9;
+    let mut p = Particles::default();
+    for (x, vx) in [(-0.5 * d - 1e-6, v), (0.5 * d + 1e-6, -v)] {
+        let mut s = Sphere::new(DVec3::new(x, 0.0, 0.0), d, rho);
+        s.velocity = DVec3::new(vx, 0.0, 0.0);
+        p.push(s);
+    }
+    let m = p.mass[0];
+    // Hertz duration of the pair (Johnson 1985): m* = m/2, R* = d/4, E* = e_star/2, v = 2 m/s.
+    let tc = 2.8683 * ((0.5 * m).powi(2) / (0.25 * d * (0.5 * e_star).powi(2) * 2.0 * v)).powf(0.2);
+    let params = |dt: f64, gamma_n: f64, allow: bool| Params {
+        dt,
+        gamma_n,
+        gravity: DVec3::ZERO,
+        allow_unstable_dt: allow,
+        ..Params::default()
+    };
+    let mats = vec![MaterialModel::Isotropic { e_star }];
+    let world = |pr: Params| World::new(p.clone(), mats.clone(), vec![], open_box(), pr);
+    // Undamped, the step is accepted; with γ_n = 10⁶ it is refused, naming the damping.
+    assert!(world(params(tc / 2000.0, 0.0, false)).is_ok());
+    let err = match world(params(tc / 2000.0, 1e6, false)) {
+        Ok(_) => panic!("a step unstable under damping was accepted"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err.contains("damping"), "{err}");
+    // At the damped estimate the motion only loses energy.
+    let probe = world(params(tc / 2000.0, 1e6, true)).unwrap();
+    let dt = probe.stable_time_step();
+    assert!(
+        dt < tc / 2000.0 / 10.0,
+        "damped estimate {dt} vs {}",
+        tc / 2000.0
+    );
+    let mut w = world(params(dt, 1e6, false)).unwrap();
+    let e0 = w.kinetic_energy();
+    for _ in 0..20_000 {
+        w.advance().unwrap();
+        assert!(
+            w.kinetic_energy() <= e0 * (1.0 + 1e-12),
+            "energy gained at step {}",
+            w.step()
+        );
+    }
+}

@@ -21,7 +21,8 @@ impl World {
     /// the largest of the current overlaps, the overlap of a head-on impact at twice the largest
     /// speed (Johnson 1985, eq 11.24), and the static overlap under 10⁴ particle weights. The
     /// factor 1/5 covers the stiffening of Hertz contacts as they load; semi-implicit Euler on a
-    /// linear spring is stable up to 2/ω.
+    /// linear spring is stable up to 2/ω. With normal damping γ_n the limit is that of the damped
+    /// oscillator, 2/ω · (√(1 + ζ²) − ζ) ([`damped_limit`]): 2m*/γ_n when overdamped.
     pub fn stable_time_step(&self) -> f64 {
         let p = &self.particles;
         if p.is_empty() {
@@ -49,7 +50,8 @@ impl World {
         let current = self.max_overlap().0;
         let delta_ref = impact.max(weight).max(current).max(1e-9 * r_min);
         let k = 2.0 * e_wall.max(e_star) * (r_eff * delta_ref).sqrt();
-        0.2 * 2.0 / (k / m_min).sqrt()
+        let omega = (k / m_min).sqrt();
+        0.2 * damped_limit(omega, self.params.gamma_n, m_min)
     }
 
     /// Errors if the step exceeds [`World::stable_time_step`], naming both.
@@ -188,5 +190,62 @@ impl World {
             });
         }
         Ok(())
+    }
+}
+
+/// The stability limit of semi-implicit Euler on a damped linear contact: 2/ω · (√(1 + ζ²) − ζ),
+/// written as 2/ω / (√(1 + ζ²) + ζ) to avoid cancellation at large ζ. ω = √(k/m) is the stiffest
+/// contact's frequency against a wall (particle mass `m`); the damping ratio is taken for the
+/// pair of two such particles, whose reduced mass m/2 makes it the larger, ζ = γ_n/(2 (m/2) ω).
+/// For γ_n = 0 this is 2/ω; for ζ ≫ 1 it tends to 1/(ζ ω) = m/γ_n, within a factor 2 of the
+/// overdamped pair's 2m*/γ_n (conservative: the formula decreases with the stiffness, and the
+/// pair's stiffness is below the wall's).
+pub(crate) fn damped_limit(omega: f64, gamma_n: f64, m: f64) -> f64 {
+    let zeta = gamma_n / (m * omega);
+    2.0 / omega / ((1.0 + zeta * zeta).sqrt() + zeta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::damped_limit;
+
+    /// The spectral radius of semi-implicit Euler's step matrix on m ẍ + γ ẋ + k x = 0
+    /// (v ← v + dt (−k x − γ v)/m, then x ← x + dt v), from its 2 × 2 eigenvalues.
+    fn amplification(omega: f64, gamma_over_m: f64, dt: f64) -> f64 {
+        let (a, b) = (dt * dt * omega * omega, dt * gamma_over_m);
+        // [[1 − a, dt (1 − b)], [−a/dt, 1 − b]] for (x, v).
+        let (m11, m12, m21, m22) = (1.0 - a, dt * (1.0 - b), -omega * omega * dt, 1.0 - b);
+        let (tr, det) = (m11 + m22, m11 * m22 - m12 * m21);
+        let disc = tr * tr - 4.0 * det;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            ((tr + s) / 2.0).abs().max(((tr - s) / 2.0).abs())
+        } else {
+            det.sqrt()
+        }
+    }
+
+    /// The damped limit is where the step matrix's spectral radius crosses 1, for damping ratios
+    /// from 0 to deeply overdamped: stable at 0.999 times the limit, unstable at 1.001 times.
+    /// The oscillator of mass M has the ratio ζ = γ/(2Mω); `damped_limit` takes m = 2M.
+    #[test]
+    fn damped_limit_is_where_semi_implicit_euler_becomes_unstable() {
+        let omega = 3.0e5;
+        let mass = 1e-3;
+        for zeta in [0.0, 0.1, 1.0, 3.0, 30.0, 1e3] {
+            let gamma = zeta * 2.0 * mass * omega;
+            let limit = damped_limit(omega, gamma, 2.0 * mass);
+            let r = |f: f64| amplification(omega, gamma / mass, f * limit);
+            assert!(
+                r(0.999) <= 1.0 + 1e-12,
+                "ζ = {zeta}: {} at 0.999 × limit",
+                r(0.999)
+            );
+            assert!(r(1.001) > 1.0, "ζ = {zeta}: {} at 1.001 × limit", r(1.001));
+        }
+        // The two closed forms: 2/ω undamped, m/γ (= 1/(ζω) for the pair) when overdamped.
+        assert_eq!(damped_limit(omega, 0.0, mass), 2.0 / omega);
+        let gamma = 1e4 * mass * omega;
+        assert!((damped_limit(omega, gamma, mass) * gamma / mass - 1.0).abs() < 1e-7);
     }
 }
