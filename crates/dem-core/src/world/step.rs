@@ -22,7 +22,7 @@ impl World {
     /// speed (Johnson 1985, eq 11.24), and the static overlap under 10⁴ particle weights. The
     /// factor 1/5 covers the stiffening of Hertz contacts as they load; semi-implicit Euler on a
     /// linear spring is stable up to 2/ω. With normal damping γ_n the limit is that of the damped
-    /// oscillator, 2/ω · (√(1 + ζ²) − ζ) ([`damped_limit`]): 2m*/γ_n when overdamped.
+    /// oscillator, 2/ω · (√(1 + ζ²) − ζ) (`damped_limit`): 2m*/γ_n when overdamped.
     pub fn stable_time_step(&self) -> f64 {
         let p = &self.particles;
         if p.is_empty() {
