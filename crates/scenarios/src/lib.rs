@@ -31,6 +31,19 @@ use std::sync::Arc;
 use aniso_elastic::Material;
 use contact_table::{Law, ModulusTable, TableStore};
 
+/// A scene binary's exit: its error printed as a message (`error: …` with its causes), never as
+/// the `Debug` form, which turns into a backtrace when `RUST_BACKTRACE` is set in the user's
+/// environment. Expected failures are messages; a panic still prints its backtrace.
+pub fn exit_with(result: anyhow::Result<()>) -> std::process::ExitCode {
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
 /// The truncated-law table of a material from [`TableStore::new`] (`$ANISO_DEM_TABLES`, then the
 /// committed `tables/`), checked against the material; generated, with a message on stderr, only
 /// if no file is found. A damaged or mismatched file is an error.

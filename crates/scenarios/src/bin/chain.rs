@@ -57,9 +57,14 @@ fn record(
     Ok((v, f, p))
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
     let a = Args::parse();
-    rayon::ThreadPoolBuilder::new().build()?.install(|| run(a))
+    scenarios::exit_with(
+        rayon::ThreadPoolBuilder::new()
+            .build()
+            .map_err(anyhow::Error::from)
+            .and_then(|pool| pool.install(|| run(a))),
+    )
 }
 
 fn run(a: Args) -> Result<()> {

@@ -31,11 +31,16 @@ struct Args {
     dt: f64,
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
     let a = Args::parse();
     // Run inside the pool: parallel loops called from a worker thread run small jobs inline instead
     // of waking the pool for every one of the engine's parallel passes.
-    rayon::ThreadPoolBuilder::new().build()?.install(|| run(a))
+    scenarios::exit_with(
+        rayon::ThreadPoolBuilder::new()
+            .build()
+            .map_err(anyhow::Error::from)
+            .and_then(|pool| pool.install(|| run(a))),
+    )
 }
 
 fn run(a: Args) -> Result<()> {
