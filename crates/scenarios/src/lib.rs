@@ -44,6 +44,25 @@ pub fn exit_with(result: anyhow::Result<()>) -> std::process::ExitCode {
     }
 }
 
+/// Creates the output directory `dir` if needed and checks that files can be written into it
+/// (by creating and removing a probe file), so that a run fails before computing, naming the
+/// directory, instead of after its first results with an OS message that names no path.
+pub fn writable_dir(dir: &std::path::Path) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("output directory {}: cannot create it", dir.display()))?;
+    let probe = dir.join(format!(".aniso-dem-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("output directory {}: cannot write into it", dir.display()))?;
+    std::fs::remove_file(&probe).with_context(|| {
+        format!(
+            "output directory {}: cannot remove {}",
+            dir.display(),
+            probe.display()
+        )
+    })
+}
+
 /// The truncated-law table of a material from [`TableStore::new`] (`$ANISO_DEM_TABLES`, then the
 /// committed `tables/`), checked against the material; generated, with a message on stderr, only
 /// if no file is found. A damaged or mismatched file is an error.

@@ -26,3 +26,26 @@ fn expected_errors_are_messages_even_with_rust_backtrace() {
     }
     let _ = std::fs::remove_dir_all(&out_dir);
 }
+
+/// An output directory that exists but takes no files (`/proc`, even for root) is refused, naming
+/// the directory, by a check that runs before the scene is built; before, the pyramid ran its first arrangement and then
+/// failed with "Permission denied" and no path.
+#[test]
+fn an_unwritable_output_directory_is_named_before_any_work() {
+    let proc_dir = std::path::Path::new("/proc");
+    if !proc_dir.is_dir() {
+        return; // not Linux: no directory that refuses files to everyone
+    }
+    for bin in [env!("CARGO_BIN_EXE_pyramid"), env!("CARGO_BIN_EXE_chain")] {
+        let out = Command::new(bin)
+            .args(["--out", "/proc"])
+            .output()
+            .expect("runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{bin}: {stderr}");
+        assert!(
+            stderr.contains("output directory /proc: cannot write into it"),
+            "{bin}: {stderr}"
+        );
+    }
+}

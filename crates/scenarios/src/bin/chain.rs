@@ -68,7 +68,7 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run(a: Args) -> Result<()> {
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    scenarios::writable_dir(&a.out)?;
     let zr = aniso_elastic::Material::builtin("zirconia").expect("built-in");
     let table = scenarios::truncated_table(&zr)?;
     let pole = chain::pole(&table);

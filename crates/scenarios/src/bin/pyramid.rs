@@ -62,7 +62,7 @@ fn run(a: Args) -> Result<()> {
     if arrangements.is_empty() {
         bail!("no arrangement given");
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    scenarios::writable_dir(&a.out)?;
     let zr = aniso_elastic::Material::builtin("zirconia").expect("built-in");
     let table = scenarios::truncated_table(&zr)?;
     let pole = scenarios::orientation::band_pole(&table);
