@@ -28,8 +28,8 @@ fn expected_errors_are_messages_even_with_rust_backtrace() {
 }
 
 /// An output directory that exists but takes no files (`/proc`, even for root) is refused, naming
-/// the directory, by a check that runs before the scene is built; before, the pyramid ran its first arrangement and then
-/// failed with "Permission denied" and no path.
+/// the directory, by a check that runs before the scene is built; before, the pyramid built and
+/// ran its scene, then failed with "No such file or directory (os error 2)", naming no path.
 #[test]
 fn an_unwritable_output_directory_is_named_before_any_work() {
     let proc_dir = std::path::Path::new("/proc");
