@@ -434,21 +434,29 @@ pub fn gap_energy_fraction(f: &[f64], p: &[f64], bands: &[[f64; 2]; 4]) -> f64 {
     gap / total
 }
 
+/// The frequency window in which [`measured_bands`] looks for band `b`'s edges: the analytic
+/// band widened to the middles of its neighbouring gaps (from 0 Hz for the acoustic band, to
+/// 1.2 times the top edge for the highest).
+pub fn band_window(bands: &[[f64; 2]; 4], b: usize) -> [f64; 2] {
+    let lo = if b == 0 {
+        0.0
+    } else {
+        0.5 * (bands[b - 1][1] + bands[b][0])
+    };
+    let hi = if b == 3 {
+        1.2 * bands[3][1]
+    } else {
+        0.5 * (bands[b][1] + bands[b + 1][0])
+    };
+    [lo, hi]
+}
+
 /// Measured pass bands: within each analytic band widened by half the neighbouring gaps, the
 /// lowest and highest frequency where the PSD exceeds 1% of that band's peak.
 pub fn measured_bands(f: &[f64], p: &[f64], bands: &[[f64; 2]; 4]) -> [[f64; 2]; 4] {
     let mut out = [[f64::NAN; 2]; 4];
     for b in 0..4 {
-        let lo = if b == 0 {
-            0.0
-        } else {
-            0.5 * (bands[b - 1][1] + bands[b][0])
-        };
-        let hi = if b == 3 {
-            1.2 * bands[3][1]
-        } else {
-            0.5 * (bands[b][1] + bands[b + 1][0])
-        };
+        let [lo, hi] = band_window(bands, b);
         let sel: Vec<(f64, f64)> = f
             .iter()
             .zip(p)

@@ -106,16 +106,7 @@ fn gaps_close_for_a_uniform_chain_and_open_at_045() {
     let tol = 2.0 * df;
     // [innermost, outermost] candidate for edge e (0 low, 1 high) of band b.
     let predicted = |b: usize, e: usize| {
-        let lo = if b == 0 {
-            0.0
-        } else {
-            0.5 * (bands[b - 1][1] + bands[b][0])
-        };
-        let hi = if b == 3 {
-            1.2 * bands[3][1]
-        } else {
-            0.5 * (bands[b][1] + bands[b + 1][0])
-        };
+        let [lo, hi] = chain::band_window(&bands, b);
         let inside: Vec<&Mode> = modes.iter().filter(|m| m.f >= lo && m.f <= hi).collect();
         let peak = inside.iter().map(|m| m.power).fold(0.0, f64::max);
         let extreme = |level: f64| {
