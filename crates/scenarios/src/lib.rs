@@ -63,6 +63,33 @@ pub fn writable_dir(dir: &std::path::Path) -> anyhow::Result<()> {
     })
 }
 
+/// Writes `bytes` to `path` so that a reader never sees a partial file and an interrupted run
+/// never destroys the previous one: into a temporary file beside it (same directory, so the
+/// rename cannot cross file systems), flushed to disk, then renamed over `path`. Errors name the
+/// path.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
+    use anyhow::Context;
+    use std::io::Write;
+    let name = path
+        .file_name()
+        .with_context(|| format!("{}: not a file path", path.display()))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".tmp-{}", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e).with_context(|| format!("writing {}", path.display()));
+    }
+    Ok(())
+}
+
 /// The truncated-law table of a material from [`TableStore::new`] (`$ANISO_DEM_TABLES`, then the
 /// committed `tables/`), checked against the material; generated, with a message on stderr, only
 /// if no file is found. A damaged or mismatched file is an error.
