@@ -25,6 +25,7 @@
 pub mod chain;
 pub mod orientation;
 pub mod pyramid;
+pub mod scene;
 
 use std::sync::Arc;
 

@@ -1,0 +1,519 @@
+//! From a parsed scene to a [`World`]: reads the data file or generates the particles, resolves
+//! each atom type's material and crystal orientations, the walls, the box and the parameters,
+//! and checks everything against everything else before any step runs. Errors name the scene
+//! key (`[run] dt`, `[[material]] type = 2`, …) or the data file's atom id; particles are
+//! reordered spatially for speed, and [`BuiltScene::ids`] maps them back to the ids of the file.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use aniso_elastic::symmetry::Symmetry;
+use aniso_elastic::{Material, Quadrature};
+use anyhow::{bail, Context, Result};
+use contact_table::{Law, TableStore};
+use dem_core::{MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
+use glam::{DQuat, DVec3};
+
+use super::format::{Orientations, Scene, TimeStep};
+use super::generate::{self, TypeDraw};
+
+/// A scene ready to run, with what the outputs need to name its particles as the input did.
+pub struct BuiltScene {
+    pub world: World,
+    /// The atom id of each particle (data file ids, or 1, 2, … in generation order).
+    pub ids: Vec<u64>,
+    /// The atom type of each particle.
+    pub types: Vec<u32>,
+    /// The density of each particle (kg/m³), as given (not recomputed from the mass, so that
+    /// `final.data` reads back to the same masses).
+    pub density: Vec<f64>,
+    /// The box as the scene gave it (lo, hi in m; periodic axes).
+    pub lo: DVec3,
+    pub hi: DVec3,
+    pub periodic: [bool; 3],
+    /// The engine's box.
+    pub sim_box: SimBox,
+    /// The step in use and the engine's stability estimate at the initial state (s).
+    pub dt: f64,
+    pub dt_estimate: f64,
+    /// Where the particles came from, for messages ("pack.data" or "the generator").
+    pub source: String,
+}
+
+/// Reads and parses a scene file (errors name the file, and the key, line and column).
+pub fn load(path: &Path) -> Result<Scene> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("scene file {}: cannot read it", path.display()))?;
+    toml::from_str(&text).with_context(|| format!("scene file {}", path.display()))
+}
+
+/// The contact model of a material: the isotropic closed form, or its truncated-law table from
+/// [`TableStore::new`] (generated, saying so on stderr, if no file is found).
+pub fn material_model(m: &Material) -> Result<MaterialModel> {
+    if m.symmetry == Symmetry::Isotropic {
+        let e = aniso_elastic::Body::new(&m.stiffness)
+            .truncated_modulus(DVec3::Z, Quadrature::DEFAULT)?;
+        return Ok(MaterialModel::Isotropic { e_star: e });
+    }
+    let table = TableStore::new().load(m, Law::Truncated)?;
+    Ok(MaterialModel::Table(Arc::new(table)))
+}
+
+/// A built-in material, or a material TOML path relative to the scene's directory.
+fn resolve_material(name: &str, dir: &Path) -> Result<Material> {
+    if let Some(m) = Material::builtin(name) {
+        return Ok(m);
+    }
+    let path = dir.join(name);
+    Ok(Material::resolve(&path.to_string_lossy())?)
+}
+
+/// The particles as read or generated, in the input's order.
+struct Raw {
+    id: Vec<u64>,
+    atom_type: Vec<u32>,
+    diameter: Vec<f64>,
+    density: Vec<f64>,
+    position: Vec<DVec3>,
+    velocity: Vec<DVec3>,
+    lo: DVec3,
+    hi: DVec3,
+}
+
+fn unit_quat(q: [f64; 4], key: &str) -> Result<DQuat> {
+    let q = DQuat::from_xyzw(q[1], q[2], q[3], q[0]);
+    if !(q.is_finite() && q.length() > 0.0) {
+        bail!("{key}: quaternion [w, x, y, z] = {q:?} is not finite and non-zero");
+    }
+    Ok(q.normalize())
+}
+
+fn vec3(v: [f64; 3], key: &str) -> Result<DVec3> {
+    let v = DVec3::from_array(v);
+    if !v.is_finite() {
+        bail!("{key} = {:?} is not finite", v.to_array());
+    }
+    Ok(v)
+}
+
+/// Builds the scene of `scene`, whose relative paths are relative to `dir`.
+pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
+    // Materials first: generated particles may take their density from them.
+    let mut models: Vec<MaterialModel> = vec![];
+    let mut model_of_name: HashMap<String, (u16, Option<f64>)> = HashMap::new();
+    let mut by_type: HashMap<u32, usize> = HashMap::new();
+    if scene.materials.is_empty() {
+        bail!("no [[material]]: each atom type needs one (type = …, name = …)");
+    }
+    let mut model_index = |name: &str, key: &str| -> Result<(u16, Option<f64>)> {
+        if let Some(&m) = model_of_name.get(name) {
+            return Ok(m);
+        }
+        let m = resolve_material(name, dir).with_context(|| format!("{key}: name = {name:?}"))?;
+        let model = material_model(&m).with_context(|| format!("{key}: material {name:?}"))?;
+        let k = (models.len() as u16, m.density_kg_m3);
+        models.push(model);
+        model_of_name.insert(name.to_string(), k);
+        Ok(k)
+    };
+    let mut type_model = vec![];
+    for (k, m) in scene.materials.iter().enumerate() {
+        let key = format!("[[material]] type = {}", m.atom_type);
+        if by_type.insert(m.atom_type, k).is_some() {
+            bail!("{key} is given twice");
+        }
+        type_model.push(model_index(&m.name, &key)?);
+    }
+    let raw = read_particles(scene, dir, &by_type, &type_model)?;
+    let n = raw.id.len();
+    if n == 0 {
+        bail!("[particles]: the scene has no particles");
+    }
+    let periodic = scene.sim_box.periodic;
+    let source = match &scene.particles.data {
+        Some(p) => p.display().to_string(),
+        None => "the generator".to_string(),
+    };
+    // Every atom inside the box and of a type with a material.
+    for k in 0..n {
+        let (x, id) = (raw.position[k], raw.id[k]);
+        let inside = (0..3).all(|a| {
+            x[a] >= raw.lo[a] && (x[a] < raw.hi[a] || (!periodic[a] && x[a] <= raw.hi[a]))
+        });
+        if !inside {
+            bail!(
+                "atom id {id} ({source}) at {:?} m is outside the box {:?}..{:?} m",
+                x.to_array(),
+                raw.lo.to_array(),
+                raw.hi.to_array()
+            );
+        }
+        if !by_type.contains_key(&raw.atom_type[k]) {
+            bail!(
+                "atom id {id} ({source}) has atom type {}, which no [[material]] names (add one \
+                 with type = {})",
+                raw.atom_type[k],
+                raw.atom_type[k]
+            );
+        }
+    }
+    let orientations = orientations(scene, dir, &raw)?;
+    // Spatial order (cells of the largest diameter, z slowest, x fastest), so that contact
+    // partners are near in memory; ties keep the input's order.
+    let d_max = raw.diameter.iter().cloned().fold(0.0, f64::max);
+    let cell = |k: usize| {
+        let c = ((raw.position[k] - raw.lo) / d_max).max(DVec3::ZERO);
+        (c.z as u64, c.y as u64, c.x as u64)
+    };
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&k| cell(k));
+    let mut p = Particles::default();
+    for &k in &order {
+        let mut s = Sphere::new(raw.position[k], raw.diameter[k], raw.density[k]);
+        s.velocity = raw.velocity[k];
+        s.material = type_model[by_type[&raw.atom_type[k]]].0;
+        s.orientation = orientations[k];
+        p.push(s);
+    }
+    let ids: Vec<u64> = order.iter().map(|&k| raw.id[k]).collect();
+    // Walls.
+    let mut walls = vec![];
+    for (k, w) in scene.walls.iter().enumerate() {
+        let key = format!("[[wall]] {}", k + 1);
+        let point = vec3(w.point, &format!("{key}: point"))?;
+        let normal = vec3(w.normal, &format!("{key}: normal"))?;
+        if normal.length() == 0.0 {
+            bail!("{key}: normal = [0, 0, 0] has no direction");
+        }
+        let material = if w.material == "rigid" {
+            if w.orientation.is_some() {
+                bail!("{key}: a rigid wall has no orientation (give material = a name with it)");
+            }
+            None
+        } else {
+            let (m, _) = model_index(&w.material, &format!("{key}: material"))?;
+            let q = match w.orientation {
+                Some(q) => unit_quat(q, &format!("{key}: orientation"))?,
+                None => DQuat::IDENTITY,
+            };
+            Some((m, q))
+        };
+        let wall = Wall {
+            point,
+            normal: normal.normalize(),
+            material,
+        };
+        for (i, x) in p.position.iter().enumerate() {
+            let dist = (*x - wall.point).dot(wall.normal);
+            if dist < 0.0 {
+                bail!(
+                    "atom id {} ({source}) at {:?} m is behind {key} (its centre is {:e} m on \
+                     the outer side of the plane)",
+                    ids[i],
+                    x.to_array(),
+                    -dist
+                );
+            }
+        }
+        walls.push(wall);
+    }
+    let periodic_xy = match periodic {
+        [false, false, false] => false,
+        [true, true, false] => true,
+        other => bail!(
+            "[box] periodic = {other:?}: this engine is periodic in x and y together or not at \
+             all ([true, true, false] or [false, false, false])"
+        ),
+    };
+    let bx = SimBox {
+        lo: raw.lo,
+        hi: raw.hi,
+        periodic_xy,
+    };
+    let d_min = raw.diameter.iter().cloned().fold(f64::INFINITY, f64::min);
+    let c = &scene.contact;
+    let params = Params {
+        dt: 1e-300, // replaced below, once the stability estimate is known
+        gravity: vec3(scene.run.gravity, "[run] gravity")?,
+        gamma_n: c.gamma_n,
+        skin: c.skin.unwrap_or(0.1 * d_min),
+        rotations: false,
+        allow_unstable_dt: true,
+        max_overlap_fraction: c.max_overlap_fraction,
+        modulus_refresh_angle: c.modulus_refresh_angle,
+    };
+    params
+        .check()
+        .map_err(|e| anyhow::anyhow!("[contact] or [run]: {e}"))?;
+    let mut world =
+        World::new(p, models, walls, bx, params.clone()).context("building the scene's world")?;
+    let (overlap, i) = world.max_overlap();
+    let ratio = overlap / world.particles().radius[i];
+    if ratio > c.max_overlap_fraction {
+        bail!(
+            "atom id {} ({source}) overlaps a neighbour or wall by {overlap:e} m, {ratio:.3} of \
+             its radius, beyond [contact] max_overlap_fraction = {} (an initial packing needs \
+             no, or small, overlaps)",
+            ids[i],
+            c.max_overlap_fraction
+        );
+    }
+    let estimate = world.stable_time_step();
+    let dt = match &scene.run.dt {
+        TimeStep::Seconds(dt) => {
+            if !(dt.is_finite() && *dt > 0.0) {
+                bail!("[run] dt = {dt} s must be positive and finite");
+            }
+            if *dt > estimate {
+                bail!(
+                    "[run] dt = {dt:e} s exceeds the engine's stable time step estimate \
+                     {estimate:e} s for this scene (stiffest contact, lightest particle, γ_n); \
+                     set [run] dt below it or dt = \"auto\""
+                );
+            }
+            *dt
+        }
+        TimeStep::Word(w) if w == "auto" => {
+            let s = scene.run.dt_safety;
+            if !(s > 0.0 && s <= 1.0) {
+                bail!("[run] dt_safety = {s} must be in (0, 1]");
+            }
+            s * estimate
+        }
+        TimeStep::Word(w) => bail!("[run] dt = {w:?}: a time step in seconds or \"auto\""),
+    };
+    world
+        .set_params(Params {
+            dt,
+            allow_unstable_dt: false,
+            ..params
+        })
+        .context("[run] dt")?;
+    let types = order.iter().map(|&k| raw.atom_type[k]).collect();
+    let density = order.iter().map(|&k| raw.density[k]).collect();
+    Ok(BuiltScene {
+        world,
+        ids,
+        types,
+        density,
+        lo: raw.lo,
+        hi: raw.hi,
+        periodic,
+        sim_box: bx,
+        dt,
+        dt_estimate: estimate,
+        source,
+    })
+}
+
+/// The particles of the data file or the generator, checked.
+fn read_particles(
+    scene: &Scene,
+    dir: &Path,
+    by_type: &HashMap<u32, usize>,
+    type_model: &[(u16, Option<f64>)],
+) -> Result<Raw> {
+    let ps = &scene.particles;
+    let b = &scene.sim_box;
+    match (&ps.data, ps.generate) {
+        (Some(_), Some(_)) => bail!("[particles]: give either data or generate, not both"),
+        (None, None) => {
+            bail!("[particles]: give data = \"file.data\" or generate = \"lattice\" / \"random\"")
+        }
+        (Some(data), None) => {
+            if b.lo.is_some() || b.hi.is_some() {
+                bail!("[box] lo and hi: with [particles] data the box is the data file's; give only [box] periodic");
+            }
+            if !ps.types.is_empty() || ps.region.is_some() {
+                bail!("[particles] type and region are for generated particles; with data the file gives them");
+            }
+            let path: PathBuf = dir.join(data);
+            let text = std::fs::read_to_string(&path).with_context(|| {
+                format!(
+                    "[particles] data = {:?}: cannot read {}",
+                    data,
+                    path.display()
+                )
+            })?;
+            let d = dem_core::lammps::parse(&text)
+                .with_context(|| format!("[particles] data = {:?} ({})", data, path.display()))?;
+            Ok(Raw {
+                id: d.id,
+                atom_type: d.atom_type,
+                diameter: d.diameter,
+                density: d.density,
+                position: d.position,
+                velocity: d.velocity,
+                lo: d.lo,
+                hi: d.hi,
+            })
+        }
+        (None, Some(kind)) => {
+            let (Some(lo), Some(hi)) = (b.lo, b.hi) else {
+                bail!("[box] lo and hi are required with [particles] generate");
+            };
+            let (lo, hi) = (vec3(lo, "[box] lo")?, vec3(hi, "[box] hi")?);
+            if !lo.cmplt(hi).all() {
+                bail!(
+                    "[box]: lo = {:?} must be below hi = {:?} on every axis",
+                    lo.to_array(),
+                    hi.to_array()
+                );
+            }
+            let (rlo, rhi) = match ps.region {
+                Some(r) => (
+                    vec3(r.lo, "[particles] region lo")?,
+                    vec3(r.hi, "[particles] region hi")?,
+                ),
+                None => (lo, hi),
+            };
+            if !(rlo.cmpge(lo).all() && rhi.cmple(hi).all() && rlo.cmplt(rhi).all()) {
+                bail!("[particles] region {:?}..{:?} m must be a non-empty part of the box {:?}..{:?} m",
+                    rlo.to_array(), rhi.to_array(), lo.to_array(), hi.to_array());
+            }
+            if ps.types.is_empty() {
+                bail!("[particles] generate: give at least one [[particles.type]] (type, count, diameter)");
+            }
+            let mut draws = vec![];
+            for t in &ps.types {
+                let key = format!("[[particles.type]] type = {}", t.atom_type);
+                let Some(&m) = by_type.get(&t.atom_type) else {
+                    bail!("{key}: no [[material]] has type = {}", t.atom_type);
+                };
+                let ok = match t.diameter {
+                    super::format::Diameter::Fixed(d) => d.is_finite() && d > 0.0,
+                    super::format::Diameter::Uniform { min, max } => {
+                        min.is_finite() && max.is_finite() && min > 0.0 && min <= max
+                    }
+                };
+                if !ok {
+                    bail!(
+                        "{key}: diameter {:?} m must be positive (and min ≤ max)",
+                        t.diameter
+                    );
+                }
+                let density = t.density.or(type_model[m].1).with_context(|| {
+                    format!(
+                        "{key}: no density given, and material {:?} has none",
+                        scene.materials[m].name
+                    )
+                })?;
+                if !(density.is_finite() && density > 0.0) {
+                    bail!("{key}: density {density} kg/m³ must be positive");
+                }
+                draws.push(TypeDraw {
+                    atom_type: t.atom_type,
+                    count: t.count,
+                    diameter: t.diameter,
+                    density,
+                });
+            }
+            let spacing = ps.spacing.unwrap_or(1.05);
+            if !(spacing.is_finite() && spacing >= 1.0) {
+                bail!("[particles] spacing = {spacing} must be at least 1 (times the largest diameter)");
+            }
+            let g = generate::generate(kind, &draws, rlo, rhi, spacing, ps.seed)?;
+            let v0 = vec3(ps.velocity, "[particles] velocity")?;
+            let jitter = ps.velocity_jitter;
+            if !(jitter.is_finite() && jitter >= 0.0) {
+                bail!("[particles] velocity_jitter = {jitter} m/s must be non-negative");
+            }
+            let mut rng = generate::rng(ps.seed.wrapping_add(0x5eed));
+            let n = g.position.len();
+            let velocity = (0..n)
+                .map(|_| {
+                    v0 + jitter * DVec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric())
+                })
+                .collect();
+            Ok(Raw {
+                id: (1..=n as u64).collect(),
+                atom_type: g.atom_type,
+                diameter: g.diameter,
+                density: g.density,
+                position: g.position,
+                velocity,
+                lo,
+                hi,
+            })
+        }
+    }
+}
+
+/// Each particle's orientation (in the input's order), from its type's `orientations`:
+/// `"random"` draws in increasing atom id within the type, so the draws do not depend on the
+/// file's line order or on the spatial sort.
+fn orientations(scene: &Scene, dir: &Path, raw: &Raw) -> Result<Vec<DQuat>> {
+    let n = raw.id.len();
+    let mut q = vec![DQuat::IDENTITY; n];
+    let mut by_id: Vec<usize> = (0..n).collect();
+    by_id.sort_by_key(|&k| raw.id[k]);
+    for m in &scene.materials {
+        let key = format!("[[material]] type = {}: orientations", m.atom_type);
+        let mine = by_id
+            .iter()
+            .copied()
+            .filter(|&k| raw.atom_type[k] == m.atom_type);
+        match &m.orientations {
+            Orientations::Quaternion(v) => {
+                let v = unit_quat(*v, &key)?;
+                mine.for_each(|k| q[k] = v);
+            }
+            Orientations::Word(w) if w == "identity" => {}
+            Orientations::Word(w) if w == "random" => {
+                let mut rng = generate::rng(m.seed);
+                mine.for_each(|k| q[k] = rng.uniform_quaternion());
+            }
+            Orientations::Word(file) => {
+                let path = dir.join(file);
+                let text = std::fs::read_to_string(&path).with_context(|| {
+                    format!(
+                        "{key} = {file:?}: not \"random\", \"identity\" or [w, x, y, z], and no \
+                         orientation file {} can be read",
+                        path.display()
+                    )
+                })?;
+                let table = read_orientations(&text)
+                    .with_context(|| format!("{key} = {file:?} ({})", path.display()))?;
+                for k in mine {
+                    let v = table.get(&raw.id[k]).with_context(|| {
+                        format!("{key} = {file:?}: no line for atom id {}", raw.id[k])
+                    })?;
+                    q[k] = *v;
+                }
+            }
+        }
+    }
+    Ok(q)
+}
+
+/// An orientation file: `id w x y z` per line (`#` starts a comment), each quaternion finite and
+/// non-zero (normalised here).
+pub fn read_orientations(text: &str) -> Result<HashMap<u64, DQuat>> {
+    let mut out = HashMap::new();
+    for (k, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let at = || format!("line {}", k + 1);
+        let t: Vec<&str> = line.split_whitespace().collect();
+        if t.len() != 5 {
+            bail!("{}: expected `id w x y z`, got {line:?}", at());
+        }
+        let id: u64 = t[0]
+            .parse()
+            .with_context(|| format!("{}: atom id {:?}", at(), t[0]))?;
+        let mut v = [0.0; 4];
+        for c in 0..4 {
+            v[c] = t[c + 1]
+                .parse()
+                .with_context(|| format!("{}: component {:?}", at(), t[c + 1]))?;
+        }
+        let q = unit_quat(v, &at())?;
+        if out.insert(id, q).is_some() {
+            bail!("{}: a second line for atom id {id}", at());
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,364 @@
+//! Running a scene: the step loop in chunks (between which it writes the scheduled outputs and
+//! checkpoints, shows progress and checks for a stop request), restarts from a checkpoint, and
+//! the ends of a run: complete, interrupted by a signal (a checkpoint of the current state), or
+//! stopped by a failed step (the engine's diagnostic, naming the atom id, and a checkpoint of
+//! the last good state). Every file is written whole by [`crate::write_atomic`].
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use dem_core::{Checkpoint, DemError};
+use serde_json::json;
+
+use super::build::{self, BuiltScene};
+use super::format::Scene;
+use super::{output, vtu};
+use crate::write_atomic;
+
+/// What the command line adds to the scene.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Output directory.
+    pub out: PathBuf,
+    /// The step to run to (default: `[run] steps`).
+    pub steps: Option<u64>,
+    /// Threads (default: `[run] threads`, else all cores).
+    pub threads: Option<usize>,
+    /// A checkpoint to continue from.
+    pub restart: Option<PathBuf>,
+}
+
+/// How a run ended without an error.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Finished {
+    pub particles: usize,
+    pub final_step: u64,
+}
+
+/// Seconds of stepping a chunk aims at, so that a stop request is answered promptly.
+const CHUNK_SECONDS: f64 = 0.2;
+
+/// Runs the scene file `scene_path` with `opts`; `stop` set (by a signal handler) ends the run
+/// after the current chunk with a checkpoint and an error.
+pub fn run(scene_path: &Path, opts: &Options, stop: &AtomicBool) -> Result<Finished> {
+    let scene = build::load(scene_path)?;
+    crate::writable_dir(&opts.out)?;
+    let threads = opts.threads.or(scene.run.threads).unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting the thread pool")?;
+    // Inside the pool: parallel loops called from a worker run small jobs inline.
+    pool.install(|| run_in_pool(scene_path, &scene, opts, stop))
+}
+
+fn run_in_pool(
+    scene_path: &Path,
+    scene: &Scene,
+    opts: &Options,
+    stop: &AtomicBool,
+) -> Result<Finished> {
+    let dir = scene_path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut s =
+        build::build(scene, dir).with_context(|| format!("scene file {}", scene_path.display()))?;
+    let end = opts.steps.unwrap_or(scene.run.steps);
+    if let Some(path) = &opts.restart {
+        let bytes = std::fs::read(path)
+            .with_context(|| format!("--restart {}: cannot read it", path.display()))?;
+        let c = Checkpoint::from_bytes(&bytes)
+            .with_context(|| format!("--restart {}", path.display()))?;
+        s.world
+            .restore(c)
+            .with_context(|| format!("--restart {}: does not fit this scene", path.display()))?;
+        if s.world.step() > end {
+            bail!(
+                "--restart {}: the checkpoint is at step {}, beyond the run's last step {end} \
+                 (give --steps above it)",
+                path.display(),
+                s.world.step()
+            );
+        }
+    }
+    let mut out = Outputs::open(&opts.out, scene, &s)?;
+    let start_step = s.world.step();
+    let every = scene.output.every;
+    let ck_every = scene.output.checkpoint_every;
+    let scheduled = |step: u64, k: u64| k > 0 && step.is_multiple_of(k);
+    if start_step == 0 || scheduled(start_step, every) {
+        out.snapshot(&s)?;
+    }
+    let mut progress = Progress::new(start_step, end);
+    let started = Instant::now();
+    let mut stepping = 0.0;
+    let mut cap: u64 = 1;
+    let summary = |s: &BuiltScene, complete: bool, stepping: f64, wall: f64| {
+        let steps = s.world.step() - start_step;
+        let n = s.world.particles().len();
+        json!({
+            "scene": scene_path.display().to_string(),
+            "particles": n,
+            "start_step": start_step,
+            "final_step": s.world.step(),
+            "steps": steps,
+            "final_time_s": s.world.time(),
+            "dt_s": s.dt,
+            "dt_stable_estimate_s": s.dt_estimate,
+            "threads": rayon::current_num_threads(),
+            "wall_s": wall,
+            "stepping_wall_s": stepping,
+            "particle_steps_per_s": if stepping > 0.0 { n as f64 * steps as f64 / stepping } else { 0.0 },
+            "final_kinetic_energy_j": s.world.kinetic_energy(),
+            "final_elastic_energy_j": s.world.elastic_energy(),
+            "contact_pairs": s.world.contact_pairs(),
+            "list_builds": s.world.list_builds(),
+            "complete": complete,
+            "scene_parameters": scene,
+        })
+    };
+    while s.world.step() < end {
+        let step = s.world.step();
+        if stop.load(Ordering::SeqCst) {
+            progress.finish();
+            let path = out.checkpoint(&s.world.checkpoint())?;
+            out.summary(&summary(
+                &s,
+                false,
+                stepping,
+                started.elapsed().as_secs_f64(),
+            ))?;
+            bail!(
+                "interrupted by a signal at step {step}: the state is in {}; continue with \
+                 --restart {}",
+                path.display(),
+                path.display()
+            );
+        }
+        let next_of = |k: u64| if k > 0 { (step / k + 1) * k } else { u64::MAX };
+        let next = end
+            .min(next_of(every))
+            .min(next_of(ck_every))
+            .min(step + cap);
+        let good = s.world.checkpoint();
+        let t0 = Instant::now();
+        if let Err(e) = s.world.run(next - step) {
+            progress.finish();
+            let path = out.checkpoint(&good)?;
+            out.summary(&summary(
+                &s,
+                false,
+                stepping,
+                started.elapsed().as_secs_f64(),
+            ))?;
+            let what = match e {
+                DemError::Diverged {
+                    step,
+                    particle,
+                    what,
+                } => format!(
+                    "run stopped at step {step}: atom id {} ({}): {what}",
+                    s.ids[particle], s.source
+                ),
+                e => e.to_string(),
+            };
+            bail!(
+                "{what}; the last good state (step {}) is in {} (try a smaller [run] dt or more \
+                 damping)",
+                good.step,
+                path.display()
+            );
+        }
+        let dt = t0.elapsed().as_secs_f64();
+        stepping += dt;
+        let done = next - step;
+        cap = ((done as f64 * CHUNK_SECONDS / dt.max(1e-9)) as u64).clamp(1, 1_000_000);
+        let step = s.world.step();
+        if scheduled(step, every) || step == end {
+            out.snapshot(&s)?;
+        }
+        if scheduled(step, ck_every) || step == end {
+            out.checkpoint(&s.world.checkpoint())?;
+        }
+        progress.update(step, stepping);
+    }
+    progress.finish();
+    if start_step == end {
+        out.checkpoint(&s.world.checkpoint())?;
+    }
+    let mut data = Vec::new();
+    output::data_file(&mut data, &s)?;
+    write_atomic(&opts.out.join("final.data"), &data)?;
+    let mut q = Vec::new();
+    output::orientation_file(&mut q, &s)?;
+    write_atomic(&opts.out.join("final_orientations.txt"), &q)?;
+    let wall = started.elapsed().as_secs_f64();
+    out.summary(&summary(&s, true, stepping, wall))?;
+    Ok(Finished {
+        particles: s.world.particles().len(),
+        final_step: s.world.step(),
+    })
+}
+
+/// The output directory's series: `thermo.csv` and the two `.pvd` collections, kept whole in
+/// memory and rewritten (atomically) at each snapshot.
+struct Outputs {
+    dir: PathBuf,
+    thermo: String,
+    vtk: bool,
+    particles: Vec<(f64, String)>,
+    contacts: Vec<(f64, String)>,
+    last_snapshot: Option<u64>,
+}
+
+impl Outputs {
+    /// The series of `dir`, carried on from a previous run up to (not including) the world's
+    /// current step, when the world was restored; a fresh series otherwise.
+    fn open(dir: &Path, scene: &Scene, s: &BuiltScene) -> Result<Self> {
+        let header = output::thermo_header(s.world.walls().len());
+        let step = s.world.step();
+        let time = s.world.time();
+        let mut thermo = header.clone();
+        let (mut particles, mut contacts) = (vec![], vec![]);
+        if step > 0 {
+            if let Ok(old) = std::fs::read_to_string(dir.join("thermo.csv")) {
+                if old.starts_with(&header) {
+                    for line in old[header.len()..].lines() {
+                        if row_step_before(line, step) {
+                            thermo.push_str(line);
+                            thermo.push('\n');
+                        }
+                    }
+                }
+            }
+            let keep = |name: &str| -> Vec<(f64, String)> {
+                std::fs::read_to_string(dir.join(name))
+                    .map(|t| vtu::read_collection(&t))
+                    .unwrap_or_default()
+                    .into_iter()
+                    .filter(|(t, _)| *t < time)
+                    .collect()
+            };
+            particles = keep("particles.pvd");
+            contacts = keep("contacts.pvd");
+        }
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            thermo,
+            vtk: scene.output.vtk,
+            particles,
+            contacts,
+            last_snapshot: None,
+        })
+    }
+
+    /// A thermo row and (if asked for) the VTK files of the current state, once per step.
+    fn snapshot(&mut self, s: &BuiltScene) -> Result<()> {
+        let w = &s.world;
+        if self.last_snapshot == Some(w.step()) {
+            return Ok(());
+        }
+        self.last_snapshot = Some(w.step());
+        self.thermo.push_str(&output::thermo_row(w));
+        write_atomic(&self.dir.join("thermo.csv"), self.thermo.as_bytes())?;
+        if self.vtk {
+            let p = format!("particles_{:010}.vtu", w.step());
+            let mut b = Vec::new();
+            vtu::particles(&mut b, w, &s.ids, &s.types)?;
+            write_atomic(&self.dir.join(&p), &b)?;
+            let c = format!("contacts_{:010}.vtu", w.step());
+            let mut b = Vec::new();
+            vtu::contacts(&mut b, w, &s.sim_box, &s.ids)?;
+            write_atomic(&self.dir.join(&c), &b)?;
+            self.particles.push((w.time(), p));
+            self.contacts.push((w.time(), c));
+            for (name, entries) in [
+                ("particles.pvd", &self.particles),
+                ("contacts.pvd", &self.contacts),
+            ] {
+                let mut b = Vec::new();
+                vtu::collection(&mut b, entries)?;
+                write_atomic(&self.dir.join(name), &b)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes `checkpoint-<step>.bin` and returns its path.
+    fn checkpoint(&self, c: &Checkpoint) -> Result<PathBuf> {
+        let path = self.dir.join(format!("checkpoint-{}.bin", c.step));
+        write_atomic(&path, &c.to_bytes())?;
+        Ok(path)
+    }
+
+    fn summary(&self, v: &serde_json::Value) -> Result<()> {
+        write_atomic(
+            &self.dir.join("summary.json"),
+            serde_json::to_string_pretty(v)?.as_bytes(),
+        )
+    }
+}
+
+fn row_step_before(line: &str, step: u64) -> bool {
+    output::row_step(line).is_some_and(|k| k < step)
+}
+
+/// A progress bar with steps per second and ETA on a terminal; a plain line every few seconds
+/// on stderr otherwise.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    start: u64,
+    end: u64,
+    last_line: Instant,
+}
+
+impl Progress {
+    fn new(start: u64, end: u64) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::new(end);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} step {pos}/{len} {per_sec} ETA {eta} ({elapsed})",
+                )
+                .expect("template"),
+            );
+            b.set_position(start);
+            b.reset_eta();
+            b
+        });
+        Self {
+            bar,
+            start,
+            end,
+            last_line: Instant::now(),
+        }
+    }
+
+    fn update(&mut self, step: u64, stepping: f64) {
+        if let Some(b) = &self.bar {
+            b.set_position(step);
+            return;
+        }
+        if self.last_line.elapsed().as_secs_f64() < 5.0 && step < self.end {
+            return;
+        }
+        self.last_line = Instant::now();
+        let rate = (step - self.start) as f64 / stepping.max(1e-9);
+        let eta = (self.end - step) as f64 / rate.max(1e-9);
+        eprintln!(
+            "step {step}/{} ({:.0}%), {rate:.0} steps/s, ETA {eta:.0} s",
+            self.end,
+            100.0 * step as f64 / self.end.max(1) as f64
+        );
+    }
+
+    fn finish(&mut self) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+    }
+}
