@@ -20,7 +20,7 @@ pub struct TypeDraw {
 }
 
 /// Generated particles, in id order (ids 1, 2, …).
-#[derive(Default)]
+#[derive(Debug, Default)]
 pub struct Generated {
     pub atom_type: Vec<u32>,
     pub diameter: Vec<f64>,

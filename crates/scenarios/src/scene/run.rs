@@ -139,7 +139,7 @@ fn run_in_pool(
                 path.display()
             );
         }
-        let next_of = |k: u64| if k > 0 { (step / k + 1) * k } else { u64::MAX };
+        let next_of = |k: u64| step.checked_div(k).map_or(u64::MAX, |q| (q + 1) * k);
         let next = end
             .min(next_of(every))
             .min(next_of(ck_every))
