@@ -213,6 +213,10 @@ pub struct BenchArgs {
     /// it (test `trajectory_does_not_depend_on_the_list`); only the speed does.
     #[arg(long, default_value_t = 1e-3)]
     skin: f64,
+    /// Time step (s); in.bench's `timestep 1e-6` by default. Refused above the engine's
+    /// stability estimate (`World::stable_time_step`), which the message names.
+    #[arg(long, default_value_t = 1e-6)]
+    dt: f64,
     #[arg(long)]
     json: bool,
 }
@@ -267,7 +271,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
         periodic_xy: true,
     };
     let params = Params {
-        dt: 1e-6,
+        dt: a.dt,
         gamma_n: 10.0,
         skin: a.skin,
         modulus_refresh_angle: a.refresh_angle,
@@ -289,10 +293,41 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
             ids[particle],
             a.data.display()
         ),
+        DemError::InitialOverlap {
+            a: i,
+            b,
+            fraction,
+            limit,
+            count,
+            ..
+        } => {
+            let other = match b {
+                Some(j) => format!("atoms {} and {}", ids[i], ids[j]),
+                None => format!("atom {} and the floor z = 0", ids[i]),
+            };
+            let others = if count > 1 {
+                format!(" (the worst of {count} contacts beyond it)")
+            } else {
+                String::new()
+            };
+            anyhow::anyhow!(
+                "{}: {other} overlap by {:.1}% of the smaller radius, more than the {}% a run \
+                 accepts{others}: the packing is not one this contact law can start from",
+                a.data.display(),
+                100.0 * fraction,
+                100.0 * limit
+            )
+        }
+        DemError::UnstableTimeStep { dt, limit } => anyhow::anyhow!(
+            "--dt {dt:e} s exceeds the stability estimate {limit:e} s of {} (its stiffest \
+             contact, with γ_n = 10 N s/m): give --dt below it",
+            a.data.display()
+        ),
         e => e.into(),
     };
     let result = pool.install(|| -> Result<serde_json::Value> {
-        let mut w = World::new(p, vec![material], vec![Wall::floor(0.0)], bx, params)?;
+        let mut w =
+            World::new(p, vec![material], vec![Wall::floor(0.0)], bx, params).map_err(named)?;
         w.run(200).map_err(named)?;
         let builds0 = w.list_builds();
         // Contact pairs are sampled every 50 steps, outside the timed region.

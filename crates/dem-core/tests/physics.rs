@@ -1129,6 +1129,96 @@ fn excessive_pair_overlap_is_diagnosed_with_the_particle() {
     }
 }
 
+/// An initial state with contacts deeper than `max_overlap_fraction` is refused by `World::new`
+/// as an overlap, naming the worst pair (not the first one found) by its share of the smaller
+/// radius, and counting the others; a wall contact likewise; and a packing whose overlaps are
+/// all within the limit is accepted. Before, such a packing was refused as a time-step problem
+/// (the stability estimate shrinks with the overlaps) with a hint to run anyway.
+#[test]
+fn initial_overlaps_beyond_the_limit_are_named() {
+    let build = |spheres: &[(f64, f64)], floor: bool| {
+        let mut p = Particles::default();
+        for &(x, d) in spheres {
+            p.push(Sphere::new(DVec3::new(x, 0.0, 0.0), d, RHO));
+        }
+        let walls = if floor {
+            vec![Wall::floor(-0.009)]
+        } else {
+            vec![]
+        };
+        World::new(
+            p,
+            vec![MaterialModel::Isotropic { e_star: 1e9 }],
+            walls,
+            open_box(),
+            Params {
+                dt: 1e-9,
+                max_overlap_fraction: 0.2,
+                ..no_gravity(1e-9, 0.0)
+            },
+        )
+    };
+    // Radii 5 mm. Pair (0, 1): overlap 1.25 mm = 25%; pair (2, 3): 1.55 mm = 31%; (1, 2) apart.
+    let err = build(
+        &[(0.0, 0.01), (0.00875, 0.01), (0.03, 0.01), (0.03845, 0.01)],
+        false,
+    )
+    .err()
+    .expect("refused");
+    match &err {
+        DemError::InitialOverlap {
+            a,
+            b,
+            fraction,
+            count,
+            ..
+        } => {
+            assert_eq!((*a, *b, *count), (2, Some(3), 2), "{err}");
+            assert!((fraction - 0.31).abs() < 1e-9, "{err}");
+        }
+        e => panic!("expected an overlap error, got {e}"),
+    }
+    let msg = err.to_string();
+    assert!(
+        msg.contains("particles 2 and 3 overlap by 31.0% of the smaller radius")
+            && msg.contains("max_overlap_fraction = 20%")
+            && msg.contains("worst of 2"),
+        "{msg}"
+    );
+    // The smaller radius: a 2 mm sphere 1 mm into a 10 mm one is 50% of the small one.
+    let err = build(&[(0.0, 0.02), (0.011, 0.004)], false).err().unwrap();
+    assert!(err.to_string().contains("by 50.0% of the smaller"), "{err}");
+    // A wall: a sphere of radius 5 mm at z = 0 on a floor at z = −3.5 mm overlaps it by 1.5 mm,
+    // 30%; on a floor at −4.1 mm by 0.9 mm, 18%, within the limit.
+    let floor_at = |z: f64| {
+        let mut p = Particles::default();
+        p.push(Sphere::new(DVec3::ZERO, 0.01, RHO));
+        World::new(
+            p,
+            vec![MaterialModel::Isotropic { e_star: 1e9 }],
+            vec![Wall::floor(z)],
+            open_box(),
+            Params {
+                max_overlap_fraction: 0.2,
+                ..no_gravity(1e-9, 0.0)
+            },
+        )
+    };
+    let err = floor_at(-0.0035).err().unwrap();
+    assert!(
+        err.to_string()
+            .contains("particle 0 and wall 0 overlap by 30.0% of the radius"),
+        "{err}"
+    );
+    assert!(floor_at(-0.0041).is_ok());
+    // Within the limit (19% and 10%): accepted.
+    let within = build(
+        &[(0.0, 0.01), (0.00905, 0.01), (0.03, 0.01), (0.0395, 0.01)],
+        true,
+    );
+    assert!(within.is_ok(), "{:?}", within.err());
+}
+
 /// `World::run` on a pool of several threads keeps them in a spinning team for the whole call (a
 /// scene of at least 2048 particles): the same state to the bit as one thread, and as the same
 /// steps taken one `advance` at a time (rayon tasks) — here a jittered, compressed lattice of

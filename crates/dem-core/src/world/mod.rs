@@ -157,6 +157,7 @@ impl World {
             list,
             wall_rt,
         };
+        w.check_initial_overlaps()?;
         if !w.params.allow_unstable_dt {
             w.check_time_step()?;
         }
@@ -351,6 +352,55 @@ fn check_particles(p: &Particles, materials: usize) -> Result<(), DemError> {
 
 /// Errors if a box periodic in x and y is narrower than twice the interaction range (the largest
 /// pair reach plus the skin), where the minimum image would miss pairs.
+impl World {
+    /// Errors ([`DemError::InitialOverlap`]) if some pair or wall contact of the initial state is
+    /// deeper than `max_overlap_fraction` of the smaller radius (the limit a step stops at),
+    /// naming the worst. Checked before the time step, whose estimate grows with the overlaps:
+    /// otherwise a packing with overlapping spheres would be reported as a time-step problem.
+    fn check_initial_overlaps(&self) -> Result<(), DemError> {
+        let p = &self.particles;
+        let limit = self.params.max_overlap_fraction;
+        // (fraction, a, b, wall) of the worst, and the number beyond the limit.
+        let mut worst: (f64, usize, Option<usize>, Option<usize>) = (0.0, 0, None, None);
+        let mut count = 0;
+        for i in 0..p.len() {
+            for k in self.list.offsets[i]..self.list.offsets[i + 1] {
+                let j = self.list.partner[k as usize] as usize;
+                let d = p.radius[i] + p.radius[j]
+                    - self.bx.delta(p.position[i], p.position[j]).length();
+                let f = d / p.radius[i].min(p.radius[j]);
+                if f > limit {
+                    count += 1;
+                    if f > worst.0 {
+                        worst = (f, i, Some(j), None);
+                    }
+                }
+            }
+            for (k, w) in self.walls.iter().enumerate() {
+                let f = (p.radius[i] - (p.position[i] - w.point).dot(w.normal)) / p.radius[i];
+                if f > limit {
+                    count += 1;
+                    if f > worst.0 {
+                        worst = (f, i, None, Some(k));
+                    }
+                }
+            }
+        }
+        if count == 0 {
+            return Ok(());
+        }
+        let (fraction, a, b, wall) = worst;
+        Err(DemError::InitialOverlap {
+            a,
+            b,
+            wall,
+            fraction,
+            limit,
+            count,
+        })
+    }
+}
+
 fn check_box(bx: &SimBox, p: &Particles, skin: f64) -> Result<(), DemError> {
     let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
     if bx.periodic_xy {
