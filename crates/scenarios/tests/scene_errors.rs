@@ -203,7 +203,11 @@ fn data_file_mistakes_name_the_line_or_the_atom_id() {
         (
             "overlapping",
             data_file(2, &[GOOD_ATOMS[0], "7 1 0.01 7850 0.05 0.05 0.01"]),
-            vec!["overlaps", "max_overlap_fraction"],
+            vec![
+                "atom ids 1 and 7",
+                "overlap by",
+                "[contact] max_overlap_fraction = 0.2",
+            ],
         ),
         (
             "behind a wall",

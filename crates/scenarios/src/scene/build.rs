@@ -12,7 +12,7 @@ use aniso_elastic::symmetry::Symmetry;
 use aniso_elastic::{Material, Quadrature};
 use anyhow::{bail, Context, Result};
 use contact_table::{Law, TableStore};
-use dem_core::{MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
+use dem_core::{DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
 use glam::{DQuat, DVec3};
 
 use super::format::{Orientations, Scene, TimeStep};
@@ -246,19 +246,38 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
     params
         .check()
         .map_err(|e| anyhow::anyhow!("[contact] or [run]: {e}"))?;
-    let mut world =
-        World::new(p, models, walls, bx, params.clone()).context("building the scene's world")?;
-    let (overlap, i) = world.max_overlap();
-    let ratio = overlap / world.particles().radius[i];
-    if ratio > c.max_overlap_fraction {
-        bail!(
-            "atom id {} ({source}) overlaps a neighbour or wall by {overlap:e} m, {ratio:.3} of \
-             its radius, beyond [contact] max_overlap_fraction = {} (an initial packing needs \
-             no, or small, overlaps)",
-            ids[i],
-            c.max_overlap_fraction
-        );
-    }
+    let mut world = World::new(p, models, walls, bx, params.clone()).map_err(|e| match e {
+        DemError::InitialOverlap {
+            a,
+            b,
+            wall,
+            fraction,
+            limit,
+            count,
+        } => {
+            let what = match (b, wall) {
+                (Some(b), _) => format!("atom ids {} and {}", ids[a], ids[b]),
+                (None, w) => format!("atom id {} and [[wall]] {}", ids[a], w.unwrap_or(0) + 1),
+            };
+            let others = if count > 1 {
+                format!(" (the worst of {count} such contacts)")
+            } else {
+                String::new()
+            };
+            anyhow::anyhow!(
+                "{what} ({source}) overlap by {:.1}% of the {}, more than [contact] \
+                 max_overlap_fraction = {limit}{others}: an initial packing needs no, or small, \
+                 overlaps",
+                100.0 * fraction,
+                if b.is_some() {
+                    "smaller radius"
+                } else {
+                    "radius"
+                },
+            )
+        }
+        e => anyhow::Error::from(e).context("building the scene's world"),
+    })?;
     let estimate = world.stable_time_step();
     let dt = match &scene.run.dt {
         TimeStep::Seconds(dt) => {
