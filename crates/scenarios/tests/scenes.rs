@@ -79,7 +79,11 @@ checkpoint_every = 200
 
 #[test]
 fn example_scenes_run_at_a_small_size() {
-    for (scene, steps) in [("pour.toml", "300"), ("settle.toml", "200")] {
+    for (scene, steps) in [
+        ("pour.toml", "300"),
+        ("settle.toml", "200"),
+        ("agitated.toml", "200"),
+    ] {
         let out_dir = tmp(&format!("example-{scene}"));
         let path = scenes_dir().join(scene);
         let out = dem(&[
@@ -103,6 +107,47 @@ fn example_scenes_run_at_a_small_size() {
         }
         let _ = std::fs::remove_dir_all(&out_dir);
     }
+}
+
+/// `velocity_jitter` adds uniform components in ±jitter to the data file's velocities: at step 0
+/// (`--steps 0`), final.data's velocities differ from the input's by at most 0.3 m/s per
+/// component, fill that range (extremes beyond ±0.29 m/s) and average near zero (440 × 3
+/// draws: the mean's standard deviation is 0.3/√(3 · 1320) ≈ 0.005 m/s).
+#[test]
+fn velocity_jitter_adds_uniform_components_to_the_data_files_velocities() {
+    let dir = tmp("jitter");
+    let out = dir.join("out");
+    let scene = scenes_dir().join("agitated.toml");
+    ok(
+        &dem(&[
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--steps",
+            "0",
+        ]),
+        "agitated, 0 steps",
+    );
+    let read = |p: &Path| dem_core::lammps::parse(&std::fs::read_to_string(p).unwrap()).unwrap();
+    let (a, b) = (
+        read(Path::new(&layer_data())),
+        read(&out.join("final.data")),
+    );
+    assert_eq!(a.id, b.id);
+    assert_eq!(a.position, b.position);
+    let dv: Vec<f64> = (0..a.id.len())
+        .flat_map(|k| (b.velocity[k] - a.velocity[k]).to_array())
+        .collect();
+    let (lo, hi) = dv
+        .iter()
+        .fold((0.0_f64, 0.0_f64), |(l, h), &x| (l.min(x), h.max(x)));
+    assert!(
+        lo >= -0.3 && hi <= 0.3 && lo < -0.29 && hi > 0.29,
+        "{lo} {hi}"
+    );
+    let mean = dv.iter().sum::<f64>() / dv.len() as f64;
+    assert!(mean.abs() < 0.025, "mean {mean}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Run 2K steps; run K steps, then restart from checkpoint-K and run to 2K: the final files are

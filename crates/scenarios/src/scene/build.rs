@@ -125,7 +125,8 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
         }
         type_model.push(model_index(&m.name, &key)?);
     }
-    let raw = read_particles(scene, dir, &by_type, &type_model)?;
+    let mut raw = read_particles(scene, dir, &by_type, &type_model)?;
+    add_velocities(&scene.particles, &mut raw)?;
     let n = raw.id.len();
     if n == 0 {
         bail!("[particles]: the scene has no particles");
@@ -344,8 +345,8 @@ fn read_particles(
             if b.lo.is_some() || b.hi.is_some() {
                 bail!("[box] lo and hi: with [particles] data the box is the data file's; give only [box] periodic");
             }
-            if !ps.types.is_empty() || ps.region.is_some() {
-                bail!("[particles] type and region are for generated particles; with data the file gives them");
+            if !ps.types.is_empty() || ps.region.is_some() || ps.spacing.is_some() {
+                bail!("[particles] type, region and spacing are for generated particles; with data the file gives the particles");
             }
             let path: PathBuf = dir.join(data);
             let text = std::fs::read_to_string(&path).with_context(|| {
@@ -433,18 +434,8 @@ fn read_particles(
                 bail!("[particles] spacing = {spacing} must be at least 1 (times the largest diameter)");
             }
             let g = generate::generate(kind, &draws, rlo, rhi, spacing, ps.seed)?;
-            let v0 = vec3(ps.velocity, "[particles] velocity")?;
-            let jitter = ps.velocity_jitter;
-            if !(jitter.is_finite() && jitter >= 0.0) {
-                bail!("[particles] velocity_jitter = {jitter} m/s must be non-negative");
-            }
-            let mut rng = generate::rng(ps.seed.wrapping_add(0x5eed));
             let n = g.position.len();
-            let velocity = (0..n)
-                .map(|_| {
-                    v0 + jitter * DVec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric())
-                })
-                .collect();
+            let velocity = vec![DVec3::ZERO; n];
             Ok(Raw {
                 id: (1..=n as u64).collect(),
                 atom_type: g.atom_type,
@@ -457,6 +448,27 @@ fn read_particles(
             })
         }
     }
+}
+
+/// Adds `[particles] velocity` and the uniform random components of `velocity_jitter` to every
+/// particle's velocity (the data file's, or zero), drawn in increasing atom id from `seed`.
+fn add_velocities(ps: &super::format::ParticlesSpec, raw: &mut Raw) -> Result<()> {
+    let v0 = vec3(ps.velocity, "[particles] velocity")?;
+    let jitter = ps.velocity_jitter;
+    if !(jitter.is_finite() && jitter >= 0.0) {
+        bail!("[particles] velocity_jitter = {jitter} m/s must be finite and non-negative");
+    }
+    if v0 == DVec3::ZERO && jitter == 0.0 {
+        return Ok(());
+    }
+    let mut by_id: Vec<usize> = (0..raw.id.len()).collect();
+    by_id.sort_by_key(|&k| raw.id[k]);
+    let mut rng = generate::rng(ps.seed.wrapping_add(0x5eed));
+    for k in by_id {
+        let r = DVec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric());
+        raw.velocity[k] += v0 + jitter * r;
+    }
+    Ok(())
 }
 
 /// Each particle's orientation (in the input's order), from its type's `orientations`:

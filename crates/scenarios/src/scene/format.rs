@@ -41,12 +41,12 @@ pub struct ParticlesSpec {
     pub generate: Option<Generator>,
     /// Where generated particles go (default: the box).
     pub region: Option<Region>,
-    /// Seed of the generator's draws (positions, sizes, type order).
+    /// Seed of the generator's draws (positions, sizes, type order) and of `velocity_jitter`.
     #[serde(default = "default_seed")]
     pub seed: u64,
     /// Lattice spacing over the largest diameter (≥ 1; default 1.05).
     pub spacing: Option<f64>,
-    /// Initial velocity of every generated particle (m/s).
+    /// Added to every particle's initial velocity (the data file's, or zero) (m/s).
     #[serde(default)]
     pub velocity: [f64; 3],
     /// Random velocity components, uniform in ±this (m/s), added to `velocity`.
