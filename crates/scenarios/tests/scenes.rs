@@ -216,6 +216,23 @@ fn a_restart_reaches_the_uninterrupted_final_state_byte_for_byte() {
         (s["start_step"].as_u64(), s["final_step"].as_u64()),
         (Some(200), Some(400))
     );
+    // Another scene (the pour's 500 particles) refuses the checkpoint.
+    let other = scenes_dir().join("pour.toml");
+    let c = dir.join("c");
+    let r = dem(&[
+        other.to_str().unwrap(),
+        "--out",
+        c.to_str().unwrap(),
+        "--restart",
+        ck.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success());
+    assert!(
+        stderr.contains("the checkpoint was not written by a run of this scene")
+            && stderr.contains("it has 440 particles, the scene 500"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

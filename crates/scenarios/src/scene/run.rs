@@ -73,6 +73,12 @@ fn run_in_pool(
             .with_context(|| format!("--restart {}: cannot read it", path.display()))?;
         let c = Checkpoint::from_bytes(&bytes)
             .with_context(|| format!("--restart {}", path.display()))?;
+        same_particles(&s, &c).with_context(|| {
+            format!(
+                "--restart {}: the checkpoint was not written by a run of this scene",
+                path.display()
+            )
+        })?;
         s.world
             .restore(c)
             .with_context(|| format!("--restart {}: does not fit this scene", path.display()))?;
@@ -204,6 +210,32 @@ fn run_in_pool(
     })
 }
 
+/// Errors unless the checkpoint holds the scene's particles (count, radii, masses and materials,
+/// bit for bit, in the scene's order): a checkpoint of another scene would otherwise be taken
+/// whenever its particle count matched.
+fn same_particles(s: &BuiltScene, c: &Checkpoint) -> Result<()> {
+    let (p, q) = (s.world.particles(), &c.particles);
+    if p.len() != q.len() {
+        bail!("it has {} particles, the scene {}", q.len(), p.len());
+    }
+    for i in 0..p.len() {
+        if p.radius[i] != q.radius[i] || p.mass[i] != q.mass[i] || p.material[i] != q.material[i] {
+            bail!(
+                "its particle {i} (atom id {} in the scene) has radius {} m, mass {} kg, \
+                 material {}; the scene's has {} m, {} kg, material {}",
+                s.ids[i],
+                q.radius[i],
+                q.mass[i],
+                q.material[i],
+                p.radius[i],
+                p.mass[i],
+                p.material[i]
+            );
+        }
+    }
+    Ok(())
+}
+
 /// The output directory's series: `thermo.csv` and the two `.pvd` collections, kept whole in
 /// memory and rewritten (atomically) at each snapshot.
 struct Outputs {
@@ -322,7 +354,7 @@ impl Progress {
             let b = indicatif::ProgressBar::new(end);
             b.set_style(
                 indicatif::ProgressStyle::with_template(
-                    "{bar:40} step {pos}/{len} {per_sec} ETA {eta} ({elapsed})",
+                    "{bar:40} step {pos}/{len} {msg} ETA {eta} ({elapsed})",
                 )
                 .expect("template"),
             );
@@ -339,7 +371,9 @@ impl Progress {
     }
 
     fn update(&mut self, step: u64, stepping: f64) {
+        let rate = (step - self.start) as f64 / stepping.max(1e-9);
         if let Some(b) = &self.bar {
+            b.set_message(format!("{rate:.0} steps/s"));
             b.set_position(step);
             return;
         }
@@ -347,7 +381,6 @@ impl Progress {
             return;
         }
         self.last_line = Instant::now();
-        let rate = (step - self.start) as f64 / stepping.max(1e-9);
         let eta = (self.end - step) as f64 / rate.max(1e-9);
         eprintln!(
             "step {step}/{} ({:.0}%), {rate:.0} steps/s, ETA {eta:.0} s",
