@@ -321,3 +321,50 @@ fn non_finite_numbers_are_named_by_field_and_huge_normals_are_directions() {
         );
     }
 }
+
+/// JSON errors that serde reports by column only are named by field: a number beyond the f64
+/// range (with the number as written), a null or mistyped field, nested in body2 too; errors at a
+/// key or at the end of a line keep serde's own message. The lines after them are answered.
+#[test]
+fn json_errors_name_the_field() {
+    let (out, ok) = run_batch(
+        "{\"material\": null, \"normal\": [0, 0, 1]}\n\
+         {\"material\": \"iron\", \"normal\": [0, 0, 1], \"m\": 1e6, \"n\": 1e6, \"delta\": 1e400}\n\
+         {\"material\": \"iron\", \"normal\": [0, 0, 1], \"body2\": {\"material\": \"iron\", \"normal\": [0, -2e999, 1]}}\n\
+         {\"material\": \"iron\", \"law\": 5}\n\
+         {\"material\": \"iron\", \"foo\": 1}\n\
+         {\"material\": \"iron\",\n\
+         {\"material\": \"iron\", \"normal\": [0, 0, 1]}\n",
+    );
+    assert!(!ok);
+    let err = |k: usize| out[k]["error"].as_str().unwrap_or_default().to_string();
+    assert!(
+        err(0).starts_with("line 1: material: invalid type: null"),
+        "{}",
+        err(0)
+    );
+    assert_eq!(
+        err(1),
+        "line 2: delta: the number 1e400 is beyond the range of f64 (±1.8e308)"
+    );
+    assert_eq!(
+        err(2),
+        "line 3: body2.normal: the number -2e999 is beyond the range of f64 (±1.8e308)"
+    );
+    assert!(
+        err(3).starts_with("line 4: law: invalid type: integer `5`"),
+        "{}",
+        err(3)
+    );
+    assert!(
+        err(4).starts_with("line 5: malformed query: unknown field `foo`"),
+        "{}",
+        err(4)
+    );
+    assert!(
+        err(5).starts_with("line 6: malformed query: EOF"),
+        "{}",
+        err(5)
+    );
+    assert!(out[6]["e_star_pa"].as_f64().unwrap() > 1e11, "{}", out[6]);
+}

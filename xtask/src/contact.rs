@@ -458,8 +458,87 @@ impl Tables {
 }
 
 fn answer_line(line: &str, tables: &mut Tables) -> Result<Value> {
-    let q: RawQuery = serde_json::from_str(line).context("malformed query")?;
+    let q: RawQuery = serde_json::from_str(line).map_err(|e| malformed(line, &e))?;
     answer(q.parse()?, tables)
+}
+
+/// A JSON error of a query line, naming the field whose value it is in (`body2.delta`) and, for a
+/// number beyond the f64 range, the number as written: serde_json reports only a column.
+fn malformed(line: &str, e: &serde_json::Error) -> anyhow::Error {
+    let col = e.column().min(line.len());
+    let text = e.to_string();
+    // serde_json's message ends "at line L column C"; the line is always 1 here.
+    let what = text.split(" at line ").next().unwrap_or(&text);
+    match field_at(&line[..col]) {
+        Some(field) if what == "number out of range" => {
+            // The number ends at the column; its text runs back to the last delimiter.
+            let start = line[..col]
+                .rfind(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
+                .map_or(0, |k| k + 1);
+            anyhow!(
+                "{field}: the number {} is beyond the range of f64 (±1.8e308)",
+                &line[start..col]
+            )
+        }
+        Some(field) => anyhow!("{field}: {what} (column {col})"),
+        None => anyhow!("malformed query: {what} (column {col})"),
+    }
+}
+
+/// The dotted path of object keys whose value the JSON text `prefix` ends inside (`"body2.normal"`
+/// for `{"body2": {"normal": [0, `), or `None` where it ends outside a value (at a key, say). A
+/// small scanner over strings, brackets, colons and commas; array positions are not named.
+fn field_at(prefix: &str) -> Option<String> {
+    enum Open {
+        /// An object and the key whose value is being read in it, if any.
+        Object(Option<String>),
+        Array,
+    }
+    let mut open: Vec<Open> = Vec::new();
+    let mut last_string: Option<String> = None;
+    let mut chars = prefix.chars();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' => {
+                let mut s = String::new();
+                while let Some(c) = chars.next() {
+                    match c {
+                        '\\' => {
+                            chars.next();
+                        }
+                        '"' => break,
+                        c => s.push(c),
+                    }
+                }
+                last_string = Some(s);
+            }
+            ':' => {
+                if let Some(Open::Object(k)) = open.last_mut() {
+                    *k = last_string.take();
+                }
+            }
+            ',' => {
+                if let Some(Open::Object(k)) = open.last_mut() {
+                    *k = None;
+                }
+            }
+            '{' => open.push(Open::Object(None)),
+            '[' => open.push(Open::Array),
+            '}' | ']' => {
+                open.pop();
+            }
+            _ => {}
+        }
+    }
+    let mut path = Vec::new();
+    for o in &open {
+        match o {
+            Open::Object(Some(k)) => path.push(k.as_str()),
+            Open::Object(None) => return None,
+            Open::Array => {}
+        }
+    }
+    (!path.is_empty()).then(|| path.join("."))
 }
 
 fn answer(q: Query, tables: &mut Tables) -> Result<Value> {
