@@ -25,6 +25,9 @@
 pub mod chain;
 pub mod orientation;
 pub mod pyramid;
+pub mod record;
+
+pub use record::RunRecord;
 
 use std::sync::Arc;
 

@@ -4,7 +4,10 @@
 //! for ψ/π = 0, 0.05, …, 0.5, run in parallel), `fig12b.svg` (κ against ψ), `fig13.svg`
 //! (dispersion), `fig14a.svg`/`psd.csv` (power spectrum with the analytic pass bands shaded) and
 //! `band_edges.svg` (analytic against measured band edges over ψ), `fig14b.svg` (the sweep's
-//! spectra in log scale with the analytic cut-off frequencies over them).
+//! spectra in log scale with the analytic cut-off frequencies over them). Every configuration is
+//! checked before DIR is touched; every file is written whole (a temporary renamed into place),
+//! and `summary.json` carries the run's parameters and `"complete": false` until the sweep's last
+//! file is written ([`scenarios::RunRecord`]).
 
 use std::path::PathBuf;
 
@@ -68,7 +71,6 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run(a: Args) -> Result<()> {
-    scenarios::writable_dir(&a.out)?;
     let zr = aniso_elastic::Material::builtin("zirconia").expect("built-in");
     let table = scenarios::truncated_table(&zr)?;
     let pole = chain::pole(&table);
@@ -82,17 +84,42 @@ fn run(a: Args) -> Result<()> {
         psi: a.psi_over_pi * pi,
         ..base.clone()
     };
+    let psis: Vec<f64> = (0..=10).map(|i| 0.05 * i as f64).collect();
+    let sweep_cfg = |s: f64| ChainConfig {
+        psi: s * pi,
+        ..base.clone()
+    };
+    // Every case is checked before the output directory is created or touched.
+    for c in std::iter::once(cfg.clone()).chain(psis.iter().map(|&s| sweep_cfg(s))) {
+        c.check()?;
+        chain::check_overlaps(&table, pole, &c).with_context(|| format!("ψ/π = {}", c.psi / pi))?;
+    }
+    let mut out = scenarios::RunRecord::begin(
+        &a.out,
+        json!({
+            "psi_over_pi": a.psi_over_pi,
+            "f0_n": cfg.f0,
+            "steps": cfg.steps,
+            "dt_s": cfg.dt,
+            "spheres": cfg.spheres,
+            "diameter_m": cfg.diameter,
+            "density_kg_m3": cfg.density,
+            "v0_m_per_s": cfg.v0,
+            "sweep_psi_over_pi": psis,
+        }),
+    )?;
     let t0 = std::time::Instant::now();
     let (summary, f, p) = record(&cfg, &table, pole)?;
-    std::fs::write(
-        a.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
-    )?;
+    let summary = match summary {
+        serde_json::Value::Object(m) => m,
+        _ => unreachable!("record returns an object"),
+    };
+    out.progress(summary.clone())?;
     let bands: Vec<[f64; 2]> = serde_json::from_value(summary["analytic_pass_bands_hz"].clone())?;
     let fmax = 1.3 * bands[3][1];
     let n_show = f.iter().take_while(|x| **x <= fmax).count();
-    std::fs::write(
-        a.out.join("fig14a.svg"),
+    out.write(
+        "fig14a.svg",
         svg_plot::xy_plot(
             &format!(
                 "Fig 14a: PSD of the force on the last sphere, ψ/π = {}",
@@ -109,7 +136,7 @@ fn run(a: Args) -> Result<()> {
     for (x, v) in f.iter().zip(&p).take(n_show) {
         csv.push_str(&format!("{x:.3},{v:.6e}\n"));
     }
-    std::fs::write(a.out.join("psd.csv"), csv)?;
+    out.write("psd.csv", csv)?;
     // Fig 13: ω t0 against ka, t0 = √(m/κ3).
     let k: [f64; 3] = serde_json::from_value(summary["kappa_n_per_m"].clone())?;
     let t0s = (cfg.mass() / k[2]).sqrt();
@@ -122,8 +149,8 @@ fn run(a: Args) -> Result<()> {
         })
         .collect();
     let lines: Vec<(&[f64], &[f64])> = branches.iter().map(|b| (&kas[..], &b[..])).collect();
-    std::fs::write(
-        a.out.join("fig13.svg"),
+    out.write(
+        "fig13.svg",
         svg_plot::xy_plot(
             &format!("Fig 13: dispersion, ψ/π = {}", a.psi_over_pi),
             "ka",
@@ -141,7 +168,6 @@ fn run(a: Args) -> Result<()> {
     );
     // The sweep, in parallel.
     let t1 = std::time::Instant::now();
-    let psis: Vec<f64> = (0..=10).map(|i| 0.05 * i as f64).collect();
     let bar = indicatif::ProgressBar::new(psis.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -153,16 +179,7 @@ fn run(a: Args) -> Result<()> {
     let runs: Vec<(serde_json::Value, Vec<f64>, Vec<f64>)> = psis
         .par_iter()
         .progress_with(bar.clone())
-        .map(|&s| {
-            record(
-                &ChainConfig {
-                    psi: s * pi,
-                    ..base.clone()
-                },
-                &table,
-                pole,
-            )
-        })
+        .map(|&s| record(&sweep_cfg(s), &table, pole))
         .collect::<Result<_>>()?;
     bar.finish_and_clear();
     let sweep: Vec<serde_json::Value> = runs.iter().map(|r| r.0.clone()).collect();
@@ -192,8 +209,8 @@ fn run(a: Args) -> Result<()> {
             );
         }
     }
-    std::fs::write(
-        a.out.join("fig14b.svg"),
+    out.write(
+        "fig14b.svg",
         svg_plot::colour_map(
             "Fig 14b: PSD of the force on the last sphere against ψ",
             svg_plot::MapLabels {
@@ -208,10 +225,7 @@ fn run(a: Args) -> Result<()> {
             &overlay,
         ),
     )?;
-    std::fs::write(
-        a.out.join("sweep.json"),
-        serde_json::to_string_pretty(&sweep)?,
-    )?;
+    out.write("sweep.json", serde_json::to_string_pretty(&sweep)?)?;
     let kap: Vec<Vec<f64>> = (0..3)
         .map(|i| {
             sweep
@@ -221,8 +235,8 @@ fn run(a: Args) -> Result<()> {
         })
         .collect();
     let kl: Vec<(&[f64], &[f64])> = kap.iter().map(|v| (&psis[..], &v[..])).collect();
-    std::fs::write(
-        a.out.join("fig12b.svg"),
+    out.write(
+        "fig12b.svg",
         svg_plot::xy_plot(
             "Fig 12b: κ1, κ2, κ3 (N/m) against ψ/π",
             "ψ/π",
@@ -246,8 +260,8 @@ fn run(a: Args) -> Result<()> {
         }
     }
     let el: Vec<(&[f64], &[f64])> = edges.iter().map(|v| (&psis[..], &v[..])).collect();
-    std::fs::write(
-        a.out.join("band_edges.svg"),
+    out.write(
+        "band_edges.svg",
         svg_plot::xy_plot(
             "Band edges against ψ/π: analytic (first 8 lines) and measured",
             "ψ/π",
@@ -263,5 +277,5 @@ fn run(a: Args) -> Result<()> {
         t1.elapsed().as_secs_f64(),
         a.out.display()
     );
-    Ok(())
+    out.finish(summary)
 }

@@ -2,9 +2,11 @@
 //! settles the zirconia pyramid of §6.2 for each arrangement of Fig 11 and writes, into DIR
 //! (default `out/pyramid`): `summary.json`, `base_<k>.csv` and `fig11_<k>.svg` (floor reactions
 //! F_z/mg), `fig10b_<k>.csv`/`.svg` (Σ_j |F_ij|/mg of every particle over time), and
-//! `final_<k>.vtk` (the settled state for ParaView).
+//! `final_<k>.vtk` (the settled state for ParaView). Every file is written whole (a temporary
+//! renamed into place), and `summary.json` carries the run's parameters and `"complete": false`
+//! until the last arrangement is done ([`scenarios::RunRecord`]).
 
-use std::io::Write;
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
@@ -62,7 +64,20 @@ fn run(a: Args) -> Result<()> {
     if arrangements.is_empty() {
         bail!("no arrangement given");
     }
-    scenarios::writable_dir(&a.out)?;
+    let mut record = scenarios::RunRecord::begin(
+        &a.out,
+        serde_json::json!({
+            "arrangements": arrangements.iter().map(|r| r.key()).collect::<Vec<_>>(),
+            "force_tolerance": cfg.force_tolerance,
+            "gamma_n_n_s_per_m": cfg.gamma_n,
+            "dt_s": cfg.dt,
+            "base": cfg.base,
+            "diameter_m": cfg.diameter,
+            "density_kg_m3": cfg.density,
+            "max_steps": cfg.max_steps,
+            "record_every": cfg.record_every,
+        }),
+    )?;
     let zr = aniso_elastic::Material::builtin("zirconia").expect("built-in");
     let table = scenarios::truncated_table(&zr)?;
     let pole = scenarios::orientation::band_pole(&table);
@@ -89,9 +104,9 @@ fn run(a: Args) -> Result<()> {
         let (r, world) = pyramid::run(&cfg, table.clone(), arr, pole, &|s| bar.set_position(s))?;
         bar.finish_and_clear();
         let k = arr.key();
-        let mut vtk =
-            std::io::BufWriter::new(std::fs::File::create(a.out.join(format!("final_{k}.vtk")))?);
+        let mut vtk = Vec::new();
         dem_core::observe::vtk_snapshot(&mut vtk, &world)?;
+        record.write(&format!("final_{k}.vtk"), vtk)?;
         eprintln!(
             "({k}) settled: {} after {} steps ({:.1} ms simulated, {:.1} s wall); floor {:.6} N vs weight {:.6} N",
             r.settled,
@@ -108,15 +123,15 @@ fn run(a: Args) -> Result<()> {
             grid[b.iy][b.ix] = b.fz_over_mg;
             csv.push_str(&format!("{},{},{:.9}\n", b.ix, b.iy, b.fz_over_mg));
         }
-        std::fs::write(a.out.join(format!("base_{k}.csv")), csv)?;
+        record.write(&format!("base_{k}.csv"), csv)?;
         let (lo, hi) = r
             .base
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), b| {
                 (l.min(b.fz_over_mg), h.max(b.fz_over_mg))
             });
-        std::fs::write(
-            a.out.join(format!("fig11_{k}.svg")),
+        record.write(
+            &format!("fig11_{k}.svg"),
             svg_plot::heat_map(
                 &format!("Fig 11({k}): floor reactions F_z/mg"),
                 &grid,
@@ -129,8 +144,8 @@ fn run(a: Args) -> Result<()> {
         let series: Vec<Vec<f64>> = (0..np)
             .map(|i| r.force_history.iter().map(|(_, v)| v[i]).collect())
             .collect();
-        std::fs::write(
-            a.out.join(format!("fig10b_{k}.svg")),
+        record.write(
+            &format!("fig10b_{k}.svg"),
             svg_plot::Plot {
                 title: format!("Fig 10b({k}): Σ|F_ij|/mg of each particle"),
                 x_label: "time (s)".into(),
@@ -144,30 +159,26 @@ fn run(a: Args) -> Result<()> {
             }
             .render(),
         )?;
-        let mut f = std::io::BufWriter::new(std::fs::File::create(
-            a.out.join(format!("fig10b_{k}.csv")),
-        )?);
-        write!(f, "time_s")?;
+        let mut f = String::from("time_s");
         for i in 0..np {
             write!(f, ",p{i}")?;
         }
-        writeln!(f)?;
+        f.push('\n');
         for (t, v) in &r.force_history {
             write!(f, "{t:.9e}")?;
             for x in v {
                 write!(f, ",{x:.6}")?;
             }
-            writeln!(f)?;
+            f.push('\n');
         }
+        record.write(&format!("fig10b_{k}.csv"), f)?;
         if !r.settled {
             unsettled.push(k);
         }
         summary.insert(k.into(), serde_json::to_value(&r)?);
+        record.progress(summary.clone())?;
     }
-    std::fs::write(
-        a.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
-    )?;
+    record.finish(summary)?;
     eprintln!("results in {}", a.out.display());
     if !unsettled.is_empty() {
         bail!(
