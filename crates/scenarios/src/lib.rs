@@ -25,7 +25,10 @@
 pub mod chain;
 pub mod orientation;
 pub mod pyramid;
+pub mod record;
 pub mod scene;
+
+pub use record::RunRecord;
 
 use std::sync::Arc;
 
