@@ -2,7 +2,8 @@
 //! checkpoints, shows progress and checks for a stop request), restarts from a checkpoint, and
 //! the ends of a run: complete, interrupted by a signal (a checkpoint of the current state), or
 //! stopped by a failed step (the engine's diagnostic, naming the atom id, and a checkpoint of
-//! the last good state). Every file is written whole by [`crate::write_atomic`].
+//! the last good state). Every file is written whole, and `summary.json` says `"complete": false`
+//! from the start until the last file is in place ([`crate::RunRecord`]).
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -16,7 +17,7 @@ use serde_json::json;
 use super::build::{self, BuiltScene};
 use super::format::Scene;
 use super::{output, vtu};
-use crate::write_atomic;
+use crate::RunRecord;
 
 /// What the command line adds to the scene.
 #[derive(Clone, Debug, Default)]
@@ -91,7 +92,13 @@ fn run_in_pool(
             );
         }
     }
-    let mut out = Outputs::open(&opts.out, scene, &s)?;
+    let parameters = json!({
+        "scene_file": scene_path.display().to_string(),
+        "scene": scene,
+        "last_step": end,
+        "restart": opts.restart.as_ref().map(|p| p.display().to_string()),
+    });
+    let mut out = Outputs::open(&opts.out, parameters, scene, &s)?;
     let start_step = s.world.step();
     let every = scene.output.every;
     let ck_every = scene.output.checkpoint_every;
@@ -103,11 +110,10 @@ fn run_in_pool(
     let started = Instant::now();
     let mut stepping = 0.0;
     let mut cap: u64 = 1;
-    let summary = |s: &BuiltScene, complete: bool, stepping: f64, wall: f64| {
+    let results = |s: &BuiltScene, stepping: f64, wall: f64| {
         let steps = s.world.step() - start_step;
         let n = s.world.particles().len();
-        json!({
-            "scene": scene_path.display().to_string(),
+        let v = json!({
             "particles": n,
             "start_step": start_step,
             "final_step": s.world.step(),
@@ -123,21 +129,19 @@ fn run_in_pool(
             "final_elastic_energy_j": s.world.elastic_energy(),
             "contact_pairs": s.world.contact_pairs(),
             "list_builds": s.world.list_builds(),
-            "complete": complete,
-            "scene_parameters": scene,
-        })
+        });
+        match v {
+            serde_json::Value::Object(m) => m,
+            _ => unreachable!("a JSON object"),
+        }
     };
     while s.world.step() < end {
         let step = s.world.step();
         if stop.load(Ordering::SeqCst) {
             progress.finish();
             let path = out.checkpoint(&s.world.checkpoint())?;
-            out.summary(&summary(
-                &s,
-                false,
-                stepping,
-                started.elapsed().as_secs_f64(),
-            ))?;
+            out.record
+                .progress(results(&s, stepping, started.elapsed().as_secs_f64()))?;
             bail!(
                 "interrupted by a signal at step {step}: the state is in {}; continue with \
                  --restart {}",
@@ -155,12 +159,8 @@ fn run_in_pool(
         if let Err(e) = s.world.run(next - step) {
             progress.finish();
             let path = out.checkpoint(&good)?;
-            out.summary(&summary(
-                &s,
-                false,
-                stepping,
-                started.elapsed().as_secs_f64(),
-            ))?;
+            out.record
+                .progress(results(&s, stepping, started.elapsed().as_secs_f64()))?;
             let what = match e {
                 DemError::Diverged {
                     step,
@@ -198,12 +198,12 @@ fn run_in_pool(
     }
     let mut data = Vec::new();
     output::data_file(&mut data, &s)?;
-    write_atomic(&opts.out.join("final.data"), &data)?;
+    out.record.write("final.data", &data)?;
     let mut q = Vec::new();
     output::orientation_file(&mut q, &s)?;
-    write_atomic(&opts.out.join("final_orientations.txt"), &q)?;
+    out.record.write("final_orientations.txt", &q)?;
     let wall = started.elapsed().as_secs_f64();
-    out.summary(&summary(&s, true, stepping, wall))?;
+    out.record.finish(results(&s, stepping, wall))?;
     Ok(Finished {
         particles: s.world.particles().len(),
         final_step: s.world.step(),
@@ -239,7 +239,7 @@ fn same_particles(s: &BuiltScene, c: &Checkpoint) -> Result<()> {
 /// The output directory's series: `thermo.csv` and the two `.pvd` collections, kept whole in
 /// memory and rewritten (atomically) at each snapshot.
 struct Outputs {
-    dir: PathBuf,
+    record: RunRecord,
     thermo: String,
     vtk: bool,
     particles: Vec<(f64, String)>,
@@ -250,7 +250,13 @@ struct Outputs {
 impl Outputs {
     /// The series of `dir`, carried on from a previous run up to (not including) the world's
     /// current step, when the world was restored; a fresh series otherwise.
-    fn open(dir: &Path, scene: &Scene, s: &BuiltScene) -> Result<Self> {
+    /// `summary.json` says the run has begun, with its `parameters`.
+    fn open(
+        dir: &Path,
+        parameters: serde_json::Value,
+        scene: &Scene,
+        s: &BuiltScene,
+    ) -> Result<Self> {
         let header = output::thermo_header(s.world.walls().len());
         let step = s.world.step();
         let time = s.world.time();
@@ -279,7 +285,7 @@ impl Outputs {
             contacts = keep("contacts.pvd");
         }
         Ok(Self {
-            dir: dir.to_path_buf(),
+            record: RunRecord::begin(dir, parameters)?,
             thermo,
             vtk: scene.output.vtk,
             particles,
@@ -296,16 +302,16 @@ impl Outputs {
         }
         self.last_snapshot = Some(w.step());
         self.thermo.push_str(&output::thermo_row(w));
-        write_atomic(&self.dir.join("thermo.csv"), self.thermo.as_bytes())?;
+        self.record.write("thermo.csv", self.thermo.as_bytes())?;
         if self.vtk {
             let p = format!("particles_{:010}.vtu", w.step());
             let mut b = Vec::new();
             vtu::particles(&mut b, w, &s.ids, &s.types)?;
-            write_atomic(&self.dir.join(&p), &b)?;
+            self.record.write(&p, &b)?;
             let c = format!("contacts_{:010}.vtu", w.step());
             let mut b = Vec::new();
             vtu::contacts(&mut b, w, &s.sim_box, &s.ids)?;
-            write_atomic(&self.dir.join(&c), &b)?;
+            self.record.write(&c, &b)?;
             self.particles.push((w.time(), p));
             self.contacts.push((w.time(), c));
             for (name, entries) in [
@@ -314,24 +320,17 @@ impl Outputs {
             ] {
                 let mut b = Vec::new();
                 vtu::collection(&mut b, entries)?;
-                write_atomic(&self.dir.join(name), &b)?;
+                self.record.write(name, &b)?;
             }
         }
         Ok(())
     }
 
     /// Writes `checkpoint-<step>.bin` and returns its path.
-    fn checkpoint(&self, c: &Checkpoint) -> Result<PathBuf> {
-        let path = self.dir.join(format!("checkpoint-{}.bin", c.step));
-        write_atomic(&path, &c.to_bytes())?;
-        Ok(path)
-    }
-
-    fn summary(&self, v: &serde_json::Value) -> Result<()> {
-        write_atomic(
-            &self.dir.join("summary.json"),
-            serde_json::to_string_pretty(v)?.as_bytes(),
-        )
+    fn checkpoint(&mut self, c: &Checkpoint) -> Result<PathBuf> {
+        let name = format!("checkpoint-{}.bin", c.step);
+        self.record.write(&name, c.to_bytes())?;
+        Ok(self.record.dir().join(name))
     }
 }
 
