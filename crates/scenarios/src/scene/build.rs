@@ -81,12 +81,14 @@ struct Raw {
     hi: DVec3,
 }
 
+/// A quaternion [w, x, y, z], finite and non-zero; normalised where it is used
+/// (`Particles::push`, the wall's rotation), once.
 fn unit_quat(q: [f64; 4], key: &str) -> Result<DQuat> {
     let q = DQuat::from_xyzw(q[1], q[2], q[3], q[0]);
     if !(q.is_finite() && q.length() > 0.0) {
         bail!("{key}: quaternion [w, x, y, z] = {q:?} is not finite and non-zero");
     }
-    Ok(q.normalize())
+    Ok(q)
 }
 
 fn vec3(v: [f64; 3], key: &str) -> Result<DVec3> {
@@ -168,7 +170,9 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
         (c.z as u64, c.y as u64, c.x as u64)
     };
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&k| cell(k));
+    if scene.particles.sort {
+        order.sort_by_key(|&k| cell(k));
+    }
     let mut p = Particles::default();
     for &k in &order {
         let mut s = Sphere::new(raw.position[k], raw.diameter[k], raw.density[k]);
@@ -519,7 +523,7 @@ fn orientations(scene: &Scene, dir: &Path, raw: &Raw) -> Result<Vec<DQuat>> {
 }
 
 /// An orientation file: `id w x y z` per line (`#` starts a comment), each quaternion finite and
-/// non-zero (normalised here).
+/// non-zero (normalised when the particle is made).
 pub fn read_orientations(text: &str) -> Result<HashMap<u64, DQuat>> {
     let mut out = HashMap::new();
     for (k, raw) in text.lines().enumerate() {

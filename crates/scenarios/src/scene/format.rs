@@ -52,6 +52,10 @@ pub struct ParticlesSpec {
     /// Random velocity components, uniform in ±this (m/s), added to `velocity`.
     #[serde(default)]
     pub velocity_jitter: f64,
+    /// Sort the particles spatially (faster); `false` keeps the input's order (the data file's,
+    /// or the generator's).
+    #[serde(default = "yes")]
+    pub sort: bool,
     /// The generated particles of each atom type.
     #[serde(default, rename = "type")]
     pub types: Vec<TypeSpec>,

@@ -1,6 +1,7 @@
 //! A run's text outputs, as plain writers: `final.data` (a LAMMPS `atom_style sphere` data file
 //! of the state, full precision), `final_orientations.txt` (the crystal orientations, which that
-//! style cannot hold), and the rows of `thermo.csv`. Every f64 is printed with `{:e}`, the
+//! style cannot hold), `final_wall_forces.csv` (each wall's force on each particle it touches) and
+//! the rows of `thermo.csv`. Every f64 is printed with `{:e}`, the
 //! shortest decimal that reads back to the same number.
 
 use std::io::{self, Write};
@@ -120,6 +121,25 @@ pub fn orientation_file(out: &mut impl Write, s: &BuiltScene) -> io::Result<()> 
     for &i in &order {
         let q = p.orientation[i];
         writeln!(out, "{} {:e} {:e} {:e} {:e}", s.ids[i], q.w, q.x, q.y, q.z)?;
+    }
+    Ok(())
+}
+
+/// `final_wall_forces.csv`: `wall,id,fx_n,fy_n,fz_n`, the force each wall (1, 2, … in the
+/// scene's order) exerts on each particle it touches at the last step, by wall and atom id.
+pub fn wall_forces_file(out: &mut impl Write, s: &BuiltScene) -> io::Result<()> {
+    let w = &s.world;
+    let mut order: Vec<usize> = (0..w.particles().len()).collect();
+    order.sort_by_key(|&i| s.ids[i]);
+    writeln!(out, "wall,id,fx_n,fy_n,fz_n")?;
+    for k in 0..w.walls().len() {
+        let f = w.wall_contact_forces(k);
+        for &i in &order {
+            if f[i] != glam::DVec3::ZERO {
+                let v = f[i];
+                writeln!(out, "{},{},{:e},{:e},{:e}", k + 1, s.ids[i], v.x, v.y, v.z)?;
+            }
+        }
     }
     Ok(())
 }

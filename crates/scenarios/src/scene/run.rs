@@ -202,6 +202,11 @@ fn run_in_pool(
     let mut q = Vec::new();
     output::orientation_file(&mut q, &s)?;
     out.record.write("final_orientations.txt", &q)?;
+    if !s.world.walls().is_empty() {
+        let mut f = Vec::new();
+        output::wall_forces_file(&mut f, &s)?;
+        out.record.write("final_wall_forces.csv", &f)?;
+    }
     let wall = started.elapsed().as_secs_f64();
     out.record.finish(results(&s, stepping, wall))?;
     Ok(Finished {
