@@ -4,7 +4,7 @@
 //! output, checkpoints, restarts and clean stops on signals. SI units throughout. The reference
 //! of the format is `docs/scenes.md`.
 //!
-//! - [`format`]: the file's tables and keys (serde, unknown keys refused);
+//! - [`format`](mod@format): the file's tables and keys (serde, unknown keys refused);
 //! - [`build`]: a parsed scene into a world, with every check before the first step;
 //! - [`generate`]: lattice and random-insertion packings;
 //! - [`output`]: `final.data`, `final_orientations.txt`, `thermo.csv` rows;
