@@ -193,3 +193,27 @@ pub fn read_collection(text: &str) -> Vec<(f64, String)> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A collection written and read back gives the same times (to the bit) and files, which a
+    /// restart relies on to carry a series on; other lines are skipped.
+    #[test]
+    fn a_collection_reads_back() {
+        let entries = vec![
+            (0.0, "particles_0000000000.vtu".to_string()),
+            (
+                1.000_000_000_000_000_2e-4,
+                "particles_0000000100.vtu".into(),
+            ),
+            (0.1 + 0.2, "particles_0000000200.vtu".into()),
+        ];
+        let mut b = Vec::new();
+        collection(&mut b, &entries).unwrap();
+        let text = String::from_utf8(b).unwrap();
+        assert_eq!(read_collection(&text), entries);
+        assert!(read_collection("<VTKFile>\n<Collection>\n</Collection>").is_empty());
+    }
+}
