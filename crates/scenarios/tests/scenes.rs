@@ -583,3 +583,63 @@ fn a_run_that_blows_up_stops_with_the_diagnostic_and_the_last_good_state() {
     assert_eq!(summary(&out)["complete"], false);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// LAMMPS's own `read_data` (atom_style sphere, units si) accepts final.data and keeps every
+/// atom: its `write_data` of what it read gives back the ids, types, diameters, densities and
+/// positions (to its printing precision, 1e-15 relative). Skipped, saying so, without `lmp`
+/// (`ANISO_DEM_LMP` names another executable).
+#[test]
+fn final_data_is_read_by_lammps() {
+    let lmp = std::env::var("ANISO_DEM_LMP").unwrap_or_else(|_| "lmp".into());
+    if Command::new(&lmp).arg("-h").output().is_err() {
+        eprintln!("skipped: no LAMMPS executable {lmp:?} (set ANISO_DEM_LMP)");
+        return;
+    }
+    let dir = tmp("lammps");
+    let scene = layer_scene(&dir, "");
+    let out = dir.join("out");
+    ok(
+        &dem(&[
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--steps",
+            "100",
+        ]),
+        "run",
+    );
+    let written = dir.join("lammps.data");
+    let input = dir.join("in.readback");
+    std::fs::write(
+        &input,
+        format!(
+            "units si\natom_style sphere\nboundary p p f\nread_data {}\nwrite_data {}\n",
+            out.join("final.data").display(),
+            written.display()
+        ),
+    )
+    .unwrap();
+    let r = Command::new(&lmp)
+        .args([
+            "-in",
+            input.to_str().unwrap(),
+            "-log",
+            "none",
+            "-screen",
+            "none",
+        ])
+        .output()
+        .unwrap();
+    ok(&r, "lmp read_data");
+    let read = |p: &Path| dem_core::lammps::parse(&std::fs::read_to_string(p).unwrap()).unwrap();
+    let (ours, theirs) = (read(&out.join("final.data")), read(&written));
+    assert_eq!(ours.id, theirs.id);
+    assert_eq!(ours.atom_type, theirs.atom_type);
+    assert_eq!(ours.diameter, theirs.diameter);
+    assert_eq!(ours.density, theirs.density);
+    for k in 0..ours.id.len() {
+        let d = (ours.position[k] - theirs.position[k]).abs().max_element();
+        assert!(d <= 1e-15 * 0.3, "atom id {}: {d:e} m", ours.id[k]);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
