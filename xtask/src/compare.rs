@@ -4,7 +4,7 @@
 //! minutes. Prints a Markdown table (million particle-steps per second) and, with `--json`, every
 //! sample.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{bail, Context, Result};
@@ -14,9 +14,21 @@ use crate::stats::median;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// LAMMPS data file of the scene (`atom_style sphere`, gunzipped), e.g. pack10k.data.
-    #[arg(long)]
-    data: PathBuf,
+    /// LAMMPS data file of the scene (`atom_style sphere`, gunzipped), e.g. pack10k.data; or
+    /// give --scene.
+    #[arg(long, required_unless_present = "scene", conflicts_with = "scene")]
+    data: Option<PathBuf>,
+    /// A benchmark scene made from the benchmark's inputs (--bench-dir) into
+    /// target/bench-scenes: settled (the packing), shaken (the packing with velocities of
+    /// ±0.3 m/s per component) or pour (the loose state thrown down at 1 m/s).
+    #[arg(long, value_enum)]
+    scene: Option<crate::scenes::Scene>,
+    /// Spheres in the --scene: 10000, 100000 (5 × 2 tiles) or 1000000 (10 × 10).
+    #[arg(long, default_value_t = 10_000)]
+    size: usize,
+    /// The benchmark's inputs (pack10k.data.gz, gen_loose.py).
+    #[arg(long, default_value = "../shared/bench")]
+    bench_dir: PathBuf,
     /// The LAMMPS input of the same model (frictionless Hertz `pair_style granular`, Hertz floor,
     /// gravity, Δt = 1 µs; the default path is the benchmark's input outside the repository).
     #[arg(long, default_value = "../shared/bench/in.bench")]
@@ -73,7 +85,7 @@ enum Run {
     Ours(usize, String, f64),
 }
 
-fn run_lammps(a: &Args, ranks: usize) -> Result<f64> {
+fn run_lammps(a: &Args, data: &Path, ranks: usize) -> Result<f64> {
     let log =
         std::env::temp_dir().join(format!("compare-lammps-{}-{ranks}.log", std::process::id()));
     let mut cmd = if ranks == 1 {
@@ -87,7 +99,7 @@ fn run_lammps(a: &Args, ranks: usize) -> Result<f64> {
         .arg("-in")
         .arg(&a.input)
         .args(["-var", "data"])
-        .arg(&a.data)
+        .arg(data)
         .args(["-var", "nsteps", &a.steps.to_string(), "-log"])
         .arg(&log)
         .args(["-screen", "none"])
@@ -102,12 +114,12 @@ fn run_lammps(a: &Args, ranks: usize) -> Result<f64> {
     lammps_rate(&std::fs::read_to_string(&log)?)
 }
 
-fn run_ours(a: &Args, threads: usize, law: &str, refresh: f64) -> Result<f64> {
+fn run_ours(a: &Args, data: &Path, threads: usize, law: &str, refresh: f64) -> Result<f64> {
     let exe = std::env::current_exe()?;
     let out = Command::new(exe)
         .arg("bench-dem")
         .arg("--data")
-        .arg(&a.data)
+        .arg(data)
         .args([
             "--steps",
             &a.steps.to_string(),
@@ -132,8 +144,13 @@ fn run_ours(a: &Args, threads: usize, law: &str, refresh: f64) -> Result<f64> {
         .context("bench-dem printed no particle_steps_per_s")
 }
 
-pub fn run(a: Args) -> Result<std::process::ExitCode> {
-    for f in [&a.data, &a.input] {
+pub fn run(mut a: Args) -> Result<std::process::ExitCode> {
+    if let Some(scene) = a.scene {
+        let dir = PathBuf::from("target/bench-scenes");
+        a.data = Some(crate::scenes::prepare(scene, a.size, &a.bench_dir, &dir)?);
+    }
+    let data = a.data.clone().context("give --data or --scene")?;
+    for f in [&data, &a.input] {
         if !f.is_file() {
             bail!("{} is not a file", f.display());
         }
@@ -170,8 +187,8 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
     for rep in 0..a.reps {
         for (k, (label, run)) in configs.iter().enumerate() {
             let r = match run {
-                Run::Lammps(ranks) => run_lammps(&a, *ranks),
-                Run::Ours(t, law, angle) => run_ours(&a, *t, law, *angle),
+                Run::Lammps(ranks) => run_lammps(&a, &data, *ranks),
+                Run::Ours(t, law, angle) => run_ours(&a, &data, *t, law, *angle),
             }
             .with_context(|| format!("repetition {}: {label}", rep + 1))?;
             eprintln!("rep {} {label}: {r:.2}", rep + 1);
@@ -181,7 +198,7 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
     println!(
         "Million particle-steps per second, {} steps, {} ({} interleaved repetitions):\n",
         a.steps,
-        a.data.display(),
+        data.display(),
         a.reps
     );
     let head: Vec<String> = (1..=a.reps).map(|r| format!("rep {r}")).collect();
@@ -228,7 +245,7 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
             .collect();
         println!(
             "{}",
-            json!({"steps": a.steps, "data": a.data, "runs": rows, "ratios": over})
+            json!({"steps": a.steps, "data": data, "runs": rows, "ratios": over})
         );
     }
     Ok(std::process::ExitCode::SUCCESS)

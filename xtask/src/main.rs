@@ -13,6 +13,7 @@ mod compare;
 mod contact;
 mod dem;
 mod gen_tables;
+mod scenes;
 mod stats;
 mod validate;
 
