@@ -22,8 +22,9 @@ Runs a DEM scene of elastically anisotropic, frictionless spheres described in a
 
 A scene file has these tables (relative paths are relative to the scene file):
   [particles]    data = \"pack.data\" (LAMMPS atom_style sphere), or generate = \"lattice\" |
-                 \"random\" with region = { lo, hi }, seed, spacing, velocity, velocity_jitter
-                 and [[particles.type]] type, count, diameter (m, or { min, max }), density
+                 \"random\" with region = { lo, hi }, spacing and [[particles.type]] type,
+                 count, diameter (m, or { min, max }), density; and seed, sort, velocity,
+                 velocity_jitter (m/s, added to every particle's velocity)
   [box]          lo, hi (m; with generated particles), periodic = [x, y, z]
   [[material]]   type (LAMMPS atom type), name (built-in or material TOML), orientations =
                  \"random\" | \"identity\" | [w, x, y, z] | \"file\" (id w x y z lines), seed
@@ -34,7 +35,8 @@ A scene file has these tables (relative paths are relative to the scene file):
 
 Outputs in --out: thermo.csv, particles.pvd + particles_*.vtu, contacts.pvd + contacts_*.vtu
 (open the .pvd files in ParaView), checkpoint-<step>.bin, final.data, final_orientations.txt,
-summary.json. --restart checkpoint-<step>.bin continues a run to the same final state.
+final_wall_forces.csv, summary.json. --restart checkpoint-<step>.bin continues a run to the
+same final state.
 SIGINT/SIGTERM write a checkpoint and exit non-zero.";
 
 #[derive(Parser)]
