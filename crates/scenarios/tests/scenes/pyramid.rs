@@ -2,7 +2,7 @@
 //! gives the floor reactions of the pyramid module (`scenarios::pyramid::run`, which the
 //! `pyramid` binary runs), and its committed inputs are the module's sites and orientations.
 //!
-//! `ANISO_DEM_BLESS=1 cargo test -p scenarios --test scene_pyramid` rewrites the inputs
+//! `ANISO_DEM_BLESS=1 cargo test -p scenarios --test scenes pyramid` rewrites the inputs
 //! (`pyramid.data`, `pyramid-d-orientations.txt`) from the module.
 
 use std::path::{Path, PathBuf};

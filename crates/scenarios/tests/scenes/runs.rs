@@ -1,7 +1,7 @@
-//! The `dem` scene runner end to end: the example scenes at a small size, restarts that reach
-//! the uninterrupted run's final state byte for byte, `final.data` read back by the engine's
-//! LAMMPS reader, the VTK files read back by an independent reader (Python's meshio), signals,
-//! a run that blows up, and each class of bad input refused before any step.
+//! Runs of the scene runner: the example scenes at a small size, restarts that reach the
+//! uninterrupted run's final state byte for byte, `final.data` read back by the engine's LAMMPS
+//! reader and by LAMMPS, the VTK files read back by an independent reader (Python's meshio),
+//! signals, and a run that blows up.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
