@@ -77,6 +77,45 @@ checkpoint_every = 200
     path
 }
 
+/// The pour's generated particles at step 0: the counts, diameters and density of each
+/// `[[particles.type]]` (density from the material, zirconia's 5680 kg/m³), all inside the
+/// insertion region, none overlapping another (checked over all pairs), moving at the scene's
+/// initial velocity.
+#[test]
+fn generated_particles_have_each_types_sizes_and_no_overlaps() {
+    let dir = tmp("generated");
+    let out = dir.join("out");
+    let scene = scenes_dir().join("pour.toml");
+    ok(
+        &dem(&[
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--steps",
+            "0",
+        ]),
+        "pour, 0 steps",
+    );
+    let d =
+        dem_core::lammps::parse(&std::fs::read_to_string(out.join("final.data")).unwrap()).unwrap();
+    let types = &d.atom_type;
+    let of = |t: u32| (0..types.len()).filter(move |&k| types[k] == t);
+    assert_eq!((of(1).count(), of(2).count()), (300, 200));
+    assert!(of(1).all(|k| d.diameter[k] == 0.01));
+    assert!(of(2).all(|k| (0.006..=0.008).contains(&d.diameter[k])));
+    assert!(d.density.iter().all(|&r| r == 5680.0));
+    for k in 0..d.id.len() {
+        let (x, r) = (d.position[k], 0.5 * d.diameter[k]);
+        assert!(x.z - r >= 0.05 && x.z + r <= 0.4 && x.x - r >= 0.0 && x.x + r <= 0.08);
+        assert_eq!(d.velocity[k], glam::DVec3::new(0.0, 0.0, -0.5));
+        for j in 0..k {
+            let gap = (x - d.position[j]).length() - r - 0.5 * d.diameter[j];
+            assert!(gap >= 0.0, "atom ids {} and {} overlap", d.id[k], d.id[j]);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn example_scenes_run_at_a_small_size() {
     for (scene, steps) in [
