@@ -251,6 +251,18 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
     params
         .check()
         .map_err(|e| anyhow::anyhow!("[contact] or [run]: {e}"))?;
+    let range = d_max + params.skin;
+    for a in 0..3 {
+        let l = raw.hi[a] - raw.lo[a];
+        if periodic[a] && l < 2.0 * range {
+            bail!(
+                "[box] periodic = {periodic:?}: the box is {l:e} m along {}, less than twice the \
+                 interaction range {range:e} m (largest diameter + [contact] skin) that a \
+                 periodic axis needs",
+                ["x", "y", "z"][a]
+            );
+        }
+    }
     let mut world = World::new(p, models, walls, bx, params.clone()).map_err(|e| match e {
         DemError::InitialOverlap {
             a,

@@ -224,6 +224,17 @@ fn data_file_mistakes_name_the_line_or_the_atom_id() {
     for (name, data, expect) in cases {
         refused(name, &s, &data, &expect);
     }
+    // A box periodic in x and y narrower than twice the interaction range (0.02 m < 2 × 0.011 m).
+    refused(
+        "periodic box too narrow",
+        &scene(DATA, RUN, "[box]\nperiodic = [true, true, false]"),
+        &data_file(2, &GOOD_ATOMS).replace("0 0.1 xlo xhi", "0.04 0.06 xlo xhi"),
+        &[
+            "[box] periodic = [true, true, false]",
+            "along x",
+            "interaction range",
+        ],
+    );
 }
 
 /// The output directory is checked before the scene is built.
