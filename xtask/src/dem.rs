@@ -102,7 +102,7 @@ pub fn impact(a: ImpactArgs) -> Result<std::process::ExitCode> {
     let bx = SimBox {
         lo: DVec3::splat(-10.0 * r),
         hi: DVec3::splat(10.0 * r),
-        periodic_xy: false,
+        periodic: [false; 3],
     };
     let params = Params {
         dt,
@@ -264,7 +264,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
     let bx = SimBox {
         lo: data.lo,
         hi: data.hi,
-        periodic_xy: true,
+        periodic: [true, true, false],
     };
     let params = Params {
         dt: 1e-6,

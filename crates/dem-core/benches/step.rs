@@ -62,7 +62,7 @@ fn particles(speed: f64) -> (Particles, SimBox) {
             2.0 * CELLS as f64 * h,
             ceiling() + D,
         ),
-        periodic_xy: true,
+        periodic: [true, true, false],
     };
     (p, bx)
 }

@@ -166,18 +166,15 @@ unsafe fn translate_avx2(
     };
     // Bounds outside which `SimBox::wrap` changes a position (none when not periodic).
     let (inf, ninf) = (f64::INFINITY, f64::NEG_INFINITY);
-    let (lo, hi) = if bx.periodic_xy {
-        (
-            by_component([bx.lo.x, bx.lo.y, ninf]),
-            by_component([bx.hi.x, bx.hi.y, inf]),
-        )
-    } else {
-        (by_component([ninf; 3]), by_component([inf; 3]))
-    };
-    // Minimum image: shift by ±len where |d| > half (never along z).
+    let bounds = |b: DVec3, open: f64| [0, 1, 2].map(|a| if bx.periodic[a] { b[a] } else { open });
+    let (lo, hi) = (
+        by_component(bounds(bx.lo, ninf)),
+        by_component(bounds(bx.hi, inf)),
+    );
+    // Minimum image: shift by ±len where |d| > half (len 0, half ∞ along an open axis).
     let (len, half) = image.lanes();
-    let shift_len = by_component([len[0], len[1], 0.0]);
-    let shift_half = by_component([half[0], half[1], inf]);
+    let shift_len = by_component(len);
+    let shift_half = by_component(half);
     let dtv = _mm256_set1_pd(dt);
     let sign = _mm256_set1_pd(-0.0);
     let infv = _mm256_set1_pd(inf);
@@ -299,7 +296,7 @@ mod tests {
         let bx = SimBox {
             lo: DVec3::ZERO,
             hi: DVec3::splat(1.0),
-            periodic_xy: true,
+            periodic: [true, true, false],
         };
         let mut p = Particles::default();
         for (x, v, fixed) in [
@@ -333,20 +330,30 @@ mod tests {
 
     /// The AVX2 translation (four particles at a time) and the portable one give the same bits:
     /// positions, velocities, the largest displacement and the finiteness flag, with particles
-    /// crossing the periodic seam both ways in x and y (and wrapped), fixed particles (some
+    /// crossing the periodic seams both ways in x, y and z (and wrapped) for periodic and open
+    /// axes in several combinations, fixed particles (some
     /// outside the box, which the step must leave there), displacements across the seam, a
     /// count that leaves every remainder, and a non-finite velocity.
     #[test]
     fn fast_and_portable_translations_agree_to_the_bit() {
         use crate::particles::Sphere;
-        let bx = SimBox {
-            lo: DVec3::new(-0.3, 0.1, 0.0),
-            hi: DVec3::new(0.7, 0.6, 2.0),
-            periodic_xy: true,
-        };
         let mut u = crate::test_support::uniform(0x1234_5678_9abc_def1u64);
         let dt = 1e-3;
-        for n in [37usize, 38, 39, 40] {
+        let combos = [
+            [true, true, false],
+            [true, true, true],
+            [false, true, true],
+            [false; 3],
+        ];
+        for (periodic, n) in combos
+            .into_iter()
+            .flat_map(|c| [37usize, 38, 39, 40].map(|n| (c, n)))
+        {
+            let bx = SimBox {
+                lo: DVec3::new(-0.3, 0.1, 0.0),
+                hi: DVec3::new(0.7, 0.6, 2.0),
+                periodic,
+            };
             let mut p = Particles::default();
             let mut force = vec![];
             let mut reference = vec![];
@@ -356,6 +363,7 @@ mod tests {
                 if k.is_multiple_of(3) {
                     x.x = if k.is_multiple_of(2) { 0.6999 } else { -0.2999 };
                     x.y = if k.is_multiple_of(4) { 0.1001 } else { 0.5999 };
+                    x.z = if k.is_multiple_of(9) { 1.9999 } else { 0.0001 };
                 }
                 let mut s = Sphere::new(x, 0.01, 1000.0);
                 s.velocity = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5);
@@ -363,7 +371,7 @@ mod tests {
                     s.velocity = DVec3::new(
                         if k.is_multiple_of(2) { 0.5 } else { -0.5 },
                         if k.is_multiple_of(4) { -0.5 } else { 0.5 },
-                        0.0,
+                        if k.is_multiple_of(9) { 0.5 } else { -0.5 },
                     );
                 }
                 s.fixed = k % 5 == 1;
@@ -375,7 +383,8 @@ mod tests {
                 p.push(s);
                 force.push(DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 1e-2);
                 // Reference positions on either side of the seam.
-                reference.push(bx.wrap(x + DVec3::new(0.49 * (u() - 0.5), 0.2 * (u() - 0.5), 0.0)));
+                let dr = DVec3::new(0.49 * (u() - 0.5), 0.2 * (u() - 0.5), 0.9 * (u() - 0.5));
+                reference.push(bx.wrap(x + dr));
             }
             let step = |portable: bool, p: &mut Particles| {
                 crate::team::tests_use_portable(portable);
@@ -402,8 +411,15 @@ mod tests {
                     }
                 }
             }
-            // Some crossed the seam and were wrapped; the fixed one outside stayed there.
-            assert!(a.position.iter().all(|x| x.x < 0.7 || x.x == 0.9));
+            // Some crossed the seams and were wrapped; the fixed one outside stayed there.
+            if periodic[0] {
+                assert!(a.position.iter().all(|x| x.x < 0.7 || x.x == 0.9));
+            }
+            if periodic[2] {
+                assert!(a.position.iter().all(|x| (0.0..2.0).contains(&x.z)));
+            } else {
+                assert!(a.position.iter().any(|x| !(0.0..2.0).contains(&x.z)));
+            }
             assert_eq!(a.position[6].x, 0.9);
             a.velocity[n - 5].y = f64::NAN;
             b.velocity[n - 5].y = f64::NAN;

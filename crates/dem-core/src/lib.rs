@@ -4,7 +4,7 @@
 //! 2021, §6.1 and Appendices G–H):
 //!
 //! - [`particles`]: spheres with orientations (unit quaternions);
-//! - [`neighbours`]: cell grid and Verlet list with a skin, periodic in x and y;
+//! - [`neighbours`]: cell grid and Verlet list with a skin, periodic along any of x, y and z;
 //! - [`world`]: the [`World`] and its parts: parameters, materials, walls, the force kernel
 //!   (eqs 56–59 with the table-based law of eq 58), stepping and the time-step check, energies,
 //!   checkpoints;
@@ -31,7 +31,7 @@
 //!     p.push(s);
 //! }
 //! let steel = MaterialModel::Isotropic { e_star: 200e9 / (1.0 - 0.09) }; // E/(1 − ν²), per body
-//! let bx = SimBox { lo: DVec3::splat(-0.1), hi: DVec3::splat(0.1), periodic_xy: false };
+//! let bx = SimBox { lo: DVec3::splat(-0.1), hi: DVec3::splat(0.1), periodic: [false; 3] };
 //! let params = Params { dt: 1e-7, gravity: DVec3::ZERO, ..Params::default() };
 //! let mut world = World::new(p, vec![steel], vec![], bx, params)?;
 //! world.run(2_000)?; // 0.2 ms: they touch after 50 µs, for about 60 µs

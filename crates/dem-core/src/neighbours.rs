@@ -1,6 +1,6 @@
 //! Neighbour search: a uniform cell grid feeding a Verlet list with a skin (O(N) per build),
 //! rebuilt only when the largest displacement since the last build exceeds half the skin.
-//! Periodic in x and y when the box says so; correct for polydisperse sizes (the cell edge is at
+//! Periodic along each axis the box says so; correct for polydisperse sizes (the cell edge is at
 //! least the largest interaction range 2 r_max + skin).
 //!
 //! The list is a half list in CSR form: for each particle i its candidates j > i in increasing
@@ -11,12 +11,14 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// The simulation box: periodic in x and y over [lo, hi) if `periodic_xy`; z is open.
+/// The simulation box [lo, hi): periodic along axis a (x, y, z) where `periodic[a]`, open
+/// (unbounded, walls aside) along the others.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimBox {
     pub lo: DVec3,
     pub hi: DVec3,
-    pub periodic_xy: bool,
+    /// Periodic along x, y, z.
+    pub periodic: [bool; 3],
 }
 
 impl SimBox {
@@ -26,55 +28,51 @@ impl SimBox {
         MinimumImage::of(self).delta(a, b)
     }
 
-    /// Wraps a position into the periodic box (positions move less than a box length per step).
+    /// Wraps a position into the box along its periodic axes (positions move less than a box
+    /// length per step).
     #[inline(always)]
     pub fn wrap(&self, p: DVec3) -> DVec3 {
-        if !self.periodic_xy {
+        if self.periodic == [false; 3] {
             return p;
         }
         let l = self.hi - self.lo;
         let mut q = p;
-        if q.x >= self.hi.x || q.x < self.lo.x {
-            q.x = self.lo.x + (p.x - self.lo.x).rem_euclid(l.x);
-        }
-        if q.y >= self.hi.y || q.y < self.lo.y {
-            q.y = self.lo.y + (p.y - self.lo.y).rem_euclid(l.y);
+        for a in 0..3 {
+            if self.periodic[a] && (q[a] >= self.hi[a] || q[a] < self.lo[a]) {
+                q[a] = self.lo[a] + (p[a] - self.lo[a]).rem_euclid(l[a]);
+            }
         }
         q
     }
 }
 
 /// The minimum-image convention of a box, precomputed for hot loops: positions are kept wrapped
-/// into the box, so one conditional shift per periodic axis suffices (no division, no rounding
-/// call, and no test of whether the box is periodic: an open axis has shift 0 and threshold ∞).
+/// into the box, so one conditional shift per axis suffices (no division, no rounding call, and
+/// no test of whether an axis is periodic: an open axis has shift 0 and threshold ∞).
 #[derive(Clone, Copy, Debug)]
 pub struct MinimumImage {
-    len: [f64; 2],
-    half: [f64; 2],
+    len: [f64; 3],
+    half: [f64; 3],
 }
 
 impl MinimumImage {
     pub fn of(bx: &SimBox) -> Self {
         let l = bx.hi - bx.lo;
-        if bx.periodic_xy {
-            Self {
-                len: [l.x, l.y],
-                half: [0.5 * l.x, 0.5 * l.y],
-            }
-        } else {
-            Self {
-                len: [0.0; 2],
-                half: [f64::INFINITY; 2],
+        let (mut len, mut half) = ([0.0; 3], [f64::INFINITY; 3]);
+        for a in 0..3 {
+            if bx.periodic[a] {
+                (len[a], half[a]) = (l[a], 0.5 * l[a]);
             }
         }
+        Self { len, half }
     }
 
-    /// The shift lengths and thresholds along x and y (m; 0 and ∞ along an open axis).
-    pub(crate) fn lanes(&self) -> ([f64; 2], [f64; 2]) {
+    /// The shift lengths and thresholds along x, y and z (m; 0 and ∞ along an open axis).
+    pub(crate) fn lanes(&self) -> ([f64; 3], [f64; 3]) {
         (self.len, self.half)
     }
 
-    /// b − a, shifted by a box length along x and y where that is shorter.
+    /// b − a, shifted by a box length along each axis where that is shorter.
     #[inline(always)]
     pub fn delta(&self, a: DVec3, b: DVec3) -> DVec3 {
         let shift = |d: f64, l: f64, h: f64| {
@@ -90,7 +88,7 @@ impl MinimumImage {
         DVec3::new(
             shift(d.x, self.len[0], self.half[0]),
             shift(d.y, self.len[1], self.half[1]),
-            d.z,
+            shift(d.z, self.len[2], self.half[2]),
         )
     }
 }
@@ -262,12 +260,9 @@ unsafe fn touching_avx2<const N: usize>(
     use std::arch::x86_64::*;
     let xyz = position.as_ptr() as *const f64; // DVec3 is three packed f64
     let r = radius.as_ptr();
-    let (lx, ly) = (_mm256_set1_pd(image.len[0]), _mm256_set1_pd(image.len[1]));
-    let (hx, hy) = (_mm256_set1_pd(image.half[0]), _mm256_set1_pd(image.half[1]));
-    let (nhx, nhy) = (
-        _mm256_set1_pd(-image.half[0]),
-        _mm256_set1_pd(-image.half[1]),
-    );
+    let [lx, ly, lz] = image.len.map(|l| _mm256_set1_pd(l));
+    let [hx, hy, hz] = image.half.map(|h| _mm256_set1_pd(h));
+    let [nhx, nhy, nhz] = image.half.map(|h| _mm256_set1_pd(-h));
     // The scalar shift: d − l where d > h, d + l where d < −h (one of the two at most).
     let shift = |d: __m256d, l: __m256d, h: __m256d, nh: __m256d| {
         let up = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(d, h), l);
@@ -289,7 +284,11 @@ unsafe fn touching_avx2<const N: usize>(
         let dx = _mm256_sub_pd(load4(xyz, p3), load4(xyz, o3));
         let dy = _mm256_sub_pd(load4(xyz.add(1), p3), load4(xyz.add(1), o3));
         let dz = _mm256_sub_pd(load4(xyz.add(2), p3), load4(xyz.add(2), o3));
-        let (dx, dy) = (shift(dx, lx, hx, nhx), shift(dy, ly, hy, nhy));
+        let (dx, dy, dz) = (
+            shift(dx, lx, hx, nhx),
+            shift(dy, ly, hy, nhy),
+            shift(dz, lz, hz, nhz),
+        );
         let d2 = _mm256_add_pd(
             _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
             _mm256_mul_pd(dz, dz),
@@ -355,17 +354,17 @@ impl NeighbourList {
         let n = position.len();
         let r_max = radius.iter().cloned().fold(0.0_f64, f64::max);
         let range = 2.0 * r_max + skin;
-        // Cell grid over the particles' extent (the box in x, y when periodic).
+        // Cell grid over the particles' extent (the box along its periodic axes).
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         for p in position {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
-        if bx.periodic_xy {
-            lo.x = bx.lo.x;
-            lo.y = bx.lo.y;
-            hi.x = bx.hi.x;
-            hi.y = bx.hi.y;
+        let periodic = bx.periodic;
+        for a in 0..3 {
+            if periodic[a] {
+                (lo[a], hi[a]) = (bx.lo[a], bx.hi[a]);
+            }
         }
         let ext = (hi - lo).max(DVec3::splat(range));
         let mut dims = [0usize; 3];
@@ -373,8 +372,7 @@ impl NeighbourList {
             dims[a] = ((ext[a] / range).floor() as usize).clamp(1, 1 << 10);
         }
         // With periodic axes, fewer than 3 cells would make a cell its own neighbour twice.
-        let periodic = [bx.periodic_xy, bx.periodic_xy, false];
-        for a in 0..2 {
+        for a in 0..3 {
             if periodic[a] && dims[a] < 3 {
                 dims[a] = 1;
             }
@@ -492,7 +490,8 @@ mod tests {
 
     /// The lane form and the portable form of `touching` find exactly the contacts a direct
     /// minimum-image distance test finds, in order, for every chunk length (all remainders), with
-    /// pairs across the periodic seams, exactly touching pairs, and an open box.
+    /// pairs across the periodic seams of each axis, exactly touching pairs, and every
+    /// combination of periodic and open axes.
     #[test]
     fn touching_forms_agree_with_the_direct_test() {
         let mut u = crate::test_support::uniform(0x1234_5678_9abc_def1u64);
@@ -500,22 +499,28 @@ mod tests {
         let mut position: Vec<DVec3> = (0..n).map(|_| DVec3::new(u(), u(), 0.2 * u())).collect();
         let mut radius: Vec<f64> = (0..n).map(|_| 0.02 + 0.06 * u()).collect();
         // An exactly touching pair (distance = sum of radii, all exact in binary: not in contact)
-        // and a pair that touches only across the seam x = 0 ≡ 1.
+        // and pairs that touch only across the seams x = 0 ≡ 1, y = 0 ≡ 1 and z = 0 ≡ 0.2.
         (radius[0], radius[1]) = (0.031_25, 0.062_5);
         position[0] = DVec3::new(0.5, 0.5, 0.1);
         position[1] = DVec3::new(0.593_75, 0.5, 0.1);
         position[2] = DVec3::new(0.001, 0.5, 0.1);
         position[3] = DVec3::new(0.999, 0.5, 0.1);
-        for periodic_xy in [true, false] {
+        position[4] = DVec3::new(0.3, 0.001, 0.1);
+        position[5] = DVec3::new(0.3, 0.999, 0.1);
+        position[6] = DVec3::new(0.7, 0.3, 0.001);
+        position[7] = DVec3::new(0.7, 0.3, 0.199);
+        (radius[6], radius[7]) = (0.03, 0.03);
+        for mask in 0..8u8 {
+            let periodic = [mask & 1 != 0, mask & 2 != 0, mask & 4 != 0];
             let bx = SimBox {
                 lo: DVec3::ZERO,
                 hi: DVec3::new(1.0, 1.0, 0.2),
-                periodic_xy,
+                periodic,
             };
             let image = MinimumImage::of(&bx);
             let pairs: Vec<(u32, u32)> = (0..n as u32)
                 .flat_map(|i| (i + 1..n as u32).map(move |j| (i, j)))
-                .filter(|&(i, j)| !(i + 7 * j).is_multiple_of(5) || i < 4)
+                .filter(|&(i, j)| !(i + 7 * j).is_multiple_of(5) || i < 8)
                 .take(4000)
                 .collect();
             let mut found_any = 0;
@@ -557,10 +562,15 @@ mod tests {
                 found_any += m;
             }
             assert!(found_any > 100, "the test scene has contacts: {found_any}");
-            // The seam pair touches only through the periodic image.
+            // The seam pairs touch only through the periodic image, each along its axis (four
+            // copies of a pair fill the lanes of the AVX2 form).
             let mut out = Touching::<4>::default();
-            let m = touching(&image, &position, &radius, &[2], &[3], &mut out);
-            assert_eq!(m, periodic_xy as usize);
+            for (a, (i, j)) in [(2, 3), (4, 5), (6, 7)].into_iter().enumerate() {
+                let m = touching(&image, &position, &radius, &[i; 4], &[j; 4], &mut out);
+                assert_eq!(m, 4 * periodic[a] as usize, "axis {a}, {periodic:?}");
+                let m = touching(&image, &position, &radius, &[i], &[j], &mut out);
+                assert_eq!(m, periodic[a] as usize, "axis {a}, {periodic:?}");
+            }
             let m = touching(&image, &position, &radius, &[0], &[1], &mut out);
             assert_eq!(m, 0, "exactly touching is not a contact");
         }

@@ -100,7 +100,7 @@ mod tests {
         let bx = SimBox {
             lo: DVec3::splat(-1.0),
             hi: DVec3::splat(1.0),
-            periodic_xy: false,
+            periodic: [false; 3],
         };
         let w = World::new(
             p,

@@ -16,12 +16,14 @@ use proptest::prelude::*;
 
 const E_STEEL: f64 = 200e9 / (1.0 - 0.09); // per body
 const RHO: f64 = 7850.0;
+/// Periodic in x and y, open in z.
+const XY: [bool; 3] = [true, true, false];
 
 fn open_box() -> SimBox {
     SimBox {
         lo: DVec3::splat(-1.0),
         hi: DVec3::splat(1.0),
-        periodic_xy: false,
+        periodic: [false; 3],
     }
 }
 
@@ -241,7 +243,12 @@ fn anisotropic_duration_follows_the_composite_modulus() {
     );
 }
 
-fn random_packing(n: usize, seed: u64, polydisperse: bool, periodic: bool) -> (Particles, SimBox) {
+fn random_packing(
+    n: usize,
+    seed: u64,
+    polydisperse: bool,
+    periodic: [bool; 3],
+) -> (Particles, SimBox) {
     let s = seed
         .wrapping_mul(6364136223846793005)
         .wrapping_add(1442695040888963407)
@@ -252,7 +259,7 @@ fn random_packing(n: usize, seed: u64, polydisperse: bool, periodic: bool) -> (P
     let bx = SimBox {
         lo: DVec3::ZERO,
         hi: DVec3::splat(l),
-        periodic_xy: periodic,
+        periodic,
     };
     let mut p = Particles::default();
     // Random sequential addition allowing overlaps up to 10% of the radius sum.
@@ -280,7 +287,7 @@ fn random_packing(n: usize, seed: u64, polydisperse: bool, periodic: bool) -> (P
 /// Momentum conservation and Newton's third law in a dense random packing (many overlaps).
 #[test]
 fn momentum_is_conserved_in_a_dense_packing() {
-    let (p, bx) = random_packing(300, 7, true, true);
+    let (p, bx) = random_packing(300, 7, true, XY);
     let params = Params {
         dt: 1e-7,
         gravity: DVec3::ZERO,
@@ -327,7 +334,7 @@ fn momentum_is_conserved_in_a_dense_packing() {
 /// (`World::pair_forces`) gives the same magnitudes and the contact count is the brute force's.
 #[test]
 fn forces_equal_a_brute_force_sum_of_pair_forces() {
-    let (p, bx) = random_packing(400, 5, true, true);
+    let (p, bx) = random_packing(400, 5, true, XY);
     assert_eq!(p.len(), 400);
     let (gamma, g) = (5.0, DVec3::new(0.0, 0.0, -9.81));
     let e_body = [2e8, 3.5e8];
@@ -422,7 +429,7 @@ fn damped_bed_settles_with_floor_reaction_equal_to_weight() {
     let bx = SimBox {
         lo: DVec3::ZERO,
         hi: DVec3::new(l, l, 1.0),
-        periodic_xy: true,
+        periodic: [true, true, false],
     };
     let mut p = Particles::default();
     for i in 0..n {
@@ -496,7 +503,7 @@ fn bit_identical_across_threads_lists_and_restarts() {
             .build()
             .unwrap();
         pool.install(|| {
-            let (p, bx) = random_packing(400, 11, true, true);
+            let (p, bx) = random_packing(400, 11, true, XY);
             let params = Params {
                 dt: 1e-7,
                 gravity: DVec3::new(0.0, 0.0, -9.81),
@@ -514,7 +521,7 @@ fn bit_identical_across_threads_lists_and_restarts() {
                 Some(k) => {
                     w.run(k).unwrap();
                     let bytes = w.checkpoint().to_bytes();
-                    let (p2, _) = random_packing(400, 11, true, true);
+                    let (p2, _) = random_packing(400, 11, true, XY);
                     let mut w2 = World::new(p2, mats, vec![Wall::floor(0.0)], bx, params).unwrap();
                     w2.restore(Checkpoint::from_bytes(&bytes).unwrap()).unwrap();
                     w2.run(300 - k).unwrap();
@@ -530,7 +537,7 @@ fn bit_identical_across_threads_lists_and_restarts() {
     assert_eq!(a, run(2, Some(137)), "restart at step 137");
     assert_eq!(a, run_with(1, None, 2e-3), "a list with a wider skin");
     // A corrupted checkpoint is an error.
-    let (p, bx) = random_packing(10, 3, false, false);
+    let (p, bx) = random_packing(10, 3, false, [false; 3]);
     let w = World::new(
         p,
         vec![MaterialModel::Isotropic { e_star: 2e8 }],
@@ -574,7 +581,7 @@ fn trajectory_does_not_depend_on_the_list() {
     let bx = SimBox {
         lo: DVec3::ZERO,
         hi: DVec3::new(side as f64 * 0.98 * d, side as f64 * 0.98 * d, 1.0),
-        periodic_xy: true,
+        periodic: [true, true, false],
     };
     let mut rng = XorShift64::new(0x2545_f491_4f6c_dd1d);
     let mut u = move || rng.uniform() - 0.5;
@@ -762,7 +769,7 @@ fn a_new_skin_rebuilds_the_list_and_keeps_the_trajectory() {
     let zr = Material::builtin("zirconia").unwrap();
     let table = truncated_table(&zr);
     let run = |new_skin: Option<f64>| {
-        let (mut p, bx) = random_packing(400, 13, true, true);
+        let (mut p, bx) = random_packing(400, 13, true, XY);
         let mut rng = XorShift64::new(17);
         for q in p.orientation.iter_mut() {
             *q = rng.cube_quaternion();
@@ -899,7 +906,7 @@ proptest! {
 
     /// The cell grid finds exactly the pairs of a brute-force O(N²) search.
     #[test]
-    fn grid_equals_brute_force(n in 2usize..300, seed in any::<u64>(), poly in any::<bool>(), periodic in any::<bool>(), skin in 1e-5..3e-3f64) {
+    fn grid_equals_brute_force(n in 2usize..300, seed in any::<u64>(), poly in any::<bool>(), periodic in any::<[bool; 3]>(), skin in 1e-5..3e-3f64) {
         let (p, bx) = random_packing(n, seed, poly, periodic);
         let list = NeighbourList::build(&bx, &p.position, &p.radius, skin);
         let mut got = vec![];
@@ -945,7 +952,7 @@ fn modulus_cache_stays_within_its_bound() {
     // `split`: the particles alternate between two material ids holding the same table, which
     // takes the one-pair-at-a-time path instead of the chunked one.
     let run_on = |angle: f64, split: bool| {
-        let (mut p, bx) = random_packing(300, 5, true, true);
+        let (mut p, bx) = random_packing(300, 5, true, XY);
         for (k, q) in p.orientation.iter_mut().enumerate() {
             *q = DQuat::from_euler(
                 glam::EulerRot::ZYX,
@@ -1001,7 +1008,7 @@ fn modulus_cache_stays_within_its_bound() {
         modulus_refresh_angle: 0.0,
         ..undamped
     };
-    let (_, bx) = random_packing(300, 5, true, true);
+    let (_, bx) = random_packing(300, 5, true, XY);
     let mats = vec![MaterialModel::Table(table.clone()); 2];
     let exact = World::new(w.particles().clone(), mats, vec![], bx, fresh).unwrap();
     let worst = exact
@@ -1046,7 +1053,7 @@ fn batched_path_equals_per_pair_path_and_ignores_threads() {
             .build()
             .unwrap();
         pool.install(|| {
-            let (mut p, bx) = random_packing(500, 9, true, true);
+            let (mut p, bx) = random_packing(500, 9, true, XY);
             for k in 0..p.len() {
                 p.orientation[k] = DQuat::from_euler(
                     glam::EulerRot::ZYX,
@@ -1157,7 +1164,7 @@ fn team_run_equals_single_thread_and_single_steps() {
         let bx = SimBox {
             lo: DVec3::ZERO,
             hi: DVec3::new(l, l, 2.0 * l),
-            periodic_xy: true,
+            periodic: [true, true, false],
         };
         let params = Params {
             dt: 2e-8,
@@ -1242,7 +1249,7 @@ fn modulus_cache_follows_its_pairs_through_a_list_rebuild() {
         let bx = SimBox {
             lo: DVec3::splat(-0.1),
             hi: DVec3::splat(0.1),
-            periodic_xy: false,
+            periodic: [false; 3],
         };
         let params = Params {
             dt: 1e-4,

@@ -326,7 +326,7 @@ pub fn build(
     let bx = SimBox {
         lo: DVec3::new(-l, -l, -l),
         hi: DVec3::new(2.0 * l, l, l),
-        periodic_xy: false,
+        periodic: [false; 3],
     };
     let params = Params {
         dt: cfg.dt,

@@ -255,7 +255,7 @@ pub fn build(
     let bx = SimBox {
         lo: DVec3::splat(-l),
         hi: DVec3::splat(2.0 * l),
-        periodic_xy: false,
+        periodic: [false; 3],
     };
     let params = Params {
         dt: cfg.dt,

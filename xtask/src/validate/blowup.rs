@@ -74,7 +74,7 @@ pub fn build(table: Arc<ModulusTable>, dt: Option<f64>) -> Result<(World, f64)> 
     let bx = SimBox {
         lo: DVec3::new(-l, -l, -l),
         hi: DVec3::new(2.0 * l, l, l),
-        periodic_xy: false,
+        periodic: [false; 3],
     };
     let params = Params {
         dt: 1e-9,

@@ -201,7 +201,7 @@ mod tests {
         let bx = SimBox {
             lo: DVec3::splat(-1.0),
             hi: DVec3::splat(1.0),
-            periodic_xy: false,
+            periodic: [false; 3],
         };
         let params = Params {
             gravity: DVec3::ZERO,
@@ -359,7 +359,7 @@ mod tests {
             let c = Checkpoint::from_bytes(&c.to_bytes()).unwrap();
             let mut target = world();
             if k + 1 == cases.len() {
-                target.bx.periodic_xy = true;
+                target.bx.periodic = [true, true, false];
             }
             let at_start = target.particles().clone();
             let e = (target.restore(c).err()).unwrap_or_else(|| panic!("case {k} restored"));

@@ -349,16 +349,19 @@ fn check_particles(p: &Particles, materials: usize) -> Result<(), DemError> {
     Ok(())
 }
 
-/// Errors if a box periodic in x and y is narrower than twice the interaction range (the largest
-/// pair reach plus the skin), where the minimum image would miss pairs.
+/// Errors if the box is narrower than twice the interaction range (the largest pair reach plus
+/// the skin) along a periodic axis, where the minimum image would miss pairs, or its bounds there
+/// are not finite.
 fn check_box(bx: &SimBox, p: &Particles, skin: f64) -> Result<(), DemError> {
     let r_max = p.radius.iter().cloned().fold(0.0, f64::max);
-    if bx.periodic_xy {
-        let l = bx.hi - bx.lo;
-        let range = 2.0 * r_max + skin;
-        if l.x < 2.0 * range || l.y < 2.0 * range {
+    let l = bx.hi - bx.lo;
+    let range = 2.0 * r_max + skin;
+    for (a, axis) in ["x", "y", "z"].into_iter().enumerate() {
+        if bx.periodic[a] && !(l[a].is_finite() && l[a] >= 2.0 * range) {
             return Err(DemError::Config(format!(
-                "periodic box {l:?} m is smaller than twice the interaction range {range} m"
+                "periodic box {l:?} m is smaller along {axis} ({} m) than twice the interaction \
+                 range {range} m",
+                l[a]
             )));
         }
     }

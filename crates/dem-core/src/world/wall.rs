@@ -68,8 +68,8 @@ impl Wall {
 /// The particles that may touch a wall before the next list build, by increasing index: those
 /// whose centre was within r + skin of a wall's plane at the build (`built_at`). Between builds
 /// no particle moves more than skin/2 from its build position (`NeighbourList::moved_too_far`),
-/// so the others stay more than r + skin/2 from every wall. A wall whose normal is not along z in
-/// a box periodic in x and y would see particles jump across the seam, so then every particle is
+/// so the others stay more than r + skin/2 from every wall. A wall whose normal has a component
+/// along a periodic axis would see particles jump across that seam, so then every particle is
 /// near.
 pub(super) fn near_walls(
     walls: &[Wall],
@@ -78,7 +78,7 @@ pub(super) fn near_walls(
     radius: &[f64],
     skin: f64,
 ) -> Vec<u32> {
-    let across_seam = |w: &Wall| bx.periodic_xy && (w.normal.x != 0.0 || w.normal.y != 0.0);
+    let across_seam = |w: &Wall| (0..3).any(|a| bx.periodic[a] && w.normal[a] != 0.0);
     if walls.iter().any(across_seam) {
         return (0..built_at.len() as u32).collect();
     }

@@ -357,7 +357,7 @@ mod tests {
         let bx = SimBox {
             lo: DVec3::ZERO,
             hi: DVec3::new(7.0 * a, 7.0 * a, 1.0),
-            periodic_xy: true,
+            periodic: [true, true, false],
         };
         let params = Params {
             dt: 2e-7,
