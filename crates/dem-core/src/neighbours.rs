@@ -1,15 +1,21 @@
 //! Neighbour search: a uniform cell grid feeding a Verlet list with a skin (O(N) per build),
 //! rebuilt only when the largest displacement since the last build exceeds half the skin.
 //! Periodic along each axis the box says so; correct for polydisperse sizes (the cell edge is at
-//! least the largest interaction range 2 r_max + skin).
+//! least the largest interaction range 2 r_max + skin). The grid (`grid`) takes memory O(n)
+//! whatever the particles' extent: dense while that is small, sparse otherwise.
 //!
 //! The list is a half list in CSR form: for each particle i its candidates j > i in increasing
 //! order, so that a pass over the pairs in list order meets each particle's pairs by increasing
 //! partner index (the world sums pair forces in that order, which makes the result independent of
 //! the thread count and of when the list was last rebuilt).
 
+mod grid;
+
 use glam::DVec3;
 use rayon::prelude::*;
+
+use self::grid::CellGrid;
+pub(crate) use self::grid::GridKind;
 
 /// The simulation box [lo, hi): periodic along axis a (x, y, z) where `periodic[a]`, open
 /// (unbounded, walls aside) along the others.
@@ -334,6 +340,12 @@ pub struct NeighbourList {
     pub(crate) built_at: Vec<DVec3>,
     pub skin: f64,
     pub builds: usize,
+    /// Cells the last build's grid held in memory, and whether it was the dense form (read by
+    /// tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) grid_cells: usize,
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) grid_dense: bool,
 }
 
 impl NeighbourList {
@@ -349,108 +361,39 @@ impl NeighbourList {
         max_displacement2 > 0.25 * self.skin * self.skin
     }
 
-    /// Builds the list with cells of edge ≥ 2 r_max + skin.
+    /// Builds the list with cells of edge ≥ 2 r_max + skin (the grid's memory is O(n) whatever
+    /// the particles' extent: dense or sparse, as the module `grid` chooses).
     pub fn build(bx: &SimBox, position: &[DVec3], radius: &[f64], skin: f64) -> Self {
+        Self::build_on(bx, position, radius, skin, GridKind::Auto)
+    }
+
+    /// [`NeighbourList::build`] on the given form of the cell grid (the list is the same).
+    pub(crate) fn build_on(
+        bx: &SimBox,
+        position: &[DVec3],
+        radius: &[f64],
+        skin: f64,
+        kind: GridKind,
+    ) -> Self {
         let n = position.len();
         let r_max = radius.iter().cloned().fold(0.0_f64, f64::max);
-        let range = 2.0 * r_max + skin;
-        // Cell grid over the particles' extent (the box along its periodic axes).
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for p in position {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
-        }
-        let periodic = bx.periodic;
-        for a in 0..3 {
-            if periodic[a] {
-                (lo[a], hi[a]) = (bx.lo[a], bx.hi[a]);
-            }
-        }
-        let ext = (hi - lo).max(DVec3::splat(range));
-        let mut dims = [0usize; 3];
-        for a in 0..3 {
-            dims[a] = ((ext[a] / range).floor() as usize).clamp(1, 1 << 10);
-        }
-        // With periodic axes, fewer than 3 cells would make a cell its own neighbour twice.
-        for a in 0..3 {
-            if periodic[a] && dims[a] < 3 {
-                dims[a] = 1;
-            }
-        }
-        let cell_size = DVec3::new(
-            ext.x / dims[0] as f64,
-            ext.y / dims[1] as f64,
-            ext.z / dims[2] as f64,
-        );
-        let cell_of = |p: DVec3| -> [usize; 3] {
-            let w = bx.wrap(p);
-            let mut c = [0usize; 3];
-            for a in 0..3 {
-                c[a] = (((w[a] - lo[a]) / cell_size[a]).floor().max(0.0) as usize).min(dims[a] - 1);
-            }
-            c
-        };
-        let ncell = dims[0] * dims[1] * dims[2];
-        let lin = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-        // Counting sort of particles into cells (particle order within a cell is increasing).
-        let cells: Vec<[usize; 3]> = position.iter().map(|p| cell_of(*p)).collect();
-        let mut start = vec![0u32; ncell + 1];
-        for c in &cells {
-            start[lin(*c) + 1] += 1;
-        }
-        for k in 0..ncell {
-            start[k + 1] += start[k];
-        }
-        let mut fill = start.clone();
-        let mut members = vec![0u32; n];
-        for (i, c) in cells.iter().enumerate() {
-            let l = lin(*c);
-            members[fill[l] as usize] = i as u32;
-            fill[l] += 1;
-        }
+        let grid = CellGrid::new(bx, position, 2.0 * r_max + skin, kind);
+        let image = MinimumImage::of(bx);
         let lists: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
             .map(|i| {
-                let c = cells[i];
                 let mut out = Vec::new();
-                let mut seen = [usize::MAX; 27];
-                let mut ns = 0;
-                for dz in -1i64..=1 {
-                    for dy in -1i64..=1 {
-                        for dx in -1i64..=1 {
-                            let mut cc = [0usize; 3];
-                            let mut ok = true;
-                            for (a, d) in [dx, dy, dz].into_iter().enumerate() {
-                                let v = c[a] as i64 + d;
-                                if v < 0 || v >= dims[a] as i64 {
-                                    if periodic[a] {
-                                        cc[a] = v.rem_euclid(dims[a] as i64) as usize;
-                                    } else {
-                                        ok = false;
-                                    }
-                                } else {
-                                    cc[a] = v as usize;
-                                }
-                            }
-                            if !ok {
-                                continue;
-                            }
-                            let l = lin(cc);
-                            if seen[..ns].contains(&l) {
-                                continue;
-                            }
-                            seen[ns] = l;
-                            ns += 1;
-                            for &j in &members[start[l] as usize..start[l + 1] as usize] {
-                                let j = j as usize;
-                                if j <= i {
-                                    continue;
-                                }
-                                let cut = radius[i] + radius[j] + skin;
-                                if bx.delta(position[i], position[j]).length_squared() < cut * cut {
-                                    out.push(j as u32);
-                                }
-                            }
+                let mut cells = [&[][..]; 27];
+                let near = grid.near_cells(i, &mut cells);
+                for members in &cells[..near] {
+                    for &j in *members {
+                        let j = j as usize;
+                        if j <= i {
+                            continue;
+                        }
+                        let cut = radius[i] + radius[j] + skin;
+                        if image.delta(position[i], position[j]).length_squared() < cut * cut {
+                            out.push(j as u32);
                         }
                     }
                 }
@@ -480,6 +423,8 @@ impl NeighbourList {
             built_at: position.to_vec(),
             skin,
             builds: 1,
+            grid_cells: grid.allocated_cells(),
+            grid_dense: grid.is_dense(),
         }
     }
 }
