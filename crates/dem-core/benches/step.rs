@@ -87,11 +87,7 @@ fn world(material: MaterialModel, refresh_angle: f64, speed: f64) -> World {
         modulus_refresh_angle: refresh_angle,
         ..Params::default()
     };
-    let ceiling = Wall {
-        point: DVec3::Z * ceiling(),
-        normal: -DVec3::Z,
-        material: None,
-    };
+    let ceiling = Wall::plane(DVec3::Z * ceiling(), -DVec3::Z);
     let walls = vec![Wall::floor(0.0), ceiling];
     let mut w = World::new(p, vec![material], walls, bx, params).unwrap();
     w.run(200).unwrap();

@@ -231,26 +231,10 @@ pub fn build(
     let l = cfg.base as f64 * cfg.diameter;
     let walls = vec![
         Wall::floor(0.0),
-        Wall {
-            point: DVec3::ZERO,
-            normal: DVec3::X,
-            material: None,
-        },
-        Wall {
-            point: DVec3::new(l, 0.0, 0.0),
-            normal: -DVec3::X,
-            material: None,
-        },
-        Wall {
-            point: DVec3::ZERO,
-            normal: DVec3::Y,
-            material: None,
-        },
-        Wall {
-            point: DVec3::new(0.0, l, 0.0),
-            normal: -DVec3::Y,
-            material: None,
-        },
+        Wall::plane(DVec3::ZERO, DVec3::X),
+        Wall::plane(DVec3::new(l, 0.0, 0.0), -DVec3::X),
+        Wall::plane(DVec3::ZERO, DVec3::Y),
+        Wall::plane(DVec3::new(0.0, l, 0.0), -DVec3::Y),
     ];
     let bx = SimBox {
         lo: DVec3::splat(-l),

@@ -60,16 +60,8 @@ pub fn build(table: Arc<ModulusTable>, dt: Option<f64>) -> Result<(World, f64)> 
     }
     let l = N_SPHERES as f64 * (DIAMETER + GAP) + GAP;
     let walls = vec![
-        Wall {
-            point: DVec3::ZERO,
-            normal: DVec3::X,
-            material: None,
-        },
-        Wall {
-            point: DVec3::new(l, 0.0, 0.0),
-            normal: -DVec3::X,
-            material: None,
-        },
+        Wall::plane(DVec3::ZERO, DVec3::X),
+        Wall::plane(DVec3::new(l, 0.0, 0.0), -DVec3::X),
     ];
     let bx = SimBox {
         lo: DVec3::new(-l, -l, -l),

@@ -23,7 +23,7 @@ impl World {
                 }
             }
             for w in &self.walls {
-                let d = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                let d = p.radius[i] - (p.position[i] - w.point_at(self.time)).dot(w.normal);
                 if d > best.0 {
                     best = (d, i);
                 }
@@ -65,7 +65,7 @@ impl World {
                 }
             }
             for (wi, w) in self.walls.iter().enumerate() {
-                let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                let delta = p.radius[i] - (p.position[i] - w.point_at(self.time)).dot(w.normal);
                 if delta > 0.0 {
                     let rotation = &self.crystal_from_global[i];
                     let e = wall_modulus(mats, p.material[i], rotation, w, &self.wall_rt[wi]);

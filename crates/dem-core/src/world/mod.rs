@@ -9,7 +9,8 @@
 //!
 //! - `params`: [`Params`] and their checks;
 //! - `material`: [`MaterialModel`], a body's modulus along a normal (and its gradient);
-//! - `wall`: [`Wall`], the near-wall list and a particle's modulus against a wall;
+//! - `wall`: [`Wall`] and its [`WallMotion`] (walls move as functions of the world's time), the
+//!   near-wall list and a particle's modulus against a wall;
 //! - `force`: the force kernel and its determinism invariant (pass 1 by segments, batched or
 //!   pair by pair; pass 2 per particle);
 //! - `step`: the time step, its stability check, runs, and the diagnosis of a failed step;
@@ -31,7 +32,7 @@ use glam::{DMat3, DQuat, DVec3};
 pub use self::checkpoint::{Checkpoint, SavedModulus};
 pub use self::material::MaterialModel;
 pub use self::params::{Params, DEFAULT_REFRESH_ANGLE};
-pub use self::wall::Wall;
+pub use self::wall::{Wall, WallMotion};
 
 use self::force::{Batch, Segments, Sum4};
 use self::wall::MAX_WALLS;
@@ -80,6 +81,13 @@ pub struct World {
     /// The particles that may touch a wall before the next list build (`wall::near_walls`), by
     /// increasing index.
     near_wall: Vec<u32>,
+    /// Each wall's point and velocity at the world's time, as the last force computation (or
+    /// near-wall refresh) found them (m, m/s).
+    wall_point: Vec<DVec3>,
+    wall_velocity: Vec<DVec3>,
+    /// Each wall's point when the near-wall list was last found (m): the list is found anew once
+    /// a wall has moved more than skin/2 along its normal from there.
+    near_wall_point: Vec<DVec3>,
     /// The composite modulus of each near particle and wall (Pa; `stride` per particle), NaN
     /// until a contact needs it, forgotten when the near-wall list is found anew and whenever
     /// orientations are set (every step when they are integrated): a frictionless sphere does
@@ -144,6 +152,9 @@ impl World {
             touch_buf: vec![],
             wall_buf: vec![],
             near_wall: vec![],
+            wall_point: vec![],
+            wall_velocity: vec![],
+            near_wall_point: vec![],
             near_wall_e: vec![],
             near_wall_e_valid: false,
             overlap_excess: false,
@@ -239,7 +250,9 @@ impl World {
 
     /// Replaces wall `k` after checking it as [`World::new`] does; it takes effect at the next
     /// force computation (the end of the next step, or [`World::compute_forces`]), which finds
-    /// the particles near the walls anew.
+    /// the particles near the walls anew. A moving wall's point is point₀ plus its motion at the
+    /// world's time ([`WallMotion`]): a wall set during a run is where its motion puts it now,
+    /// not at point₀.
     pub fn set_wall(&mut self, k: usize, wall: Wall) -> Result<(), DemError> {
         if k >= self.walls.len() {
             return Err(DemError::Config(format!(
@@ -275,6 +288,28 @@ impl World {
         self.crystal_from_global[i] = DMat3::from_quat(q).transpose();
         self.changes.orientations = true;
         Ok(())
+    }
+
+    /// Each wall's point and velocity at the world's time (no allocation once sized).
+    fn move_walls(&mut self) {
+        let nw = self.walls.len();
+        self.wall_point.resize(nw, DVec3::ZERO);
+        self.wall_velocity.resize(nw, DVec3::ZERO);
+        for (k, w) in self.walls.iter().enumerate() {
+            self.wall_point[k] = w.point_at(self.time);
+            self.wall_velocity[k] = w.velocity_at(self.time);
+        }
+    }
+
+    /// Whether some wall has moved more than skin/2 along its normal since the near-wall list
+    /// was found (so that the list may miss a particle it now reaches).
+    fn walls_moved_too_far(&self) -> bool {
+        let margin = 0.5 * self.list.skin;
+        let moved = |((w, now), then): ((&Wall, &DVec3), &DVec3)| (*now - *then).dot(w.normal);
+        let walls = self.walls.iter().zip(&self.wall_point);
+        walls
+            .zip(&self.near_wall_point)
+            .any(|k| moved(k).abs() > margin)
     }
 
     /// The rotation matrices anew from the orientations (after the integrator turned them),

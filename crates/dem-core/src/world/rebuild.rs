@@ -78,11 +78,14 @@ impl World {
             .collect()
     }
 
-    /// The near-wall list for the current walls and list, with every wall reaction zeroed (pass 2
-    /// writes only those of near particles).
+    /// The near-wall list for the current walls (where they are at the world's time) and list,
+    /// with every wall reaction zeroed (pass 2 writes only those of near particles).
     pub(super) fn refresh_near_walls(&mut self) {
+        self.move_walls();
+        self.near_wall_point.clone_from(&self.wall_point);
         self.near_wall = near_walls(
             &self.walls,
+            &self.wall_point,
             &self.bx,
             &self.list.built_at,
             &self.particles.radius,

@@ -19,7 +19,8 @@ impl World {
     /// The stability estimate of the step (s): 2/ω_max · 1/5, with ω_max² = k_max/m_min from the
     /// Hertz stiffness k = 2 Ẽ* (R δ)^½ of the stiffest possible pair at a reference overlap δ_ref:
     /// the largest of the current overlaps, the overlap of a head-on impact at twice the largest
-    /// speed (Johnson 1985, eq 11.24), and the static overlap under 10⁴ particle weights. The
+    /// speed (Johnson 1985, eq 11.24; a particle's plus a moving wall's), and the static overlap
+    /// under 10⁴ particle weights. The
     /// factor 1/5 covers the stiffening of Hertz contacts as they load; semi-implicit Euler on a
     /// linear spring is stable up to 2/ω. With normal damping γ_n the limit is that of the damped
     /// oscillator, 2/ω · (√(1 + ζ²) − ζ) (`damped_limit`): 2m*/γ_n when overdamped.
@@ -37,7 +38,8 @@ impl World {
         let e_wall = e_body; // a rigid wall
         let r_min = p.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let m_min = p.mass.iter().cloned().fold(f64::INFINITY, f64::min);
-        let v_max = p.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let v_wall = (self.walls.iter()).fold(0.0, |m: f64, w| m.max(w.motion.max_speed()));
+        let v_max = p.velocity.iter().map(|v| v.length()).fold(0.0, f64::max) + v_wall;
         let g = self.params.gravity.length();
         let r_eff = r_min; // wall contact, the stiffest geometry
         let m_eff = m_min;
@@ -164,7 +166,7 @@ impl World {
                 }
             }
             for w in &self.walls {
-                let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                let delta = p.radius[i] - (p.position[i] - w.point_at(self.time)).dot(w.normal);
                 overlap_ratio[i] = overlap_ratio[i].max(delta / p.radius[i]);
             }
         }

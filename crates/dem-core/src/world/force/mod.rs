@@ -60,10 +60,12 @@ impl World {
     }
 
     pub(super) fn compute_forces_with(&mut self, exec: Exec) {
-        // The changes since the last force computation first: walls set anew need a new
-        // near-wall list; orientations set anew (by the caller, or every step by integrated
-        // rotations) make the reuse's entries and the walls' moduli stale.
-        if self.changes.walls {
+        // The changes since the last force computation first: walls set anew, or moved more than
+        // skin/2 since the near-wall list was found, need a new one; orientations set anew (by
+        // the caller, or every step by integrated rotations) make the reuse's entries and the
+        // walls' moduli stale.
+        self.move_walls();
+        if self.changes.walls || self.walls_moved_too_far() {
             self.refresh_near_walls();
         }
         if self.changes.orientations {
@@ -238,6 +240,8 @@ impl World {
             own: &own_out,
             spill: &spill_out,
             walls: &self.walls,
+            wall_point: &self.wall_point,
+            wall_velocity: &self.wall_velocity,
             wall_rt: &self.wall_rt,
             near: &self.near_wall,
             mats,

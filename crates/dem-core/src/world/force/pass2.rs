@@ -1,6 +1,7 @@
 //! Pass 2, particle by particle: pass 1's spills (in segment order) and own sums, then the wall
 //! contacts (eq 58 with R* = R, the composite modulus of eq 40 with the wall as body 2, damping by
-//! eq 59, their sum by eq 57) and gravity; each wall's reaction per particle.
+//! eq 59 on the velocity relative to the wall, their sum by eq 57; the walls where their motion
+//! puts them at the world's time) and gravity; each wall's reaction per particle.
 
 use contact_table::law::sphere_force;
 use glam::{DMat3, DVec3};
@@ -23,6 +24,9 @@ pub(super) struct Pass2Input<'a> {
     pub(super) own: &'a Shared<'a, Sum4>,
     pub(super) spill: &'a Shared<'a, Sum4>,
     pub(super) walls: &'a [Wall],
+    /// Each wall's point and velocity now (m, m/s).
+    pub(super) wall_point: &'a [DVec3],
+    pub(super) wall_velocity: &'a [DVec3],
     pub(super) wall_rt: &'a [DMat3],
     pub(super) near: &'a [u32],
     pub(super) mats: &'a [MaterialModel],
@@ -52,6 +56,8 @@ fast_or_portable! {
             own,
             spill,
             walls,
+            wall_point,
+            wall_velocity,
             wall_rt,
             near,
             mats,
@@ -66,6 +72,7 @@ fast_or_portable! {
         assert!(r.end <= n && segments.first.last() == Some(&n));
         assert!(force.len() == r.len() && csum.len() == r.len());
         assert!(on_walls.len() == r.len() * stride);
+        assert!(wall_point.len() == walls.len() && wall_velocity.len() == walls.len());
         // The block's particles near a wall (see `near_walls`), in increasing order.
         let mut next = near.partition_point(|&q| (q as usize) < r.start);
         let seg = &segments;
@@ -109,8 +116,9 @@ fast_or_portable! {
                     next += 1;
                     let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
                     let mut worst = 0.0_f64;
-                    for (wi, w) in walls.iter().enumerate() {
-                        let delta = p.radius[i] - (p.position[i] - w.point).dot(w.normal);
+                    let moving = wall_point.iter().zip(wall_velocity);
+                    for (wi, (w, (&point, &v_wall))) in walls.iter().zip(moving).enumerate() {
+                        let delta = p.radius[i] - (p.position[i] - point).dot(w.normal);
                         if delta <= 0.0 {
                             on_walls[wi] = DVec3::ZERO;
                             continue;
@@ -132,7 +140,8 @@ fast_or_portable! {
                         }
                         let e = known[0];
                         let (fe, _) = sphere_force(e, p.radius[i], delta);
-                        let delta_dot = p.velocity[i].dot(nrm);
+                        // Eq 59 on the velocity relative to the wall.
+                        let delta_dot = (p.velocity[i] - v_wall).dot(nrm);
                         let fw = (fe + gamma * delta_dot).max(0.0);
                         f += w.normal * fw;
                         sum += fw;
