@@ -29,7 +29,8 @@ A scene file has these tables (relative paths are relative to the scene file):
   [[material]]   type (LAMMPS atom type), name (built-in or material TOML), orientations =
                  \"random\" | \"identity\" | [w, x, y, z] | \"file\" (id w x y z lines), seed
   [contact]      gamma_n (N s/m), skin (m), max_overlap_fraction, modulus_refresh_angle (rad)
-  [[wall]]       point, normal (into the domain), material = \"rigid\" | name, orientation
+  [[wall]]       point, normal (into the domain), material = \"rigid\" | name, orientation,
+                 velocity (m/s) or oscillate = { amplitude (m), frequency (Hz) }
   [run]          dt (s) | \"auto\", dt_safety, steps, gravity (m/s²), threads
   [output]       every (thermo + VTK interval, steps), checkpoint_every (steps), vtk
 

@@ -12,7 +12,9 @@ use aniso_elastic::symmetry::Symmetry;
 use aniso_elastic::{Material, Quadrature};
 use anyhow::{bail, Context, Result};
 use contact_table::{Law, TableStore};
-use dem_core::{DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
+use dem_core::{
+    DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, WallMotion, World,
+};
 use glam::{DQuat, DVec3};
 
 use super::format::{Orientations, Scene, TimeStep};
@@ -204,10 +206,28 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
             };
             Some((m, q))
         };
+        let motion = match (w.velocity, w.oscillate) {
+            (Some(_), Some(_)) => bail!("{key}: give velocity or oscillate, not both"),
+            (Some(v), None) => WallMotion::Velocity(vec3(v, &format!("{key}: velocity"))?),
+            (None, Some(o)) => {
+                if !(o.frequency.is_finite() && o.frequency >= 0.0) {
+                    bail!(
+                        "{key}: oscillate frequency = {} Hz must be finite and non-negative",
+                        o.frequency
+                    );
+                }
+                WallMotion::Oscillate {
+                    amplitude: vec3(o.amplitude, &format!("{key}: oscillate amplitude"))?,
+                    frequency_hz: o.frequency,
+                }
+            }
+            (None, None) => WallMotion::Fixed,
+        };
         let wall = Wall {
             point,
             normal: normal.normalize(),
             material,
+            motion,
         };
         for (i, x) in p.position.iter().enumerate() {
             let dist = (*x - wall.point).dot(wall.normal);
@@ -223,18 +243,10 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
         }
         walls.push(wall);
     }
-    let periodic_xy = match periodic {
-        [false, false, false] => false,
-        [true, true, false] => true,
-        other => bail!(
-            "[box] periodic = {other:?}: this engine is periodic in x and y together or not at \
-             all ([true, true, false] or [false, false, false])"
-        ),
-    };
     let bx = SimBox {
         lo: raw.lo,
         hi: raw.hi,
-        periodic_xy,
+        periodic,
     };
     let d_min = raw.diameter.iter().cloned().fold(f64::INFINITY, f64::min);
     let c = &scene.contact;

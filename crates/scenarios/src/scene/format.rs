@@ -119,7 +119,8 @@ impl Diameter {
 pub struct BoxSpec {
     pub lo: Option<[f64; 3]>,
     pub hi: Option<[f64; 3]>,
-    /// Periodic axes (x, y, z); default none.
+    /// Periodic axes (x, y, z); default none. The box must be at least twice the interaction
+    /// range along each.
     #[serde(default)]
     pub periodic: [bool; 3],
 }
@@ -203,6 +204,20 @@ pub struct WallSpec {
     pub material: String,
     /// The wall's crystal orientation [w, x, y, z] (default identity).
     pub orientation: Option<[f64; 4]>,
+    /// A prescribed velocity (m/s): point(t) = point + velocity t.
+    pub velocity: Option<[f64; 3]>,
+    /// A sinusoidal oscillation: point(t) = point + amplitude sin(2π frequency t).
+    pub oscillate: Option<Oscillation>,
+}
+
+/// `oscillate = { amplitude = [..], frequency = .. }` of a wall.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Oscillation {
+    /// m.
+    pub amplitude: [f64; 3],
+    /// Hz.
+    pub frequency: f64,
 }
 
 fn rigid() -> String {

@@ -138,9 +138,21 @@ fn scene_file_mistakes_name_the_key() {
             vec!["[run] dt = \"fast\""],
         ),
         (
-            "periodic in z",
-            scene(DATA, RUN, "[box]\nperiodic = [false, false, true]"),
-            vec!["[box] periodic"],
+            "wall moving two ways",
+            scene(DATA, RUN, "").replace(
+                "normal = [0.0, 0.0, 1.0]",
+                "normal = [0.0, 0.0, 1.0]\nvelocity = [0.0, 0.0, 0.1]\n\
+                 oscillate = { amplitude = [0.0, 0.0, 0.001], frequency = 10.0 }",
+            ),
+            vec!["[[wall]] 1: give velocity or oscillate, not both"],
+        ),
+        (
+            "oscillation key misspelt",
+            scene(DATA, RUN, "").replace(
+                "normal = [0.0, 0.0, 1.0]",
+                "normal = [0.0, 0.0, 1.0]\noscillate = { amplitude = [0.0, 0.0, 0.001], freq = 10.0 }",
+            ),
+            vec!["freq", "unknown field"],
         ),
         (
             "missing data file",
@@ -224,13 +236,13 @@ fn data_file_mistakes_name_the_line_or_the_atom_id() {
     for (name, data, expect) in cases {
         refused(name, &s, &data, &expect);
     }
-    // A box periodic in x and y narrower than twice the interaction range (0.02 m < 2 × 0.011 m).
+    // A box periodic in x narrower than twice the interaction range (0.02 m < 2 × 0.011 m).
     refused(
         "periodic box too narrow",
-        &scene(DATA, RUN, "[box]\nperiodic = [true, true, false]"),
+        &scene(DATA, RUN, "[box]\nperiodic = [true, false, false]"),
         &data_file(2, &GOOD_ATOMS).replace("0 0.1 xlo xhi", "0.04 0.06 xlo xhi"),
         &[
-            "[box] periodic = [true, true, false]",
+            "[box] periodic = [true, false, false]",
             "along x",
             "interaction range",
         ],

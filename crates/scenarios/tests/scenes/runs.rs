@@ -44,8 +44,9 @@ fn layer_data() -> String {
 }
 
 /// A scene on the settle layer: contacts from the start, random orientations (so the modulus
-/// reuse keeps entries a checkpoint must carry), outputs every 100 steps.
-fn layer_scene(dir: &Path, extra_run: &str) -> PathBuf {
+/// reuse keeps entries a checkpoint must carry), outputs every 100 steps; `floor` adds keys to
+/// the floor's `[[wall]]`.
+fn layer_scene(dir: &Path, floor: &str) -> PathBuf {
     let text = format!(
         r#"
 [particles]
@@ -62,10 +63,10 @@ gamma_n = 10.0
 [[wall]]
 point = [0.0, 0.0, 0.0]
 normal = [0.0, 0.0, 1.0]
+{floor}
 [run]
 dt = 1e-6
 steps = 400
-{extra_run}
 [output]
 every = 100
 checkpoint_every = 200
@@ -122,6 +123,7 @@ fn example_scenes_run_at_a_small_size() {
         ("pour.toml", "300"),
         ("settle.toml", "200"),
         ("agitated.toml", "200"),
+        ("vibrated.toml", "300"),
     ] {
         let out_dir = tmp(&format!("example-{scene}"));
         let path = scenes_dir().join(scene);
@@ -190,11 +192,15 @@ fn velocity_jitter_adds_uniform_components_to_the_data_files_velocities() {
 }
 
 /// Run 2K steps; run K steps, then restart from checkpoint-K and run to 2K: the final files are
-/// the same bytes (with a different thread count for the second run), and thermo.csv too.
+/// the same bytes (with a different thread count for the second run), and thermo.csv too. The
+/// floor oscillates, so the restart must also put the moving wall where it was.
 #[test]
 fn a_restart_reaches_the_uninterrupted_final_state_byte_for_byte() {
     let dir = tmp("restart");
-    let scene = layer_scene(&dir, "");
+    let scene = layer_scene(
+        &dir,
+        "oscillate = { amplitude = [0.0, 0.0, 0.0002], frequency = 100.0 }",
+    );
     let (a, b) = (dir.join("a"), dir.join("b"));
     let sc = scene.to_str().unwrap();
     ok(
