@@ -6,18 +6,23 @@
 
 use std::io::{self, Write};
 
-use dem_core::World;
+use dem_core::{Wall, WallMotion, World};
 
 use super::build::BuiltScene;
 
 /// The header of `thermo.csv`: step, time (s), kinetic and elastic energy (J), pairs in contact,
-/// each wall's force (N, three components) and the largest overlap over the radius of the
-/// particle having it.
-pub fn thermo_header(walls: usize) -> String {
+/// each wall's force (N, three components) and, for a moving wall, its point (m), and the
+/// largest overlap over the radius of the particle having it.
+pub fn thermo_header(walls: &[Wall]) -> String {
     let mut h = String::from("step,time_s,kinetic_j,elastic_j,contact_pairs");
-    for k in 1..=walls {
+    for (k, w) in walls.iter().enumerate() {
         for c in ["x", "y", "z"] {
-            h.push_str(&format!(",wall{k}_f{c}_n"));
+            h.push_str(&format!(",wall{}_f{c}_n", k + 1));
+        }
+        if w.motion != WallMotion::Fixed {
+            for c in ["x", "y", "z"] {
+                h.push_str(&format!(",wall{}_{c}_m", k + 1));
+            }
         }
     }
     h.push_str(",max_overlap_over_radius\n");
@@ -40,8 +45,12 @@ pub fn thermo_row(w: &World) -> String {
         w.elastic_energy(),
         w.contact_pairs()
     );
-    for f in w.wall_force() {
+    for (f, wall) in w.wall_force().iter().zip(w.walls()) {
         r.push_str(&format!(",{:e},{:e},{:e}", f.x, f.y, f.z));
+        if wall.motion != WallMotion::Fixed {
+            let p = wall.point_at(w.time());
+            r.push_str(&format!(",{:e},{:e},{:e}", p.x, p.y, p.z));
+        }
     }
     r.push_str(&format!(",{ratio:e}\n"));
     r

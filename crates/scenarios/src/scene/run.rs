@@ -262,7 +262,7 @@ impl Outputs {
         scene: &Scene,
         s: &BuiltScene,
     ) -> Result<Self> {
-        let header = output::thermo_header(s.world.walls().len());
+        let header = output::thermo_header(s.world.walls());
         let step = s.world.step();
         let time = s.world.time();
         let mut thermo = header.clone();

@@ -101,6 +101,17 @@ fn an_oscillating_wall_throws_a_sphere_at_twice_its_speed_at_contact() {
         t > contact + 1e-3,
         "the run ends at {t} s, before the impact is over"
     );
+    // thermo.csv's last row has the floor where A sin(2π f t) puts it.
+    let thermo = std::fs::read_to_string(dir.join("out/thermo.csv")).unwrap();
+    let header: Vec<&str> = thermo.lines().next().unwrap().split(',').collect();
+    let last: Vec<&str> = thermo.lines().last().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|&h| h == name).unwrap();
+    let floor_z: f64 = last[col("wall1_z_m")].parse().unwrap();
+    assert_eq!(last[col("time_s")].parse::<f64>().unwrap(), t);
+    assert!(
+        (floor_z - 0.001 * (omega * t).sin()).abs() < 1e-15,
+        "floor at {floor_z} m"
+    );
     let expected = 2.0 * omega * 0.001 * (std::f64::consts::PI / 6.0).cos();
     assert!(
         (vz - expected).abs() < 0.01 * expected,
