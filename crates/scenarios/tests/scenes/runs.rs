@@ -362,7 +362,11 @@ fn vtk_files_read_back_with_meshio() {
         .output();
     if !probe.as_ref().is_ok_and(|o| o.status.success()) {
         let why = match probe {
-            Ok(o) => String::from_utf8_lossy(&o.stderr).to_string(),
+            Ok(o) => String::from_utf8_lossy(&o.stderr)
+                .lines()
+                .last()
+                .unwrap_or("")
+                .to_string(),
             Err(e) => e.to_string(),
         };
         assert!(
