@@ -692,3 +692,55 @@ fn final_data_is_read_by_lammps() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The same for a scene large enough for the engine's spinning team (2,700 spheres, two threads):
+/// a touching lattice with random velocities, so contacts open and close; run 300 steps, or 150,
+/// a restart and 150 more.
+#[test]
+fn a_restart_of_a_team_sized_scene_is_exact() {
+    let dir = tmp("restart-team");
+    let scene = dir.join("lattice.toml");
+    std::fs::write(
+        &scene,
+        "[box]\nlo = [0.0, 0.0, 0.0]\nhi = [0.15, 0.15, 0.2]\nperiodic = [true, true, false]\n\
+         [particles]\ngenerate = \"lattice\"\nspacing = 1.0\nvelocity_jitter = 0.1\n\
+         [[particles.type]]\ntype = 1\ncount = 2700\ndiameter = 0.01\n\
+         [[material]]\ntype = 1\nname = \"zirconia\"\norientations = \"random\"\n\
+         [contact]\ngamma_n = 10.0\n[[wall]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n\
+         [run]\ndt = \"auto\"\nsteps = 300\n[output]\nvtk = false\n",
+    )
+    .unwrap();
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let sc = scene.to_str().unwrap();
+    let two = ["--threads", "2"];
+    ok(
+        &dem(&[&[sc, "--out", a.to_str().unwrap()], &two[..]].concat()),
+        "a",
+    );
+    ok(
+        &dem(&[
+            &[sc, "--out", b.to_str().unwrap(), "--steps", "150"],
+            &two[..],
+        ]
+        .concat()),
+        "b",
+    );
+    let ck = b.join("checkpoint-150.bin");
+    let restart = [
+        sc,
+        "--out",
+        b.to_str().unwrap(),
+        "--restart",
+        ck.to_str().unwrap(),
+    ];
+    ok(&dem(&[&restart[..], &two[..]].concat()), "b restarted");
+    assert!(summary(&a)["contact_pairs"].as_u64().unwrap() > 0);
+    for f in ["final.data", "thermo.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        assert!(x == y, "{f} differs after the restart");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
