@@ -44,10 +44,12 @@ pub struct Params {
     /// orientations. Orientations set by hand ([`World::set_orientation`]) make the world drop
     /// its entries at the next force computation.
     ///
-    /// The reuse pays in packings, where normals hardly turn. Where most normals turn past θ
-    /// every few steps (fast flows, strong vibration), the refreshes cost more than looking up at
-    /// every step: 2.6–2.9× an isotropic step against 2.0–2.1× with 0
-    /// (`cargo bench -p dem-core --bench step`, the shaken lattice; docs/dem.md). Use 0 there.
+    /// The reuse pays most in packings, where normals hardly turn, and it is faster than
+    /// looking up every step in the flowing benchmark scenes too (a packing shaken at ±0.3 m/s,
+    /// a pour; `cargo xtask compare-lammps --scene`, docs/dem.md). Where nearly every normal
+    /// turns past θ every step or two, the refreshes cost more than looking up at every step:
+    /// in the shaken lattice of `cargo bench -p dem-core --bench step`, 1.15× the time with 0.
+    /// Use 0 there.
     pub modulus_refresh_angle: f64,
 }
 

@@ -45,8 +45,10 @@ const CHUNK_SECONDS: f64 = 0.2;
 /// Runs the scene file `scene_path` with `opts`; `stop` set (by a signal handler) ends the run
 /// after the current chunk with a checkpoint and an error.
 pub fn run(scene_path: &Path, opts: &Options, stop: &AtomicBool) -> Result<Finished> {
+    // The output directory is checked (and created) only once the scene and any restart have
+    // been checked, when the run's record begins ([`RunRecord::begin`]): a refused scene leaves
+    // no directory behind.
     let scene = build::load(scene_path)?;
-    crate::writable_dir(&opts.out)?;
     let threads = opts.threads.or(scene.run.threads).unwrap_or(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -42,7 +42,7 @@ const DATA: &str = "data = \"pack.data\"";
 const RUN: &str = "dt = 1e-7\nsteps = 10";
 
 /// Runs the scene `text` with `data` as pack.data; expects a failure whose message holds every
-/// one of `expect`, and no thermo.csv.
+/// one of `expect`, no thermo.csv, and no output directory.
 fn refused(name: &str, text: &str, data: &str, expect: &[&str]) {
     let dir = tmp(name);
     std::fs::write(dir.join("pack.data"), data).unwrap();
@@ -65,6 +65,10 @@ fn refused(name: &str, text: &str, data: &str, expect: &[&str]) {
         );
     }
     assert!(!out_dir.join("thermo.csv").exists(), "{name}: a step ran");
+    assert!(
+        !out_dir.exists(),
+        "{name}: --out was created for a refused scene"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
