@@ -2,33 +2,18 @@
 //! sphere on a rigid wall) and `cargo xtask bench-dem` (the DEM benchmark scene, settled
 //! monodisperse spheres on a floor, periodic in x and y, from a LAMMPS data file). Both print JSON.
 
-use std::sync::Arc;
 use std::time::Instant;
 
-use aniso_elastic::symmetry::Symmetry;
-use aniso_elastic::{Material, Quadrature};
+use aniso_elastic::Material;
 use anyhow::{bail, Context, Result};
 use contact_table::random::XorShift64;
-use contact_table::{Law, TableStore};
-use dem_core::{DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
+use dem_core::{DemError, Params, Particles, SimBox, Sphere, Wall, World};
 use glam::{DQuat, DVec3};
 use serde_json::json;
 
 use crate::contact::parse_vec3;
 
-/// The contact model of a material: isotropic closed form, or its table from [`TableStore::new`]
-/// (`$ANISO_DEM_TABLES`, then the committed `tables/`; generated, saying so on stderr, if there
-/// is none; a damaged or mismatched file is an error).
-pub fn material_model(m: &Material) -> Result<MaterialModel> {
-    if m.symmetry == Symmetry::Isotropic {
-        let dir = DVec3::Z;
-        let e =
-            aniso_elastic::Body::new(&m.stiffness).truncated_modulus(dir, Quadrature::DEFAULT)?;
-        return Ok(MaterialModel::Isotropic { e_star: e });
-    }
-    let table = TableStore::new().load(m, Law::Truncated)?;
-    Ok(MaterialModel::Table(Arc::new(table)))
-}
+pub use scenarios::material_model;
 
 #[derive(clap::Args)]
 pub struct ImpactArgs {

@@ -94,6 +94,19 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> 
     Ok(())
 }
 
+/// The contact model of a material for dem-core: the isotropic closed form (the truncated law's
+/// modulus, the same along every direction), or its truncated-law table from
+/// [`TableStore::new`] as [`truncated_table`] finds it.
+pub fn material_model(m: &Material) -> anyhow::Result<dem_core::MaterialModel> {
+    use aniso_elastic::symmetry::Symmetry;
+    if m.symmetry == Symmetry::Isotropic {
+        let e = aniso_elastic::Body::new(&m.stiffness)
+            .truncated_modulus(glam::DVec3::Z, aniso_elastic::Quadrature::DEFAULT)?;
+        return Ok(dem_core::MaterialModel::Isotropic { e_star: e });
+    }
+    Ok(dem_core::MaterialModel::Table(truncated_table(m)?))
+}
+
 /// The truncated-law table of a material from [`TableStore::new`] (`$ANISO_DEM_TABLES`, then the
 /// committed `tables/`), checked against the material; generated, with a message on stderr, only
 /// if no file is found. A damaged or mismatched file is an error.

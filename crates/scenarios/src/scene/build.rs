@@ -6,12 +6,9 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
-use aniso_elastic::symmetry::Symmetry;
-use aniso_elastic::{Material, Quadrature};
+use aniso_elastic::Material;
 use anyhow::{bail, Context, Result};
-use contact_table::{Law, TableStore};
 use dem_core::{
     DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, WallMotion, World,
 };
@@ -48,18 +45,6 @@ pub fn load(path: &Path) -> Result<Scene> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("scene file {}: cannot read it", path.display()))?;
     toml::from_str(&text).with_context(|| format!("scene file {}", path.display()))
-}
-
-/// The contact model of a material: the isotropic closed form, or its truncated-law table from
-/// [`TableStore::new`] (generated, saying so on stderr, if no file is found).
-pub fn material_model(m: &Material) -> Result<MaterialModel> {
-    if m.symmetry == Symmetry::Isotropic {
-        let e = aniso_elastic::Body::new(&m.stiffness)
-            .truncated_modulus(DVec3::Z, Quadrature::DEFAULT)?;
-        return Ok(MaterialModel::Isotropic { e_star: e });
-    }
-    let table = TableStore::new().load(m, Law::Truncated)?;
-    Ok(MaterialModel::Table(Arc::new(table)))
 }
 
 /// A built-in material, or a material TOML path relative to the scene's directory.
@@ -115,7 +100,8 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
             return Ok(m);
         }
         let m = resolve_material(name, dir).with_context(|| format!("{key}: name = {name:?}"))?;
-        let model = material_model(&m).with_context(|| format!("{key}: material {name:?}"))?;
+        let model =
+            crate::material_model(&m).with_context(|| format!("{key}: material {name:?}"))?;
         let k = (models.len() as u16, m.density_kg_m3);
         models.push(model);
         model_of_name.insert(name.to_string(), k);
