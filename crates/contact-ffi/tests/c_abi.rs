@@ -43,16 +43,8 @@ fn compile(source: &str, name: &str) -> PathBuf {
         .arg(dir.join("include"))
         .arg(dir.join(source))
         .arg(static_library())
-        .args([
-            "-lgcc_s",
-            "-lutil",
-            "-lrt",
-            "-lpthread",
-            "-lm",
-            "-ldl",
-            "-lc",
-            "-o",
-        ])
+        // The system libraries the Rust standard library needs (docs/ffi.md).
+        .args(["-lpthread", "-ldl", "-lm", "-o"])
         .arg(&exe)
         .output()
         .unwrap_or_else(|e| {
