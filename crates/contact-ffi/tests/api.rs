@@ -372,3 +372,37 @@ fn one_handle_serves_many_threads_with_the_same_bits() {
     // SAFETY: the threads have finished; closed once.
     unsafe { aniso_table_close(t.0) };
 }
+
+/// The convention pinned without the library's own matrix: q = 90° about the global z axis
+/// turns the crystal x axis onto the global y axis (body to global), so that body's modulus
+/// along global y is the unrotated body's along x, and not along y.
+#[test]
+fn a_quarter_turn_about_z_maps_crystal_x_to_global_y() {
+    let t = open("zirconia");
+    let h = 0.5f64.sqrt();
+    let body = |q: [f64; 4], n: [f64; 3]| {
+        let mut e = f64::NAN;
+        // SAFETY: a live handle, arrays of 4 and 3 doubles, a writable output.
+        assert_eq!(
+            unsafe { aniso_body_modulus(t, q.as_ptr(), n.as_ptr(), &mut e) },
+            ANISO_OK
+        );
+        e
+    };
+    let identity = [1.0, 0.0, 0.0, 0.0];
+    let (ex, ey) = (
+        body(identity, [1.0, 0.0, 0.0]),
+        body(identity, [0.0, 1.0, 0.0]),
+    );
+    assert!(
+        (ex - ey).abs() > 1e-3 * ex,
+        "zirconia's Ẽ*_B along x and y differ: {ex}, {ey}"
+    );
+    let turned = body([h, 0.0, 0.0, h], [0.0, 1.0, 0.0]);
+    assert!(
+        (turned - ex).abs() <= 1e-12 * ex,
+        "{turned} against {ex} (along y: {ey})"
+    );
+    // SAFETY: opened above, closed once.
+    unsafe { aniso_table_close(t) };
+}
