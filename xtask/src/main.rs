@@ -5,6 +5,7 @@
 //! - `gen-tables`: the binary modulus tables of `tables/`;
 //! - `impact`, `bench-dem`: DEM verification and benchmark runs;
 //! - `compare-lammps`: the benchmark side by side with LAMMPS, interleaved;
+//! - `lammps-plugin`: the LAMMPS plugin of pair style `aniso/hertz` (venv, library, `.so`);
 //! - `validate`: the accuracy study and speed against accuracy.
 
 use clap::{Parser, Subcommand};
@@ -13,6 +14,7 @@ mod compare;
 mod contact;
 mod dem;
 mod gen_tables;
+mod lammps_plugin;
 mod scenes;
 mod stats;
 mod validate;
@@ -36,6 +38,8 @@ enum Task {
     BenchDem(dem::BenchArgs),
     /// The benchmark side by side with LAMMPS (`lmp`, `mpirun`), repetitions interleaved.
     CompareLammps(compare::Args),
+    /// Build the LAMMPS plugin of pair style aniso/hertz (prints its paths as JSON).
+    LammpsPlugin(lammps_plugin::Args),
     /// The accuracy study and speed against accuracy (docs/validation/).
     Validate(validate::Args),
 }
@@ -48,6 +52,7 @@ fn main() -> std::process::ExitCode {
         Task::Impact(args) => dem::impact(args),
         Task::BenchDem(args) => dem::bench(args),
         Task::CompareLammps(args) => compare::run(args),
+        Task::LammpsPlugin(args) => lammps_plugin::run(args),
         Task::Validate(args) => validate::run(args),
     };
     match result {

@@ -1,0 +1,255 @@
+// SPDX-License-Identifier: GPL-2.0-only
+// pair_aniso_hertz.cpp: pair style aniso/hertz (see pair_aniso_hertz.h and docs/lammps.md).
+//
+//   pair_style aniso/hertz
+//   pair_coeff I J MATERIAL GAMMA_N
+//
+// MATERIAL is a built-in material name (aniso_table_open_builtin: "zirconia", "quartz", ...)
+// or, if it contains a '/' or ends in ".bin", the path of a table file (aniso_table_open);
+// both bodies of a contact between types I and J are of that material. GAMMA_N >= 0 is the
+// normal damping coefficient (N s/m). Units must be si (the tables are in Pa).
+
+#include "pair_aniso_hertz.h"
+
+#include "aniso_dem.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+#include <mpi.h>
+
+using namespace LAMMPS_NS;
+
+PairAnisoHertz::PairAnisoHertz(LAMMPS *lmp) : Pair(lmp), gamma_n(nullptr)
+{
+  single_enable = 1;
+  no_virial_fdotr_compute = 1;
+  finitecutflag = 1;    // the cutoff is the sum of the two radii
+  restartinfo = 0;      // not yet: pair_coeff must be repeated after read_restart
+  writedata = 0;
+}
+
+PairAnisoHertz::~PairAnisoHertz()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(gamma_n);
+  }
+  for (auto &kv : opened) aniso_table_close(kv.second);
+}
+
+void PairAnisoHertz::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  memory->create(cutsq, n, n, "pair:cutsq");
+  memory->create(gamma_n, n, n, "pair:gamma_n");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) {
+      setflag[i][j] = 0;
+      cutsq[i][j] = 0.0;
+      gamma_n[i][j] = 0.0;
+    }
+  table.assign((size_t) n * n, nullptr);
+  spec.assign((size_t) n * n, std::string());
+  maxrad.assign(n, 0.0);
+}
+
+void PairAnisoHertz::settings(int narg, char **arg)
+{
+  if (narg != 0)
+    error->all(FLERR, "pair_style aniso/hertz takes no arguments, got {} (first: '{}')", narg,
+               arg[0]);
+}
+
+AnisoTable *PairAnisoHertz::open_table(const std::string &material)
+{
+  auto found = opened.find(material);
+  if (found != opened.end()) return found->second;
+  const bool is_path = material.find('/') != std::string::npos ||
+      (material.size() > 4 && material.compare(material.size() - 4, 4, ".bin") == 0);
+  AnisoTable *t = nullptr;
+  const int status = is_path ? aniso_table_open(material.c_str(), &t)
+                             : aniso_table_open_builtin(material.c_str(), &t);
+  if (status != ANISO_OK || t == nullptr)
+    error->all(FLERR, "pair_coeff aniso/hertz: cannot open {} '{}' (status {}): {}",
+               is_path ? "table file" : "built-in material", material, status,
+               aniso_last_error());
+  opened[material] = t;
+  return t;
+}
+
+void PairAnisoHertz::coeff(int narg, char **arg)
+{
+  if (narg != 4)
+    error->all(FLERR, "pair_coeff for aniso/hertz needs 4 arguments (I J MATERIAL GAMMA_N), got {}",
+               narg);
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  const std::string material = arg[2];
+  const double gamma = utils::numeric(FLERR, arg[3], false, lmp);
+  if (!(gamma >= 0.0) || !std::isfinite(gamma))
+    error->all(FLERR, "pair_coeff aniso/hertz: GAMMA_N must be finite and >= 0 (N s/m), got {}",
+               arg[3]);
+  AnisoTable *t = open_table(material);
+
+  const int n = atom->ntypes + 1;
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      gamma_n[i][j] = gamma;
+      table[(size_t) i * n + j] = t;
+      spec[(size_t) i * n + j] = material;
+      setflag[i][j] = 1;
+      count++;
+    }
+  if (count == 0) error->all(FLERR, "pair_coeff aniso/hertz: no type pair in '{} {}'", arg[0], arg[1]);
+}
+
+void PairAnisoHertz::init_style()
+{
+  if (!atom->quat_flag)
+    error->all(FLERR,
+               "Pair style aniso/hertz needs a quaternion per atom: use 'atom_style bpm/sphere'");
+  if (!atom->radius_flag)
+    error->all(FLERR, "Pair style aniso/hertz needs a radius per atom: use 'atom_style bpm/sphere'");
+  if (comm->ghost_velocity == 0)
+    error->all(FLERR,
+               "Pair style aniso/hertz needs the velocities (and orientations) of ghost atoms: "
+               "add 'comm_modify vel yes'");
+  if (strcmp(update->unit_style, "si") != 0)
+    error->all(FLERR,
+               "Pair style aniso/hertz needs 'units si' (its tables are in Pa), got 'units {}'",
+               update->unit_style);
+
+  neighbor->add_request(this, NeighConst::REQ_SIZE);
+
+  // the largest radius of each type now, over all ranks (atoms added later by fix pour or
+  // fix deposit are not yet accounted for: see docs/lammps.md)
+  const int ntypes = atom->ntypes;
+  std::vector<double> local(ntypes + 1, 0.0);
+  for (int i = 0; i < atom->nlocal; i++)
+    local[atom->type[i]] = MAX(local[atom->type[i]], atom->radius[i]);
+  MPI_Allreduce(local.data(), maxrad.data(), ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
+}
+
+double PairAnisoHertz::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0)
+    error->all(FLERR,
+               "pair_coeff aniso/hertz for types {} {} is missing (no mixing: give a pair_coeff "
+               "for every type pair)",
+               i, j);
+  const int n = atom->ntypes + 1;
+  gamma_n[j][i] = gamma_n[i][j];
+  table[(size_t) j * n + i] = table[(size_t) i * n + j];
+  spec[(size_t) j * n + i] = spec[(size_t) i * n + j];
+  return maxrad[i] + maxrad[j];
+}
+
+double PairAnisoHertz::normal_force(int i, int j, int itype, int jtype, const double del[3],
+                                    double r)
+{
+  double **v = atom->v;
+  double **quat = atom->quat;
+  double *radius = atom->radius;
+  const AnisoTable *t = table[(size_t) itype * (atom->ntypes + 1) + jtype];
+
+  // the normal from i to j, as dem-core (the modulus is even in it)
+  const double rinv = 1.0 / r;
+  const double n[3] = {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv};
+  double e_star = 0.0;
+  int status = aniso_composite_modulus(t, quat[i], t, quat[j], n, &e_star);
+  if (status != ANISO_OK)
+    error->one(FLERR, "pair aniso/hertz: atoms {} and {}: composite modulus failed (status {}): {}",
+               atom->tag[i], atom->tag[j], status, aniso_last_error());
+
+  const double radsum = radius[i] + radius[j];
+  const double r_eff = radius[i] * radius[j] / radsum;
+  const double delta = radsum - r;
+  double fe = 0.0, stiffness = 0.0;
+  status = aniso_sphere_force(e_star, r_eff, delta, &fe, &stiffness);
+  if (status != ANISO_OK)
+    error->one(FLERR, "pair aniso/hertz: atoms {} and {}: force failed (status {}): {}",
+               atom->tag[i], atom->tag[j], status, aniso_last_error());
+
+  // d(delta)/dt = (v_i - v_j) . n, positive while the spheres approach
+  const double delta_dot =
+      (v[i][0] - v[j][0]) * n[0] + (v[i][1] - v[j][1]) * n[1] + (v[i][2] - v[j][2]) * n[2];
+  const double f = fe + gamma_n[itype][jtype] * delta_dot;
+  return f > 0.0 ? f : 0.0;
+}
+
+void PairAnisoHertz::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **f = atom->f;
+  double *radius = atom->radius;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+
+  const int inum = list->inum;
+  int *ilist = list->ilist;
+  int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int itype = type[i];
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+      const double radsum = radius[i] + radius[j];
+      if (rsq >= radsum * radsum) continue;
+      const double r = sqrt(rsq);
+      const double fmag = normal_force(i, j, itype, type[j], del, r);
+      // force on i along del = x_i - x_j (repulsive)
+      const double fpair = fmag / r;
+      f[i][0] += del[0] * fpair;
+      f[i][1] += del[1] * fpair;
+      f[i][2] += del[2] * fpair;
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= del[0] * fpair;
+        f[j][1] -= del[1] * fpair;
+        f[j][2] -= del[2] * fpair;
+      }
+      if (evflag) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, fpair, del[0], del[1], del[2]);
+    }
+  }
+}
+
+double PairAnisoHertz::single(int i, int j, int itype, int jtype, double rsq,
+                              double /*factor_coul*/, double /*factor_lj*/, double &fforce)
+{
+  double **x = atom->x;
+  double *radius = atom->radius;
+  const double radsum = radius[i] + radius[j];
+  if (rsq >= radsum * radsum) {
+    fforce = 0.0;
+    return 0.0;
+  }
+  const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+  const double r = sqrt(rsq);
+  fforce = normal_force(i, j, itype, jtype, del, r) / r;
+  return 0.0;    // no energy is tallied (the damping is not conservative)
+}

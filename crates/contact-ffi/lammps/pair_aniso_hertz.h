@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: GPL-2.0-only
+// pair_aniso_hertz.h: pair style aniso/hertz, the Hertz normal force of elastically
+// anisotropic spheres (composite modulus from the two atoms' orientations and the contact
+// normal, eq 40 and 62) with viscous normal damping as dem-core: f = max(0, f_e + gamma_n
+// d(delta)/dt). GPL-2 because it includes LAMMPS headers (see docs/lammps.md).
+
+#ifndef ANISO_DEM_PAIR_ANISO_HERTZ_H
+#define ANISO_DEM_PAIR_ANISO_HERTZ_H
+
+#include "pair.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+struct AnisoTable;
+
+namespace LAMMPS_NS {
+
+class PairAnisoHertz : public Pair {
+ public:
+  PairAnisoHertz(class LAMMPS *);
+  ~PairAnisoHertz() override;
+
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+
+ protected:
+  double **gamma_n;                       // N s/m per type pair
+  std::vector<const AnisoTable *> table;  // per type pair, (ntypes+1)^2, owned by `opened`
+  std::vector<std::string> spec;          // the MATERIAL argument per type pair
+  std::map<std::string, AnisoTable *> opened;
+  std::vector<double> maxrad;             // largest radius per type (all ranks)
+
+  void allocate();
+  AnisoTable *open_table(const std::string &material);
+  // Magnitude (N, >= 0) of the normal force between touching atoms i and j, with
+  // del = x_i - x_j and r = |del| > 0.
+  double normal_force(int i, int j, int itype, int jtype, const double del[3], double r);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
