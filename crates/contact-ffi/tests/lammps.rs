@@ -1,0 +1,219 @@
+//! Pair style `aniso/hertz` in LAMMPS against the Rust API: two spheres in random orientations,
+//! overlaps and velocities (`lammps/tests/in.two_spheres`), one step-0 force evaluation each;
+//! the force LAMMPS dumps must equal the Rust API's (eq 40, 62, 41 and dem-core's damping
+//! f = max(0, f_e + γ_n δ̇)) to 1e-12 relative, on one MPI rank (newton pair on and off) and on
+//! two ranks with each atom owned by a different rank.
+//!
+//! Runs only when the plugin was built: set `ANISO_DEM_LAMMPS_PLUGIN` to a file holding the JSON
+//! that `cargo xtask lammps-plugin` prints, e.g.
+//!
+//!     cargo xtask lammps-plugin > target/lammps/plugin.json
+//!     ANISO_DEM_LAMMPS_PLUGIN=$PWD/target/lammps/plugin.json cargo test -p contact-ffi --test lammps
+//!
+//! Otherwise it prints why it skipped and passes.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use contact_table::law::{composite_modulus_of_orientations, sphere_force};
+use contact_table::random::XorShift64;
+use contact_table::{Law, Material, ModulusTable, TableStore};
+use glam::{DQuat, DVec3};
+
+const RADIUS: f64 = 1e-3;
+
+struct Setup {
+    plugin: PathBuf,
+    lmp: PathBuf,
+    mpirun: PathBuf,
+}
+
+fn setup() -> Option<Setup> {
+    let Some(json) = std::env::var_os("ANISO_DEM_LAMMPS_PLUGIN") else {
+        eprintln!(
+            "skipped: ANISO_DEM_LAMMPS_PLUGIN is not set (point it at the JSON printed by \
+             `cargo xtask lammps-plugin`)"
+        );
+        return None;
+    };
+    let text = std::fs::read_to_string(&json)
+        .unwrap_or_else(|e| panic!("ANISO_DEM_LAMMPS_PLUGIN={json:?}: cannot read it: {e}"));
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .unwrap_or_else(|e| panic!("ANISO_DEM_LAMMPS_PLUGIN={json:?}: not JSON ({e}): {text}"));
+    let path = |key: &str| -> PathBuf {
+        v[key]
+            .as_str()
+            .map(PathBuf::from)
+            .unwrap_or_else(|| panic!("{json:?} has no string \"{key}\": {text}"))
+    };
+    Some(Setup {
+        plugin: path("plugin"),
+        lmp: path("lmp"),
+        mpirun: path("mpirun"),
+    })
+}
+
+fn input() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.two_spheres")
+}
+
+fn zirconia() -> ModulusTable {
+    TableStore::new()
+        .load_existing(&Material::builtin("zirconia").unwrap(), Law::Truncated)
+        .unwrap()
+        .0
+}
+
+/// One case: LAMMPS's `-var` settings.
+struct Case {
+    vars: Vec<(String, String)>,
+}
+
+fn random_case(rng: &mut XorShift64, newton: bool) -> Case {
+    let mut vars = Vec::new();
+    let mut set = |k: &str, v: f64| vars.push((k.to_string(), format!("{v:.17e}")));
+    // atom 2's direction from atom 1 with n_x ≥ 0.6, so that atom 2 is at x > 0 (the
+    // two-rank split) for overlaps up to 1 % of the radius
+    let n = loop {
+        let n = DVec3::new(rng.uniform(), rng.symmetric(), rng.symmetric());
+        if n.length() > 1e-3 && n.normalize().x >= 0.6 {
+            break n.normalize();
+        }
+    };
+    let overlap = 0.01 * RADIUS * (0.05 + 0.95 * rng.uniform());
+    let d = n * (2.0 * RADIUS - overlap);
+    set("dx", d.x);
+    set("dy", d.y);
+    set("dz", d.z);
+    for (k, body) in [(1, "1"), (2, "2")] {
+        let q = rng.uniform_quaternion();
+        let axis = DVec3::new(q.x, q.y, q.z).normalize();
+        let degrees = 2.0 * q.w.clamp(-1.0, 1.0).acos().to_degrees();
+        set(&format!("a{body}x"), axis.x);
+        set(&format!("a{body}y"), axis.y);
+        set(&format!("a{body}z"), axis.z);
+        set(&format!("t{k}"), degrees);
+        for c in ["x", "y", "z"] {
+            set(&format!("v{body}{c}"), 0.5 * rng.symmetric());
+        }
+    }
+    set("gamma", 2.0 * rng.uniform());
+    vars.push(("newton".into(), if newton { "on" } else { "off" }.into()));
+    Case { vars }
+}
+
+/// One atom of the dump: id, x, v, radius, quaternion (w, x, y, z), f.
+struct Atom {
+    x: DVec3,
+    v: DVec3,
+    radius: f64,
+    q: DQuat,
+    f: DVec3,
+}
+
+fn run(s: &Setup, case: &Case, ranks: usize, dir: &Path, tag: &str) -> (Atom, Atom, f64) {
+    let dump = dir.join(format!("{tag}.dump"));
+    let mut cmd = if ranks == 1 {
+        Command::new(&s.lmp)
+    } else {
+        let mut c = Command::new(&s.mpirun);
+        c.arg("-np").arg(ranks.to_string()).arg(&s.lmp);
+        c
+    };
+    cmd.current_dir(dir)
+        .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
+        .arg(input())
+        .arg("-var")
+        .arg("plugin")
+        .arg(&s.plugin)
+        .arg("-var")
+        .arg("dump")
+        .arg(&dump);
+    let mut gamma = f64::NAN;
+    for (k, v) in &case.vars {
+        cmd.arg("-var").arg(k).arg(v);
+        if k == "gamma" {
+            gamma = v.parse().unwrap();
+        }
+    }
+    let out = cmd.output().expect("cannot start LAMMPS");
+    assert!(
+        out.status.success(),
+        "{tag}: LAMMPS failed ({}): {cmd:?}\n{}{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&dump).unwrap();
+    let mut atoms: Vec<(u32, Atom)> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("ITEM: ATOMS"))
+        .skip(1)
+        .map(|l| {
+            let w: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+            assert_eq!(w.len(), 15, "{tag}: dump line {l:?}");
+            let v3 = |k: usize| DVec3::new(w[k], w[k + 1], w[k + 2]);
+            let atom = Atom {
+                x: v3(1),
+                v: v3(4),
+                radius: w[7],
+                q: DQuat::from_xyzw(w[9], w[10], w[11], w[8]),
+                f: v3(12),
+            };
+            (w[0] as u32, atom)
+        })
+        .collect();
+    atoms.sort_by_key(|a| a.0);
+    assert_eq!(atoms.len(), 2, "{tag}: dump {text}");
+    let a2 = atoms.pop().unwrap().1;
+    let a1 = atoms.pop().unwrap().1;
+    (a1, a2, gamma)
+}
+
+/// The force on atom 1 by the Rust API, from the values LAMMPS holds.
+fn rust_force(t: &ModulusTable, a1: &Atom, a2: &Atom, gamma: f64) -> DVec3 {
+    let del = a1.x - a2.x;
+    let r = del.length();
+    let n = -del * (1.0 / r);
+    let e = composite_modulus_of_orientations(t, a1.q, Some((t, a2.q)), n).unwrap();
+    let r_eff = a1.radius * a2.radius / (a1.radius + a2.radius);
+    let (fe, _) = sphere_force(e, r_eff, a1.radius + a2.radius - r);
+    let delta_dot = (a1.v - a2.v).dot(n);
+    let f = (fe + gamma * delta_dot).max(0.0);
+    del * (f / r)
+}
+
+#[test]
+fn two_spheres_match_the_rust_api() {
+    let Some(s) = setup() else { return };
+    let dir = std::env::temp_dir().join(format!("aniso-dem-lammps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let t = zirconia();
+    let mut rng = XorShift64::new(21);
+    let mut worst = 0.0f64;
+    let mut runs = 0;
+    for k in 0..50 {
+        let newton = k % 2 == 0;
+        // every fifth case also on two ranks, atom 1 on rank 0 and atom 2 on rank 1
+        let ranks: &[usize] = if k % 5 == 0 { &[1, 2] } else { &[1] };
+        let case = random_case(&mut rng, newton);
+        for &np in ranks {
+            let tag = format!("case{k}-np{np}");
+            let (a1, a2, gamma) = run(&s, &case, np, &dir, &tag);
+            let want = rust_force(&t, &a1, &a2, gamma);
+            assert!(want.length() > 0.0, "{tag}: no force");
+            for (got, want) in [(a1.f, want), (a2.f, -want)] {
+                let rel = (got - want).abs().max_element() / want.length();
+                worst = worst.max(rel);
+                assert!(
+                    rel <= 1e-12,
+                    "{tag} (newton {newton}): LAMMPS force {got} against Rust {want}: {rel:e} \
+                     relative"
+                );
+            }
+            runs += 1;
+        }
+    }
+    eprintln!("{runs} LAMMPS runs, worst relative difference {worst:e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
