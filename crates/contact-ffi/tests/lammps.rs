@@ -217,3 +217,60 @@ fn two_spheres_match_the_rust_api() {
     eprintln!("{runs} LAMMPS runs, worst relative difference {worst:e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// LAMMPS's quaternions rotate body axes to space axes, as the C ABI's do
+/// (`lammps/tests/in.spin`): a quarter turn about z set by `set atom 1 quat 0 0 1 90`, then
+/// 0.5 rad more about +z by `fix nve/bpm/sphere` at ω_z = 1000 rad/s for 0.5 ms, ends at the
+/// rotation by 45° + 0.25 rad about +z (half angles), to the integrator's error (about 1e-8).
+/// With the opposite convention the spin would turn it back towards (1, 0, 0, 0).
+#[test]
+fn lammps_quaternions_rotate_body_to_space() {
+    let Some(s) = setup() else { return };
+    let dir = std::env::temp_dir().join(format!("aniso-dem-lammps-spin-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let dump = dir.join("spin.dump");
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.spin");
+    let out = Command::new(&s.lmp)
+        .current_dir(&dir)
+        .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
+        .arg(&input)
+        .arg("-var")
+        .arg("plugin")
+        .arg(&s.plugin)
+        .arg("-var")
+        .arg("dump")
+        .arg(&dump)
+        .output()
+        .expect("cannot start LAMMPS");
+    assert!(
+        out.status.success(),
+        "LAMMPS failed on {input:?}: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let text = std::fs::read_to_string(&dump).unwrap();
+    let frames: Vec<Vec<f64>> = text
+        .lines()
+        .zip(text.lines().skip(1))
+        .filter(|(head, _)| head.starts_with("ITEM: ATOMS"))
+        .map(|(_, l)| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(frames.len(), 2, "two frames expected in {text}");
+    let half = |a: f64| [a.cos(), 0.0, 0.0, a.sin()];
+    let expect = [
+        half(std::f64::consts::FRAC_PI_4),
+        half(std::f64::consts::FRAC_PI_4 + 0.25),
+    ];
+    for ((frame, want), tol) in frames.iter().zip(expect).zip([1e-15, 1e-6]) {
+        let got = &frame[1..5];
+        let err = got
+            .iter()
+            .zip(want)
+            .map(|(g, w)| (g - w).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            err <= tol,
+            "quaternion {got:?}, expected {want:?} (error {err:e})"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
