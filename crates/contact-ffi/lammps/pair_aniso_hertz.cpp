@@ -24,6 +24,7 @@
 #include "utils.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <mpi.h>
 
@@ -34,7 +35,7 @@ PairAnisoHertz::PairAnisoHertz(LAMMPS *lmp) : Pair(lmp), gamma_n(nullptr)
   single_enable = 1;
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;    // the cutoff is the sum of the two radii
-  restartinfo = 0;      // not yet: pair_coeff must be repeated after read_restart
+  restartinfo = 1;      // the pair_coeff settings (tables are reopened by name or path)
   writedata = 0;
 }
 
@@ -252,4 +253,51 @@ double PairAnisoHertz::single(int i, int j, int itype, int jtype, double rsq,
   const double r = sqrt(rsq);
   fforce = normal_force(i, j, itype, jtype, del, r) / r;
   return 0.0;    // no energy is tallied (the damping is not conservative)
+}
+
+/* The restart file keeps, per type pair I <= J, setflag and, if set, GAMMA_N and the MATERIAL
+   argument as given (a material name or a table path, reopened on reading: a path must still
+   be valid where the restart is read). */
+void PairAnisoHertz::write_restart(FILE *fp)
+{
+  const int n = atom->ntypes + 1;
+  for (int i = 1; i < n; i++)
+    for (int j = i; j < n; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) {
+        const std::string &m = spec[(size_t) i * n + j];
+        const int len = (int) m.size();
+        fwrite(&gamma_n[i][j], sizeof(double), 1, fp);
+        fwrite(&len, sizeof(int), 1, fp);
+        fwrite(m.data(), sizeof(char), len, fp);
+      }
+    }
+}
+
+void PairAnisoHertz::read_restart(FILE *fp)
+{
+  allocate();
+  const int n = atom->ntypes + 1;
+  const int me = comm->me;
+  for (int i = 1; i < n; i++)
+    for (int j = i; j < n; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (!setflag[i][j]) continue;
+      int len = 0;
+      if (me == 0) {
+        utils::sfread(FLERR, &gamma_n[i][j], sizeof(double), 1, fp, nullptr, error);
+        utils::sfread(FLERR, &len, sizeof(int), 1, fp, nullptr, error);
+      }
+      MPI_Bcast(&gamma_n[i][j], 1, MPI_DOUBLE, 0, world);
+      MPI_Bcast(&len, 1, MPI_INT, 0, world);
+      if (len <= 0 || len > 4096)
+        error->all(FLERR, "pair aniso/hertz restart: damaged MATERIAL length {} for types {} {}",
+                   len, i, j);
+      std::string m(len, '\0');
+      if (me == 0) utils::sfread(FLERR, &m[0], sizeof(char), len, fp, nullptr, error);
+      MPI_Bcast(&m[0], len, MPI_CHAR, 0, world);
+      spec[(size_t) i * n + j] = m;
+      table[(size_t) i * n + j] = open_table(m);
+    }
 }

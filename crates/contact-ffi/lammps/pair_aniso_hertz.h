@@ -28,6 +28,8 @@ class PairAnisoHertz : public Pair {
   void init_style() override;
   double init_one(int, int) override;
   double single(int, int, int, int, double, double, double, double &) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
 
  protected:
   double **gamma_n;                       // N s/m per type pair

@@ -144,7 +144,13 @@ fn run(s: &Setup, case: &Case, ranks: usize, dir: &Path, tag: &str) -> (Atom, At
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = std::fs::read_to_string(&dump).unwrap();
+    let (a1, a2) = read_dump(&dump, tag);
+    (a1, a2, gamma)
+}
+
+/// The two atoms of a dump of `id x y z vx vy vz radius quatw quati quatj quatk fx fy fz`.
+fn read_dump(dump: &Path, tag: &str) -> (Atom, Atom) {
+    let text = std::fs::read_to_string(dump).unwrap();
     let mut atoms: Vec<(u32, Atom)> = text
         .lines()
         .skip_while(|l| !l.starts_with("ITEM: ATOMS"))
@@ -167,7 +173,7 @@ fn run(s: &Setup, case: &Case, ranks: usize, dir: &Path, tag: &str) -> (Atom, At
     assert_eq!(atoms.len(), 2, "{tag}: dump {text}");
     let a2 = atoms.pop().unwrap().1;
     let a1 = atoms.pop().unwrap().1;
-    (a1, a2, gamma)
+    (a1, a2)
 }
 
 /// The force on atom 1 by the Rust API, from the values LAMMPS holds.
@@ -271,6 +277,60 @@ fn lammps_quaternions_rotate_body_to_space() {
             err <= tol,
             "quaternion {got:?}, expected {want:?} (error {err:e})"
         );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Pair style settings and orientations survive a restart file: the forces after `read_restart`
+/// (`lammps/tests/in.read_restart`) equal those before to the bit, on 1 and 2 ranks.
+#[test]
+fn restart_gives_the_same_forces() {
+    let Some(s) = setup() else { return };
+    let dir = std::env::temp_dir().join(format!("aniso-dem-lammps-restart-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut rng = XorShift64::new(2121);
+    for np in [1, 2] {
+        let tag = format!("restart-np{np}");
+        let restart = dir.join(format!("{tag}.restart"));
+        let mut case = random_case(&mut rng, np == 1);
+        case.vars
+            .push(("restart".into(), restart.display().to_string()));
+        let (b1, b2, _) = run(&s, &case, np, &dir, &tag);
+        let dump = dir.join(format!("{tag}-read.dump"));
+        let mut cmd = if np == 1 {
+            Command::new(&s.lmp)
+        } else {
+            let mut c = Command::new(&s.mpirun);
+            c.arg("-np").arg(np.to_string()).arg(&s.lmp);
+            c
+        };
+        let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.read_restart");
+        let out = cmd
+            .current_dir(&dir)
+            .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
+            .arg(&input)
+            .arg("-var")
+            .arg("plugin")
+            .arg(&s.plugin)
+            .arg("-var")
+            .arg("restart")
+            .arg(&restart)
+            .arg("-var")
+            .arg("dump")
+            .arg(&dump)
+            .output()
+            .expect("cannot start LAMMPS");
+        assert!(
+            out.status.success(),
+            "{tag}: LAMMPS failed on {input:?}: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let (a1, a2) = read_dump(&dump, &tag);
+        for (before, after) in [(&b1, &a1), (&b2, &a2)] {
+            assert_eq!(before.q, after.q, "{tag}: quaternion");
+            assert_eq!(before.f, after.f, "{tag}: force");
+            assert!(after.f.length() > 0.0, "{tag}: no force");
+        }
     }
     std::fs::remove_dir_all(&dir).ok();
 }
