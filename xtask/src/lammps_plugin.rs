@@ -1,4 +1,5 @@
-//! `cargo xtask lammps-plugin`: the LAMMPS plugin of pair style `aniso/hertz` on a fresh machine.
+//! `cargo xtask lammps-plugin`: the LAMMPS plugin of pair style `aniso/hertz` (and fix
+//! `aniso/hertz/wall`) on a fresh machine.
 //!
 //! 1. a virtual environment `<target>/lammps/venv` with the pinned PyPI wheel
 //!    `lammps[mpi]==2025.7.22.4.0` (LAMMPS stable 22 Jul 2025 update 4 with PLUGIN, GRANULAR, BPM;
@@ -7,7 +8,8 @@
 //! 2. `contact-ffi` as a release static library;
 //! 3. the plugin `<target>/lammps/aniso_hertz.so` from `crates/contact-ffi/lammps/*.cpp`, compiled
 //!    with the venv's `mpicxx` (never the system MPI), skipped when newer than its inputs;
-//! 4. a check that LAMMPS loads it and registers `aniso/hertz`;
+//! 4. a check that LAMMPS loads it and registers pair style `aniso/hertz` and fix
+//!    `aniso/hertz/wall`;
 //!
 //! then prints one JSON object `{"plugin", "lmp", "mpirun", "lammps_version"}` on stdout
 //! (everything else goes to stderr). `<target>` is `$CARGO_TARGET_DIR`, else the workspace's
@@ -120,11 +122,23 @@ fn build_plugin(
 ) -> Result<PathBuf> {
     let src = root.join("crates/contact-ffi/lammps");
     let ffi_include = root.join("crates/contact-ffi/include");
-    let sources = ["pair_aniso_hertz.cpp", "plugin.cpp"].map(|s| src.join(s));
+    let sources = [
+        "pair_aniso_hertz.cpp",
+        "fix_aniso_hertz_wall.cpp",
+        "plugin.cpp",
+    ]
+    .map(|s| src.join(s));
     let inputs: Vec<PathBuf> = sources
         .iter()
         .cloned()
-        .chain(["pair_aniso_hertz.h", "lammpsplugin.h"].map(|s| src.join(s)))
+        .chain(
+            [
+                "pair_aniso_hertz.h",
+                "fix_aniso_hertz_wall.h",
+                "lammpsplugin.h",
+            ]
+            .map(|s| src.join(s)),
+        )
         .chain([ffi_include.join("aniso_dem.h"), staticlib.to_path_buf()])
         .collect();
     let newest_input = inputs
@@ -175,7 +189,10 @@ fn check_plugin(lmp: &Path, plugin: &Path, dir: &Path) -> Result<String> {
         .output()
         .with_context(|| format!("cannot start {}", lmp.display()))?;
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    if !out.status.success() || !text.contains("aniso/hertz") {
+    if !out.status.success()
+        || !text.contains("pair style plugin aniso/hertz")
+        || !text.contains("fix style plugin aniso/hertz/wall")
+    {
         bail!(
             "{} did not load {} (status {}):\n{text}{}",
             lmp.display(),

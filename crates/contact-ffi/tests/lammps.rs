@@ -112,6 +112,19 @@ struct Atom {
 }
 
 fn run(s: &Setup, case: &Case, ranks: usize, dir: &Path, tag: &str) -> (Atom, Atom, f64) {
+    run_input(s, &input(), case, ranks, dir, tag)
+}
+
+/// Runs `input` with the case's variables and `plugin` and `dump` set; returns the two dumped
+/// atoms and γ_n.
+fn run_input(
+    s: &Setup,
+    input: &Path,
+    case: &Case,
+    ranks: usize,
+    dir: &Path,
+    tag: &str,
+) -> (Atom, Atom, f64) {
     let dump = dir.join(format!("{tag}.dump"));
     let mut cmd = if ranks == 1 {
         Command::new(&s.lmp)
@@ -122,7 +135,7 @@ fn run(s: &Setup, case: &Case, ranks: usize, dir: &Path, tag: &str) -> (Atom, At
     };
     cmd.current_dir(dir)
         .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
-        .arg(input())
+        .arg(input)
         .arg("-var")
         .arg("plugin")
         .arg(&s.plugin)
@@ -332,5 +345,84 @@ fn restart_gives_the_same_forces() {
             assert!(after.f.length() > 0.0, "{tag}: no force");
         }
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Fix aniso/hertz/wall against the Rust API (eq 40 with a rigid body 2, eq 41 with R* = R,
+/// damping on v·n): atom 1 on the floor, atom 2 under the ceiling (`lammps/tests/in.wall`),
+/// random orientations, overlaps, velocities and γ_n, on 1 rank and (every third case) on 2
+/// with one atom per rank; the dumped forces and the fix's wall forces must equal the Rust
+/// API's to 1e-12 relative.
+#[test]
+fn walls_match_the_rust_api() {
+    let Some(s) = setup() else { return };
+    let dir = std::env::temp_dir().join(format!("aniso-dem-lammps-wall-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.wall");
+    let t = zirconia();
+    let mut rng = XorShift64::new(4242);
+    let (lo, hi) = (-0.003, 0.003);
+    let mut worst = 0.0f64;
+    for k in 0..12 {
+        let mut vars = Vec::new();
+        let mut set = |key: &str, v: f64| vars.push((key.to_string(), format!("{v:.17e}")));
+        for body in ["1", "2"] {
+            let q = rng.uniform_quaternion();
+            let axis = DVec3::new(q.x, q.y, q.z).normalize();
+            set(&format!("a{body}x"), axis.x);
+            set(&format!("a{body}y"), axis.y);
+            set(&format!("a{body}z"), axis.z);
+            set(
+                &format!("t{body}"),
+                2.0 * q.w.clamp(-1.0, 1.0).acos().to_degrees(),
+            );
+            set(
+                &format!("d{body}"),
+                0.01 * RADIUS * (0.05 + 0.95 * rng.uniform()),
+            );
+            set(&format!("v{body}z"), 0.5 * rng.symmetric());
+        }
+        set("gamma", 2.0 * rng.uniform());
+        let walls = dir.join(format!("walls{k}.txt"));
+        vars.push(("walls".into(), walls.display().to_string()));
+        let case = Case { vars };
+        let ranks: &[usize] = if k % 3 == 0 { &[1, 2] } else { &[1] };
+        for &np in ranks {
+            let tag = format!("wall{k}-np{np}");
+            let (a1, a2, gamma) = run_input(&s, &input, &case, np, &dir, &tag);
+            let on_wall = |a: &Atom, gap: f64, n: DVec3| -> f64 {
+                let e = composite_modulus_of_orientations(&t, a.q, None, n).unwrap();
+                let (fe, _) = sphere_force(e, a.radius, a.radius - gap);
+                (fe + gamma * a.v.dot(n)).max(0.0)
+            };
+            let f1 = on_wall(&a1, a1.x.z - lo, DVec3::NEG_Z);
+            let f2 = on_wall(&a2, hi - a2.x.z, DVec3::Z);
+            let text = std::fs::read_to_string(&walls).unwrap();
+            let w: Vec<f64> = text
+                .split_whitespace()
+                .map(|t| t.parse().unwrap())
+                .collect();
+            for (what, got, want) in [
+                ("atom 1 fz", a1.f.z, f1),
+                ("atom 2 fz", a2.f.z, -f2),
+                ("floor force", w[0], f1),
+                ("ceiling force", w[1], -f2),
+            ] {
+                assert!(want.abs() > 0.0, "{tag}: {what}: no force");
+                let rel = (got - want).abs() / want.abs();
+                worst = worst.max(rel);
+                assert!(
+                    rel <= 1e-12,
+                    "{tag}: {what}: LAMMPS {got}, Rust {want}: {rel:e}"
+                );
+            }
+            assert_eq!(
+                (a1.f.x, a1.f.y, a2.f.x, a2.f.y),
+                (0.0, 0.0, 0.0, 0.0),
+                "{tag}"
+            );
+        }
+    }
+    eprintln!("walls: worst relative difference {worst:e}");
     std::fs::remove_dir_all(&dir).ok();
 }
