@@ -3,10 +3,13 @@
 //
 //   pair_style aniso/hertz
 //   pair_coeff I J MATERIAL GAMMA_N
+//   pair_coeff I J MATERIAL_I MATERIAL_J GAMMA_N
 //
 // MATERIAL is a built-in material name (aniso_table_open_builtin: "zirconia", "quartz", ...)
-// or, if it contains a '/' or ends in ".bin", the path of a table file (aniso_table_open);
-// both bodies of a contact between types I and J are of that material. GAMMA_N >= 0 is the
+// or, if it contains a '/' or ends in ".bin", the path of a table file (aniso_table_open).
+// With one MATERIAL (I, J may be wildcards) both bodies of a contact between types I and J are
+// of it; with two (I, J plain type numbers) the type-I body is of MATERIAL_I and the type-J
+// body of MATERIAL_J. GAMMA_N >= 0 is the
 // normal damping coefficient (N s/m). Units must be si (the tables are in Pa).
 
 #include "pair_aniso_hertz.h"
@@ -93,29 +96,53 @@ AnisoTable *PairAnisoHertz::open_table(const std::string &material)
 
 void PairAnisoHertz::coeff(int narg, char **arg)
 {
-  if (narg != 4)
-    error->all(FLERR, "pair_coeff for aniso/hertz needs 4 arguments (I J MATERIAL GAMMA_N), got {}",
+  if (narg != 4 && narg != 5)
+    error->all(FLERR,
+               "pair_coeff for aniso/hertz needs 4 or 5 arguments (I J MATERIAL GAMMA_N or "
+               "I J MATERIAL_I MATERIAL_J GAMMA_N), got {}",
                narg);
   if (!allocated) allocate();
+
+  const char *gamma_arg = arg[narg - 1];
+  const double gamma = utils::numeric(FLERR, gamma_arg, false, lmp);
+  if (!(gamma >= 0.0) || !std::isfinite(gamma))
+    error->all(FLERR, "pair_coeff aniso/hertz: GAMMA_N must be finite and >= 0 (N s/m), got {}",
+               gamma_arg);
+  const int n = atom->ntypes + 1;
+  auto set = [&](int i, int j, const std::string &mi, const std::string &mj) {
+    gamma_n[i][j] = gamma;
+    table[(size_t) i * n + j] = open_table(mi);
+    table[(size_t) j * n + i] = open_table(mj);
+    spec[(size_t) i * n + j] = mi;
+    spec[(size_t) j * n + i] = mj;
+    setflag[i][j] = 1;
+  };
+
+  if (narg == 5) {
+    // two materials: one type pair, given by two plain type numbers
+    const int i = utils::inumeric(FLERR, arg[0], false, lmp);
+    const int j = utils::inumeric(FLERR, arg[1], false, lmp);
+    if (i < 1 || i > atom->ntypes || j < 1 || j > atom->ntypes)
+      error->all(FLERR, "pair_coeff aniso/hertz: types {} {} out of range 1..{}", arg[0],
+                 arg[1], atom->ntypes);
+    const std::string mi = arg[2], mj = arg[3];
+    if (i == j && mi != mj)
+      error->all(FLERR,
+                 "pair_coeff aniso/hertz {} {}: one type has one material, got '{}' and '{}'",
+                 i, j, mi, mj);
+    if (i < j) set(i, j, mi, mj);
+    else set(j, i, mj, mi);
+    return;
+  }
 
   int ilo, ihi, jlo, jhi;
   utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
   utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
   const std::string material = arg[2];
-  const double gamma = utils::numeric(FLERR, arg[3], false, lmp);
-  if (!(gamma >= 0.0) || !std::isfinite(gamma))
-    error->all(FLERR, "pair_coeff aniso/hertz: GAMMA_N must be finite and >= 0 (N s/m), got {}",
-               arg[3]);
-  AnisoTable *t = open_table(material);
-
-  const int n = atom->ntypes + 1;
   int count = 0;
   for (int i = ilo; i <= ihi; i++)
     for (int j = MAX(jlo, i); j <= jhi; j++) {
-      gamma_n[i][j] = gamma;
-      table[(size_t) i * n + j] = t;
-      spec[(size_t) i * n + j] = material;
-      setflag[i][j] = 1;
+      set(i, j, material, material);
       count++;
     }
   if (count == 0) error->all(FLERR, "pair_coeff aniso/hertz: no type pair in '{} {}'", arg[0], arg[1]);
@@ -155,10 +182,7 @@ double PairAnisoHertz::init_one(int i, int j)
                "pair_coeff aniso/hertz for types {} {} is missing (no mixing: give a pair_coeff "
                "for every type pair)",
                i, j);
-  const int n = atom->ntypes + 1;
   gamma_n[j][i] = gamma_n[i][j];
-  table[(size_t) j * n + i] = table[(size_t) i * n + j];
-  spec[(size_t) j * n + i] = spec[(size_t) i * n + j];
   return maxrad[i] + maxrad[j];
 }
 
@@ -168,13 +192,16 @@ double PairAnisoHertz::normal_force(int i, int j, int itype, int jtype, const do
   double **v = atom->v;
   double **quat = atom->quat;
   double *radius = atom->radius;
-  const AnisoTable *t = table[(size_t) itype * (atom->ntypes + 1) + jtype];
+  // the materials of body i and body j in a contact of types itype, jtype
+  const size_t n_types = atom->ntypes + 1;
+  const AnisoTable *ti = table[(size_t) itype * n_types + jtype];
+  const AnisoTable *tj = table[(size_t) jtype * n_types + itype];
 
   // the normal from i to j, as dem-core (the modulus is even in it)
   const double rinv = 1.0 / r;
   const double n[3] = {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv};
   double e_star = 0.0;
-  int status = aniso_composite_modulus(t, quat[i], t, quat[j], n, &e_star);
+  int status = aniso_composite_modulus(ti, quat[i], tj, quat[j], n, &e_star);
   if (status != ANISO_OK)
     error->one(FLERR, "pair aniso/hertz: atoms {} and {}: composite modulus failed (status {}): {}",
                atom->tag[i], atom->tag[j], status, aniso_last_error());
@@ -255,9 +282,9 @@ double PairAnisoHertz::single(int i, int j, int itype, int jtype, double rsq,
   return 0.0;    // no energy is tallied (the damping is not conservative)
 }
 
-/* The restart file keeps, per type pair I <= J, setflag and, if set, GAMMA_N and the MATERIAL
-   argument as given (a material name or a table path, reopened on reading: a path must still
-   be valid where the restart is read). */
+/* The restart file keeps, per type pair I <= J, setflag and, if set, GAMMA_N and the materials
+   of the type-I and the type-J body as given (material names or table paths, reopened on
+   reading: a path must still be valid where the restart is read). */
 void PairAnisoHertz::write_restart(FILE *fp)
 {
   const int n = atom->ntypes + 1;
@@ -265,11 +292,13 @@ void PairAnisoHertz::write_restart(FILE *fp)
     for (int j = i; j < n; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
       if (setflag[i][j]) {
-        const std::string &m = spec[(size_t) i * n + j];
-        const int len = (int) m.size();
         fwrite(&gamma_n[i][j], sizeof(double), 1, fp);
-        fwrite(&len, sizeof(int), 1, fp);
-        fwrite(m.data(), sizeof(char), len, fp);
+        for (const size_t k : {(size_t) i * n + j, (size_t) j * n + i}) {
+          const std::string &m = spec[k];
+          const int len = (int) m.size();
+          fwrite(&len, sizeof(int), 1, fp);
+          fwrite(m.data(), sizeof(char), len, fp);
+        }
       }
     }
 }
@@ -284,20 +313,20 @@ void PairAnisoHertz::read_restart(FILE *fp)
       if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
       MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
       if (!setflag[i][j]) continue;
-      int len = 0;
-      if (me == 0) {
-        utils::sfread(FLERR, &gamma_n[i][j], sizeof(double), 1, fp, nullptr, error);
-        utils::sfread(FLERR, &len, sizeof(int), 1, fp, nullptr, error);
-      }
+      if (me == 0) utils::sfread(FLERR, &gamma_n[i][j], sizeof(double), 1, fp, nullptr, error);
       MPI_Bcast(&gamma_n[i][j], 1, MPI_DOUBLE, 0, world);
-      MPI_Bcast(&len, 1, MPI_INT, 0, world);
-      if (len <= 0 || len > 4096)
-        error->all(FLERR, "pair aniso/hertz restart: damaged MATERIAL length {} for types {} {}",
-                   len, i, j);
-      std::string m(len, '\0');
-      if (me == 0) utils::sfread(FLERR, &m[0], sizeof(char), len, fp, nullptr, error);
-      MPI_Bcast(&m[0], len, MPI_CHAR, 0, world);
-      spec[(size_t) i * n + j] = m;
-      table[(size_t) i * n + j] = open_table(m);
+      for (const size_t k : {(size_t) i * n + j, (size_t) j * n + i}) {
+        int len = 0;
+        if (me == 0) utils::sfread(FLERR, &len, sizeof(int), 1, fp, nullptr, error);
+        MPI_Bcast(&len, 1, MPI_INT, 0, world);
+        if (len <= 0 || len > 4096)
+          error->all(FLERR, "pair aniso/hertz restart: damaged MATERIAL length {} for types {} {}",
+                     len, i, j);
+        std::string m(len, '\0');
+        if (me == 0) utils::sfread(FLERR, &m[0], sizeof(char), len, fp, nullptr, error);
+        MPI_Bcast(&m[0], len, MPI_CHAR, 0, world);
+        spec[k] = m;
+        table[k] = open_table(m);
+      }
     }
 }

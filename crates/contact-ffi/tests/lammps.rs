@@ -1,5 +1,5 @@
-//! Pair style `aniso/hertz` in LAMMPS against the Rust API: two spheres in random orientations,
-//! overlaps and velocities (`lammps/tests/in.two_spheres`), one step-0 force evaluation each;
+//! Pair style `aniso/hertz` in LAMMPS against the Rust API: two spheres (zirconia, or zirconia
+//! and quartz) in random orientations, overlaps and velocities (`lammps/tests/in.two_spheres`), one step-0 force evaluation each;
 //! the force LAMMPS dumps must equal the Rust API's (eq 40, 62, 41 and dem-core's damping
 //! f = max(0, f_e + γ_n δ̇)) to 1e-12 relative, on one MPI rank (newton pair on and off) and on
 //! two ranks with each atom owned by a different rank.
@@ -57,11 +57,15 @@ fn input() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.two_spheres")
 }
 
-fn zirconia() -> ModulusTable {
+fn builtin(name: &str) -> ModulusTable {
     TableStore::new()
-        .load_existing(&Material::builtin("zirconia").unwrap(), Law::Truncated)
+        .load_existing(&Material::builtin(name).unwrap(), Law::Truncated)
         .unwrap()
         .0
+}
+
+fn zirconia() -> ModulusTable {
+    builtin("zirconia")
 }
 
 /// One case: LAMMPS's `-var` settings.
@@ -190,11 +194,11 @@ fn read_dump(dump: &Path, tag: &str) -> (Atom, Atom) {
 }
 
 /// The force on atom 1 by the Rust API, from the values LAMMPS holds.
-fn rust_force(t: &ModulusTable, a1: &Atom, a2: &Atom, gamma: f64) -> DVec3 {
+fn rust_force(t1: &ModulusTable, t2: &ModulusTable, a1: &Atom, a2: &Atom, gamma: f64) -> DVec3 {
     let del = a1.x - a2.x;
     let r = del.length();
     let n = -del * (1.0 / r);
-    let e = composite_modulus_of_orientations(t, a1.q, Some((t, a2.q)), n).unwrap();
+    let e = composite_modulus_of_orientations(t1, a1.q, Some((t2, a2.q)), n).unwrap();
     let r_eff = a1.radius * a2.radius / (a1.radius + a2.radius);
     let (fe, _) = sphere_force(e, r_eff, a1.radius + a2.radius - r);
     let delta_dot = (a1.v - a2.v).dot(n);
@@ -207,7 +211,7 @@ fn two_spheres_match_the_rust_api() {
     let Some(s) = setup() else { return };
     let dir = std::env::temp_dir().join(format!("aniso-dem-lammps-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let t = zirconia();
+    let (zr, qz) = (zirconia(), builtin("quartz"));
     let mut rng = XorShift64::new(21);
     let mut worst = 0.0f64;
     let mut runs = 0;
@@ -215,11 +219,18 @@ fn two_spheres_match_the_rust_api() {
         let newton = k % 2 == 0;
         // every fifth case also on two ranks, atom 1 on rank 0 and atom 2 on rank 1
         let ranks: &[usize] = if k % 5 == 0 { &[1, 2] } else { &[1] };
-        let case = random_case(&mut rng, newton);
+        let mut case = random_case(&mut rng, newton);
+        // every third case a zirconia sphere against a quartz one (pair_coeff 1 2 with two
+        // materials)
+        let mixed = k % 3 == 1;
+        if mixed {
+            case.vars.push(("material2".into(), "quartz".into()));
+        }
+        let t2 = if mixed { &qz } else { &zr };
         for &np in ranks {
             let tag = format!("case{k}-np{np}");
             let (a1, a2, gamma) = run(&s, &case, np, &dir, &tag);
-            let want = rust_force(&t, &a1, &a2, gamma);
+            let want = rust_force(&zr, t2, &a1, &a2, gamma);
             assert!(want.length() > 0.0, "{tag}: no force");
             for (got, want) in [(a1.f, want), (a2.f, -want)] {
                 let rel = (got - want).abs().max_element() / want.length();
@@ -294,7 +305,7 @@ fn lammps_quaternions_rotate_body_to_space() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// Pair style settings and orientations survive a restart file: the forces after `read_restart`
+/// Pair style settings (two materials and γ_n) and orientations survive a restart file: the forces after `read_restart`
 /// (`lammps/tests/in.read_restart`) equal those before to the bit, on 1 and 2 ranks.
 #[test]
 fn restart_gives_the_same_forces() {
@@ -306,6 +317,7 @@ fn restart_gives_the_same_forces() {
         let tag = format!("restart-np{np}");
         let restart = dir.join(format!("{tag}.restart"));
         let mut case = random_case(&mut rng, np == 1);
+        case.vars.push(("material2".into(), "quartz".into()));
         case.vars
             .push(("restart".into(), restart.display().to_string()));
         let (b1, b2, _) = run(&s, &case, np, &dir, &tag);
