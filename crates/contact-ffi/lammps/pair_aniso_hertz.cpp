@@ -20,7 +20,9 @@
 #include "comm.h"
 #include "error.h"
 #include "force.h"
+#include "fix.h"
 #include "memory.h"
+#include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "update.h"
@@ -166,12 +168,19 @@ void PairAnisoHertz::init_style()
 
   neighbor->add_request(this, NeighConst::REQ_SIZE);
 
-  // the largest radius of each type now, over all ranks (atoms added later by fix pour or
-  // fix deposit are not yet accounted for: see docs/lammps.md)
+  // the largest radius of each type, over all ranks: of the atoms present and of those that
+  // fix pour and fix deposit will insert (as LAMMPS's granular pair styles do)
   const int ntypes = atom->ntypes;
   std::vector<double> local(ntypes + 1, 0.0);
   for (int i = 0; i < atom->nlocal; i++)
     local[atom->type[i]] = MAX(local[atom->type[i]], atom->radius[i]);
+  for (const char *style : {"^pour", "^deposit"})
+    for (Fix *fix : modify->get_fix_by_style(style))
+      for (int t = 1; t <= ntypes; t++) {
+        int itype = t;
+        auto *r = (double *) fix->extract("radius", itype);
+        if (r && *r > 0.0) local[t] = MAX(local[t], *r);
+      }
   MPI_Allreduce(local.data(), maxrad.data(), ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
 }
 
