@@ -107,6 +107,7 @@ fn random_case(rng: &mut XorShift64, newton: bool) -> Case {
 }
 
 /// One atom of the dump: id, x, v, radius, quaternion (w, x, y, z), f.
+#[derive(Clone)]
 struct Atom {
     x: DVec3,
     v: DVec3,
@@ -167,6 +168,15 @@ fn run_input(
 
 /// The two atoms of a dump of `id x y z vx vy vz radius quatw quati quatj quatk fx fy fz`.
 fn read_dump(dump: &Path, tag: &str) -> (Atom, Atom) {
+    let (mut atoms, text) = read_atoms(dump, tag);
+    assert_eq!(atoms.len(), 2, "{tag}: dump {text}");
+    let a2 = atoms.pop().unwrap().1;
+    let a1 = atoms.pop().unwrap().1;
+    (a1, a2)
+}
+
+/// Every atom of a dump as [`read_dump`] reads it, by increasing id, and the dump's text.
+fn read_atoms(dump: &Path, tag: &str) -> (Vec<(u32, Atom)>, String) {
     let text = std::fs::read_to_string(dump).unwrap();
     let mut atoms: Vec<(u32, Atom)> = text
         .lines()
@@ -187,10 +197,7 @@ fn read_dump(dump: &Path, tag: &str) -> (Atom, Atom) {
         })
         .collect();
     atoms.sort_by_key(|a| a.0);
-    assert_eq!(atoms.len(), 2, "{tag}: dump {text}");
-    let a2 = atoms.pop().unwrap().1;
-    let a1 = atoms.pop().unwrap().1;
-    (a1, a2)
+    (atoms, text)
 }
 
 /// The force on atom 1 by the Rust API, from the values LAMMPS holds.
@@ -436,5 +443,111 @@ fn walls_match_the_rust_api() {
         }
     }
     eprintln!("walls: worst relative difference {worst:e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A loose random packing (`lammps/tests/in.packing`: about 100 zirconia spheres, periodic in x
+/// and y, random orientations and velocities, γ_n = 0.5): each atom's step-0 force in LAMMPS
+/// equals the sum of the Rust API's pair forces (periodic images as LAMMPS's ghosts, x + L) to
+/// 1e-12 of the atom's largest contact force, on 1 and 2 ranks, newton pair on and off. (Not
+/// to the bit: the summation order and which side of a periodic pair is the ghost differ.)
+#[test]
+fn packing_forces_match_the_rust_api() {
+    let Some(s) = setup() else { return };
+    let dir = std::env::temp_dir().join(format!("aniso-dem-lammps-pack-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.packing");
+    let t = zirconia();
+    let gamma = 0.5;
+    let length = 0.01; // the box's x and y periods (m), as in.packing
+    for (np, newton) in [(1, true), (1, false), (2, true), (2, false)] {
+        let tag = format!("packing-np{np}-newton{newton}");
+        let case = Case {
+            vars: vec![
+                ("gamma".into(), format!("{gamma}")),
+                ("newton".into(), if newton { "on" } else { "off" }.into()),
+            ],
+        };
+        let dump = dir.join(format!("{tag}.dump"));
+        let mut cmd = if np == 1 {
+            Command::new(&s.lmp)
+        } else {
+            let mut c = Command::new(&s.mpirun);
+            c.arg("-np").arg(np.to_string()).arg(&s.lmp);
+            c
+        };
+        cmd.current_dir(&dir)
+            .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
+            .arg(&input)
+            .arg("-var")
+            .arg("plugin")
+            .arg(&s.plugin)
+            .arg("-var")
+            .arg("dump")
+            .arg(&dump);
+        for (k, v) in &case.vars {
+            cmd.arg("-var").arg(k).arg(v);
+        }
+        let out = cmd.output().expect("cannot start LAMMPS");
+        assert!(
+            out.status.success(),
+            "{tag}: LAMMPS failed: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let (atoms, _) = read_atoms(&dump, &tag);
+        let atoms: Vec<Atom> = atoms.into_iter().map(|(_, a)| a).collect();
+        let mut sum = vec![DVec3::ZERO; atoms.len()];
+        let mut largest = vec![0.0f64; atoms.len()];
+        let mut contacts = 0;
+        for i in 0..atoms.len() {
+            for j in i + 1..atoms.len() {
+                for sx in [-1.0, 0.0, 1.0] {
+                    for sy in [-1.0, 0.0, 1.0] {
+                        let mut image = atoms[j].clone();
+                        if sx != 0.0 {
+                            image.x.x += sx * length;
+                        }
+                        if sy != 0.0 {
+                            image.x.y += sy * length;
+                        }
+                        let rsum = atoms[i].radius + image.radius;
+                        if (atoms[i].x - image.x).length_squared() >= rsum * rsum {
+                            continue;
+                        }
+                        let f = rust_force(&t, &t, &atoms[i], &image, gamma);
+                        sum[i] += f;
+                        sum[j] -= f;
+                        largest[i] = largest[i].max(f.length());
+                        largest[j] = largest[j].max(f.length());
+                        contacts += 1;
+                    }
+                }
+            }
+        }
+        assert!(contacts >= 20, "{tag}: only {contacts} contacts");
+        let mut worst = 0.0f64;
+        for (k, a) in atoms.iter().enumerate() {
+            if largest[k] == 0.0 {
+                assert_eq!(
+                    a.f,
+                    DVec3::ZERO,
+                    "{tag}: atom {k} has a force but no contact"
+                );
+                continue;
+            }
+            let rel = (a.f - sum[k]).abs().max_element() / largest[k];
+            worst = worst.max(rel);
+            assert!(
+                rel <= 1e-12,
+                "{tag}: atom index {k}: LAMMPS {} against Rust {}: {rel:e}",
+                a.f,
+                sum[k]
+            );
+        }
+        eprintln!(
+            "{tag}: {} atoms, {contacts} contacts, worst {worst:e}",
+            atoms.len()
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
