@@ -7,14 +7,18 @@
 // either one NULL for none. MATERIAL is the group's material (a built-in name, or a table path
 // if it contains a '/' or ends in ".bin"), GAMMA_N >= 0 the normal damping (N s/m). A sphere
 // touches the lower wall when x_axis - LO < radius. Global vector (2): the force (N) along +axis
-// that the lower and the upper wall exert on the group, summed over all ranks.
+// that the lower and the upper wall exert on the group, summed over all ranks. Per-atom vector:
+// the force (N) along +axis that the walls exert on each atom (0 off the walls and outside the
+// group), as of the last force computation.
 
 #include "fix_aniso_hertz_wall.h"
 
 #include "aniso_dem.h"
 
 #include "atom.h"
+#include "modify.h"
 #include "error.h"
+#include "memory.h"
 #include "update.h"
 #include "utils.h"
 
@@ -28,7 +32,7 @@ using namespace FixConst;
 
 FixAnisoHertzWall::FixAnisoHertzWall(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), axis(2), has_lo(0), has_hi(0), lo(0.0), hi(0.0), gamma_n(0.0),
-    table(nullptr), reduced(0)
+    table(nullptr), reduced(0), atom_force(nullptr), nmax(0)
 {
   if (narg != 8)
     error->all(FLERR,
@@ -71,11 +75,37 @@ FixAnisoHertzWall::FixAnisoHertzWall(LAMMPS *lmp, int narg, char **arg) :
   global_freq = 1;
   extvector = 1;
   local_force[0] = local_force[1] = total_force[0] = total_force[1] = 0.0;
+
+  peratom_flag = 1;
+  size_peratom_cols = 0;
+  peratom_freq = 1;
+  FixAnisoHertzWall::grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  for (int i = 0; i < atom->nlocal; i++) atom_force[i] = 0.0;
 }
 
 FixAnisoHertzWall::~FixAnisoHertzWall()
 {
+  if (modify->get_fix_by_id(id)) atom->delete_callback(id, Atom::GROW);
+  memory->destroy(atom_force);
   aniso_table_close(table);
+}
+
+void FixAnisoHertzWall::grow_arrays(int n)
+{
+  memory->grow(atom_force, n, "aniso/hertz/wall:atom_force");
+  vector_atom = atom_force;
+  nmax = n;
+}
+
+void FixAnisoHertzWall::copy_arrays(int i, int j, int /*delflag*/)
+{
+  atom_force[j] = atom_force[i];
+}
+
+double FixAnisoHertzWall::memory_usage()
+{
+  return static_cast<double>(nmax) * sizeof(double);
 }
 
 int FixAnisoHertzWall::setmask()
@@ -115,6 +145,7 @@ void FixAnisoHertzWall::post_force(int /*vflag*/)
   reduced = 0;
 
   for (int i = 0; i < nlocal; i++) {
+    atom_force[i] = 0.0;
     if (!(mask[i] & groupbit)) continue;
     for (int side = 0; side < 2; side++) {
       if (side == 0 ? !has_lo : !has_hi) continue;
@@ -141,6 +172,7 @@ void FixAnisoHertzWall::post_force(int /*vflag*/)
       if (fw < 0.0) fw = 0.0;
       // the wall pushes the sphere along -n
       f[i][axis] -= sign * fw;
+      atom_force[i] -= sign * fw;
       local_force[side] -= sign * fw;
     }
   }

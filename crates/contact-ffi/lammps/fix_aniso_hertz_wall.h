@@ -21,6 +21,9 @@ class FixAnisoHertzWall : public Fix {
   void setup(int) override;
   void post_force(int) override;
   double compute_vector(int) override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  double memory_usage() override;
 
  protected:
   int axis;                // 0, 1, 2 for xplane, yplane, zplane
@@ -31,6 +34,8 @@ class FixAnisoHertzWall : public Fix {
   double local_force[2];   // this rank's force by the lo and hi walls along +axis (N)
   double total_force[2];
   int reduced;
+  double *atom_force;      // per atom: the force (N) along +axis by this fix's walls
+  int nmax;
 };
 
 }    // namespace LAMMPS_NS

@@ -20,38 +20,10 @@ use contact_table::random::XorShift64;
 use contact_table::{Law, Material, ModulusTable, TableStore};
 use glam::{DQuat, DVec3};
 
+mod lammps_support;
+use lammps_support::{setup, Setup};
+
 const RADIUS: f64 = 1e-3;
-
-struct Setup {
-    plugin: PathBuf,
-    lmp: PathBuf,
-    mpirun: PathBuf,
-}
-
-fn setup() -> Option<Setup> {
-    let Some(json) = std::env::var_os("ANISO_DEM_LAMMPS_PLUGIN") else {
-        eprintln!(
-            "skipped: ANISO_DEM_LAMMPS_PLUGIN is not set (point it at the JSON printed by \
-             `cargo xtask lammps-plugin`)"
-        );
-        return None;
-    };
-    let text = std::fs::read_to_string(&json)
-        .unwrap_or_else(|e| panic!("ANISO_DEM_LAMMPS_PLUGIN={json:?}: cannot read it: {e}"));
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .unwrap_or_else(|e| panic!("ANISO_DEM_LAMMPS_PLUGIN={json:?}: not JSON ({e}): {text}"));
-    let path = |key: &str| -> PathBuf {
-        v[key]
-            .as_str()
-            .map(PathBuf::from)
-            .unwrap_or_else(|| panic!("{json:?} has no string \"{key}\": {text}"))
-    };
-    Some(Setup {
-        plugin: path("plugin"),
-        lmp: path("lmp"),
-        mpirun: path("mpirun"),
-    })
-}
 
 fn input() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.two_spheres")
