@@ -190,10 +190,14 @@ pub struct BenchArgs {
     spatial_sort: bool,
     /// Reuse a pair's modulus to first order while its normal turns less than this (rad, at most
     /// 0.1; relative error ≤ 4.4e-8 for zirconia at the default, see `Params::modulus_refresh_angle`
-    /// and docs/dem.md); 0 = look up every step, which is faster for fast flows, where most
-    /// normals keep turning past the angle.
+    /// and docs/dem.md); 0 = look up every step (where many normals keep turning past the angle
+    /// the world does that on its own for a while; see --no-reuse-fallback).
     #[arg(long, default_value_t = dem_core::DEFAULT_REFRESH_ANGLE)]
     refresh_angle: f64,
+    /// Keep the modulus reuse on even where most normals turn past the refresh angle every step
+    /// (`Params::modulus_reuse_fallback = false`; by default it steps aside there, docs/dem.md).
+    #[arg(long = "no-reuse-fallback", action = clap::ArgAction::SetFalse)]
+    reuse_fallback: bool,
     /// Verlet skin (m); in.bench's `neighbor 0.001` by default. The trajectory does not depend on
     /// it (test `trajectory_does_not_depend_on_the_list`); only the speed does.
     #[arg(long, default_value_t = 1e-3)]
@@ -260,6 +264,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
         gamma_n: 10.0,
         skin: a.skin,
         modulus_refresh_angle: a.refresh_angle,
+        modulus_reuse_fallback: a.reuse_fallback,
         ..Params::default()
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -334,6 +339,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
             "threads": rayon::current_num_threads(),
             "law": a.law,
             "modulus_refresh_angle_rad": a.refresh_angle,
+            "modulus_reuse_fallback": a.reuse_fallback,
             "spatial_sort": a.spatial_sort,
             "mean_contact_pairs": pairs as f64 / samples as f64,
             "particle_steps_per_s": n as f64 * a.steps as f64 / wall,

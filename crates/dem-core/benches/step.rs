@@ -78,13 +78,14 @@ fn ceiling() -> f64 {
 }
 
 /// The scene with `material`, after 200 warm-up steps (as in the benchmark's `in.bench`).
-fn world(material: MaterialModel, refresh_angle: f64, speed: f64) -> World {
+fn world(material: MaterialModel, refresh_angle: f64, fallback: bool, speed: f64) -> World {
     let (p, bx) = particles(speed);
     let params = Params {
         dt: 1e-6,
         gamma_n: 0.0,
         skin: 1e-3,
         modulus_refresh_angle: refresh_angle,
+        modulus_reuse_fallback: fallback,
         ..Params::default()
     };
     let ceiling = Wall::plane(DVec3::Z * ceiling(), -DVec3::Z);
@@ -119,13 +120,19 @@ fn bench(c: &mut Criterion) {
     for (scene, speed) in [("still", 1e-3), ("shaken", 0.3)] {
         let mut g = c.benchmark_group(format!("dem_step_one_thread_{scene}"));
         g.throughput(Throughput::Elements(n as u64 * STEPS));
-        for (label, material, angle) in [
-            ("isotropic_hertz", &iso, reuse),
-            ("anisotropic_table_reuse", &aniso, reuse),
-            ("anisotropic_table_every_step", &aniso, 0.0),
+        for (label, material, angle, fallback) in [
+            ("isotropic_hertz", &iso, reuse, true),
+            ("anisotropic_table_reuse", &aniso, reuse, true),
+            (
+                "anisotropic_table_reuse_without_fallback",
+                &aniso,
+                reuse,
+                false,
+            ),
+            ("anisotropic_table_every_step", &aniso, 0.0, true),
         ] {
             // The world runs on the calling rayon pool's threads: one here.
-            let mut w = pool.install(|| world(material.clone(), angle, speed));
+            let mut w = pool.install(|| world(material.clone(), angle, fallback, speed));
             g.bench_function(label, |b| b.iter(|| pool.install(|| w.run(STEPS).unwrap())));
             eprintln!(
                 "{scene} {label}: {:.2} contact pairs per sphere after {} steps",

@@ -972,6 +972,8 @@ fn modulus_cache_stays_within_its_bound() {
             allow_unstable_dt: true,
             max_overlap_fraction: 1.0,
             modulus_refresh_angle: angle,
+            // The entries of every age, however many refresh each step.
+            modulus_reuse_fallback: false,
             ..Params::default()
         };
         let mut w = World::new(

@@ -1,11 +1,12 @@
-//! Checkpoints: the state that resumes a run bit-identically (the particles, time, step and the
-//! first-order modulus reuse's entries of the touching pairs), its byte format
+//! Checkpoints: the state that resumes a run bit-identically (the particles, time, step, the
+//! first-order modulus reuse's entries of the touching pairs and its fallback's state), its byte format
 //! (`magic | u32 format version | u64 payload length | bincode payload | u64 FNV-1a`), and
 //! restarts.
 
-use super::{check_box, check_particles, rotations_of, World};
+use super::{check_box, check_particles, rotations_of, ReuseFallback, World};
 use crate::error::DemError;
 use crate::particles::Particles;
+use crate::team::Exec;
 #[cfg(doc)]
 use crate::Params;
 
@@ -17,6 +18,7 @@ impl World {
             time: self.time,
             step: self.step,
             moduli: self.saved_moduli(),
+            fallback: self.fallback,
         }
     }
 
@@ -43,7 +45,10 @@ impl World {
         self.time = c.time;
         self.step = c.step;
         self.rebuild_list_with(&c.moduli);
-        self.compute_forces();
+        // The forces as the saved run found them (with its entries, or looking up), then the
+        // fallback's choice for the next step.
+        self.compute_forces_in(Exec::Rayon, c.fallback.reused_last);
+        self.fallback = c.fallback;
         Ok(())
     }
 }
@@ -57,6 +62,17 @@ pub struct Checkpoint {
     /// The first-order modulus reuse's entries of the touching pairs
     /// ([`Params::modulus_refresh_angle`]; empty without it).
     pub moduli: Vec<SavedModulus>,
+    /// Where the reuse's fallback stood ([`ReuseFallback`]).
+    pub fallback: ReuseFallback,
+}
+
+/// The layout of versions 2 and 3, before [`Checkpoint::fallback`].
+#[derive(serde::Deserialize)]
+struct CheckpointV3 {
+    particles: Particles,
+    time: f64,
+    step: u64,
+    moduli: Vec<SavedModulus>,
 }
 
 /// One touching pair's entry of the first-order modulus reuse: the pair (i < j), the normal the
@@ -75,9 +91,10 @@ pub struct SavedModulus {
 
 const CHECKPOINT_MAGIC: &[u8; 8] = b"ANISOCKP";
 /// Version 2 added [`Checkpoint::moduli`]; version 3 (same layout) stores them in the 16-byte
-/// encoding of the `reuse` module. Version 2 files are read with their moduli dropped (their
-/// pairs are looked up afresh at the next step, which is exact).
-const CHECKPOINT_VERSION: u32 = 3;
+/// encoding of the `reuse` module; version 4 adds [`Checkpoint::fallback`]. Version 2 files are
+/// read with their moduli dropped (their pairs are looked up afresh at the next step, which is
+/// exact); version 2 and 3 files with the reuse on (the only mode they knew).
+const CHECKPOINT_VERSION: u32 = 4;
 
 impl Checkpoint {
     /// Errors (naming the field, the particle or entry, and the value) unless the contents are
@@ -85,8 +102,8 @@ impl Checkpoint {
     /// them (one entry per particle in every array, finite positions and velocities, finite
     /// positive radii and masses, unit orientations, finite angular velocities, material indices
     /// below `materials`), a finite non-negative time, and reuse entries of distinct pairs
-    /// i < j < N with finite values, a positive modulus and a normal of unit length (to 1e-3).
-    /// A checksum guards against damage in transit, not against contents that were wrong when
+    /// i < j < N with finite values, a positive modulus and a normal of unit length (to 1e-3),
+    /// and none if the fallback says the last step looked up every modulus. A checksum guards against damage in transit, not against contents that were wrong when
     /// written; [`World::restore`] calls this first.
     pub fn check(&self, materials: usize) -> Result<(), DemError> {
         let bad = |m: String| Err(DemError::Checkpoint(m));
@@ -98,6 +115,13 @@ impl Checkpoint {
             return bad(format!(
                 "time {} s is not finite and non-negative",
                 self.time
+            ));
+        }
+        if !self.fallback.reused_last && !self.moduli.is_empty() {
+            return bad(format!(
+                "{} modulus reuse entries, but the fallback says the last step looked up every \
+                 modulus (reused_last = false), which keeps none",
+                self.moduli.len()
             ));
         }
         let n = self.particles.len();
@@ -150,10 +174,10 @@ impl Checkpoint {
             return Err(bad("not a checkpoint file (bad magic bytes)"));
         }
         let version = u32::from_le_bytes(b[8..12].try_into().unwrap());
-        if version != CHECKPOINT_VERSION && version != 2 {
+        if !(2..=CHECKPOINT_VERSION).contains(&version) {
             return Err(bad(&format!(
                 "checkpoint format version {version} is not supported (this build reads versions 2 \
-                 and {CHECKPOINT_VERSION}; files written before version 2 carry no version and read as a \
+                 to {CHECKPOINT_VERSION}; files written before version 2 carry no version and read as a \
                  large number)"
             )));
         }
@@ -170,13 +194,27 @@ impl Checkpoint {
         if contact_table::format::fnv1a(payload) != stored {
             return Err(bad("checkpoint is corrupted (checksum mismatch)"));
         }
-        let (mut c, _): (Checkpoint, usize) =
-            bincode::serde::decode_from_slice(payload, bincode::config::standard())
-                .map_err(|e| bad(&format!("checkpoint cannot be decoded: {e}")))?;
-        if version == 2 {
-            c.moduli.clear();
+        let undecodable =
+            |e: bincode::error::DecodeError| bad(&format!("checkpoint cannot be decoded: {e}"));
+        if version == CHECKPOINT_VERSION {
+            let (c, _): (Checkpoint, usize) =
+                bincode::serde::decode_from_slice(payload, bincode::config::standard())
+                    .map_err(undecodable)?;
+            return Ok(c);
         }
-        Ok(c)
+        let (c, _): (CheckpointV3, usize) =
+            bincode::serde::decode_from_slice(payload, bincode::config::standard())
+                .map_err(undecodable)?;
+        Ok(Checkpoint {
+            particles: c.particles,
+            time: c.time,
+            step: c.step,
+            moduli: if version == 2 { vec![] } else { c.moduli },
+            fallback: ReuseFallback {
+                reused_last: true,
+                lookups_until: None,
+            },
+        })
     }
 }
 
@@ -231,8 +269,18 @@ mod tests {
     fn restore_refuses_inconsistent_contents_by_name() {
         let mut w = world();
         w.run(3).unwrap();
-        let good = w.checkpoint();
+        // As a world that used its reuse entries at the last step (these isotropic spheres need
+        // none), so that the entries below are checked themselves.
+        let mut good = w.checkpoint();
+        good.fallback.reused_last = true;
         let mut cases: Vec<(Alter, &[&str])> = vec![
+            (
+                Box::new(|c| {
+                    c.moduli = vec![entry(0, 1)];
+                    c.fallback.reused_last = false;
+                }),
+                &["1 modulus reuse entries", "reused_last = false"],
+            ),
             (
                 Box::new(|c| {
                     c.particles.radius.pop();

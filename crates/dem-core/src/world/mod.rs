@@ -14,12 +14,14 @@
 //! - `force`: the force kernel and its determinism invariant (pass 1 by segments, batched or
 //!   pair by pair; pass 2 per particle);
 //! - `step`: the time step, its stability check, runs, and the diagnosis of a failed step;
+//! - `fallback`: when the modulus reuse steps aside for lookups at every step ([`ReuseFallback`]);
 //! - `rebuild`: Verlet-list rebuilds, which carry the modulus reuse's entries to the new pairs;
 //! - `energy`: kinetic, elastic and gravitational energies, momentum, the largest overlap;
 //! - `checkpoint`: [`Checkpoint`], its byte format, and restarts.
 
 mod checkpoint;
 mod energy;
+mod fallback;
 mod force;
 mod material;
 mod params;
@@ -30,6 +32,7 @@ mod wall;
 use glam::{DMat3, DQuat, DVec3};
 
 pub use self::checkpoint::{Checkpoint, SavedModulus};
+pub use self::fallback::{ReuseFallback, LOOKUP_SPELL};
 pub use self::material::MaterialModel;
 pub use self::params::{Params, DEFAULT_REFRESH_ANGLE};
 pub use self::wall::{Wall, WallMotion};
@@ -74,6 +77,9 @@ pub struct World {
     /// Pairs with a positive force at the last force computation.
     positive_pairs: usize,
     cache_buf: Vec<ModulusCache>,
+    /// Whether the next force computation uses the reuse's entries ([`ReuseFallback`]); empty
+    /// `cache_buf` while it does not.
+    fallback: ReuseFallback,
     /// Per chunk of `PAIR_CHUNK` pairs, which of them had a set cache entry (touched) at the
     /// last force computation (bit l for pair k0 + l); with one material and the cache only.
     touch_buf: Vec<u64>,
@@ -149,6 +155,7 @@ impl World {
             batches: vec![],
             positive_pairs: 0,
             cache_buf: vec![],
+            fallback: ReuseFallback::default(),
             touch_buf: vec![],
             wall_buf: vec![],
             near_wall: vec![],
@@ -245,6 +252,10 @@ impl World {
         }
         if self.params.skin != old.skin {
             self.rebuild_list();
+        }
+        if !self.params.modulus_reuse_fallback {
+            // The reuse from the next step on, whatever the fallback had chosen.
+            self.fallback.lookups_until = None;
         }
         Ok(())
     }

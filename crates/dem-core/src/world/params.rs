@@ -44,13 +44,14 @@ pub struct Params {
     /// orientations. Orientations set by hand ([`World::set_orientation`]) make the world drop
     /// its entries at the next force computation.
     ///
-    /// The reuse pays most in packings, where normals hardly turn, and it is faster than
-    /// looking up every step in the flowing benchmark scenes too (a packing shaken at ±0.3 m/s,
-    /// a pour; `cargo xtask compare-lammps --scene`, docs/dem.md). Where nearly every normal
-    /// turns past θ every step or two, the refreshes cost more than looking up at every step:
-    /// in the shaken lattice of `cargo bench -p dem-core --bench step`, 1.15× the time with 0.
-    /// Use 0 there.
+    /// The reuse pays most in packings, where normals hardly turn. Where many turn past θ every
+    /// step its refreshes cost more than looking up at every step; the world then looks up at
+    /// every step for a while on its own ([`Params::modulus_reuse_fallback`], docs/dem.md).
     pub modulus_refresh_angle: f64,
+    /// Let the reuse step aside for lookups at every step while most normals turn past θ every
+    /// step (the fallback of docs/dem.md, on by default: no scene needs to set it). Off keeps the
+    /// reuse whatever it costs, as the tests of its error bound need.
+    pub modulus_reuse_fallback: bool,
 }
 
 impl Params {
@@ -123,6 +124,7 @@ impl Default for Params {
             allow_unstable_dt: false,
             max_overlap_fraction: 0.2,
             modulus_refresh_angle: DEFAULT_REFRESH_ANGLE,
+            modulus_reuse_fallback: true,
         }
     }
 }

@@ -94,7 +94,10 @@ impl World {
         if self.list.moved_too_far(report.max_displacement2) {
             self.rebuild_list();
         }
-        self.compute_forces_with(exec);
+        let counts = self.compute_forces_with(exec);
+        if self.params.modulus_reuse_fallback {
+            self.fallback = self.fallback.after_step(self.step, counts);
+        }
         if report.non_finite || self.overlap_excess {
             return self.diagnose();
         }

@@ -245,6 +245,7 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
         allow_unstable_dt: true,
         max_overlap_fraction: c.max_overlap_fraction,
         modulus_refresh_angle: c.modulus_refresh_angle,
+        modulus_reuse_fallback: true,
     };
     params
         .check()

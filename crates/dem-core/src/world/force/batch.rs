@@ -106,22 +106,22 @@ pub(super) enum SharedModulus<'a> {
 fast_or_portable! {
     /// Pass 1 for the pairs `ks` of one segment, chunk by chunk ([`shared_material_chunk`]),
     /// added to the segment's sums; with the modulus cache, the segment's entries and its chunks'
-    /// masks of touching pairs. Returns the number of pairs with a positive force.
+    /// masks of touching pairs. Returns its [`Tally`].
     pub(super) fn shared_material_block(
         c: &ChunkInput,
         b: &mut Batch,
         ks: std::ops::Range<usize>,
         sink: &mut Sink,
         cache: Option<(&mut [ModulusCache], &mut [u64])>,
-    ) -> usize {
+    ) -> Tally {
         let mut cache = cache;
-        let mut positive = 0;
+        let mut positive = Tally::default();
         for (q, k0) in ks.clone().step_by(PAIR_CHUNK).enumerate() {
             let len = PAIR_CHUNK.min(ks.end - k0);
             let part = cache
                 .as_mut()
                 .map(|(cc, masks)| (&mut cc[k0 - ks.start..k0 - ks.start + len], &mut masks[q]));
-            positive += shared_material_chunk(c, b, k0..k0 + len, sink, part);
+            positive.add(shared_material_chunk(c, b, k0..k0 + len, sink, part));
         }
         positive
     }
@@ -132,7 +132,7 @@ fast_or_portable! {
 /// normals and overlaps, for a table both crystal-frame normals looked up together
 /// ([`ModulusTable::lookup_many`]), then eq 40 (the two bodies' compliances add) and eq 58 with
 /// damping (eq 59), added to both particles' sums in the pairs' order. Pairs not in contact add
-/// nothing. Returns the number of pairs with a positive force.
+/// nothing. Returns its [`Tally`].
 #[inline(always)]
 fn shared_material_chunk(
     c: &ChunkInput,
@@ -140,7 +140,7 @@ fn shared_material_chunk(
     ks: std::ops::Range<usize>,
     sink: &mut Sink,
     cache: Option<(&mut [ModulusCache], &mut u64)>,
-) -> usize {
+) -> Tally {
     // One specialised loop per case, chosen once per chunk.
     match (c.modulus, cache) {
         (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT>(c, b, ks, sink, None, e),
@@ -163,7 +163,7 @@ fn chunk_with<const MODE: u8>(
     sink: &mut Sink,
     cache: Option<(&mut [ModulusCache], &mut u64)>,
     e_body: f64,
-) -> usize {
+) -> Tally {
     let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
     let n = c.position.len();
     assert!(rad.len() == n && vel.len() == n && rot.len() == n);
@@ -232,6 +232,7 @@ fn chunk_with<const MODE: u8>(
         SharedModulus::Constant(_) => None,
     };
     let normal = |b: &Batch, q: usize| DVec3::new(b.normal[0][q], b.normal[1][q], b.normal[2][q]);
+    let mut refreshed = 0;
     match (MODE, table) {
         (TABLE, Some(t)) => {
             // Both crystal-frame normals, their lookups and eq 40 (the two bodies' compliances
@@ -261,6 +262,7 @@ fn chunk_with<const MODE: u8>(
                 stale |= (!fresh_enough as u64) << q;
             }
             let ns = stale.count_ones() as usize;
+            refreshed = ns;
             if ns > 0 {
                 let mut k = 0;
                 while stale != 0 {
@@ -337,5 +339,51 @@ fn chunk_with<const MODE: u8>(
             sink.add(i, j, nrm * fn_, fn_);
         }
     }
-    positive
+    Tally {
+        positive,
+        contacts: m,
+        refreshed,
+    }
+}
+
+/// What pass 1 counts over its pairs.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Tally {
+    /// Pairs with a positive force.
+    pub(super) positive: usize,
+    /// Touching pairs.
+    pub(super) contacts: usize,
+    /// Touching pairs whose modulus-reuse entry was refreshed (stale or unset).
+    pub(super) refreshed: usize,
+}
+
+impl Tally {
+    pub(super) fn add(&mut self, t: Tally) {
+        self.positive += t.positive;
+        self.contacts += t.contacts;
+        self.refreshed += t.refreshed;
+    }
+}
+
+/// [`Tally`]s summed over the threads of pass 1 (integer sums: the total does not depend on the
+/// order).
+#[derive(Debug, Default)]
+pub(super) struct AtomicTally([std::sync::atomic::AtomicUsize; 3]);
+
+impl AtomicTally {
+    pub(super) fn add(&self, t: Tally) {
+        let ordering = std::sync::atomic::Ordering::Relaxed;
+        for (a, v) in self.0.iter().zip([t.positive, t.contacts, t.refreshed]) {
+            a.fetch_add(v, ordering);
+        }
+    }
+
+    pub(super) fn into_inner(self) -> Tally {
+        let [positive, contacts, refreshed] = self.0.map(|a| a.into_inner());
+        Tally {
+            positive,
+            contacts,
+            refreshed,
+        }
+    }
 }

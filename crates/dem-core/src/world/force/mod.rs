@@ -32,11 +32,12 @@ mod segments;
 use glam::DVec3;
 
 pub(super) use self::batch::Batch;
-use self::batch::{shared_material_block, ChunkInput, SharedModulus};
+use self::batch::{shared_material_block, AtomicTally, ChunkInput, SharedModulus, Tally};
 use self::pair::PairLaw;
 use self::pass2::{pass2_block, Pass2Input};
 pub(super) use self::segments::Segments;
 use self::segments::Sink;
+use super::fallback::ReuseCounts;
 use super::material::MaterialModel;
 use super::{Changes, World};
 use crate::neighbours::MinimumImage;
@@ -59,7 +60,15 @@ impl World {
         self.compute_forces_with(Exec::Rayon);
     }
 
-    pub(super) fn compute_forces_with(&mut self, exec: Exec) {
+    /// The forces, with the modulus reuse or without it as the fallback chose
+    /// ([`super::fallback`]); returns what the fallback's next decision needs.
+    pub(super) fn compute_forces_with(&mut self, exec: Exec) -> ReuseCounts {
+        let reuse = self.fallback.reuse_next();
+        self.compute_forces_in(exec, reuse)
+    }
+
+    /// The forces, using the modulus reuse's entries if `reuse` (and the parameters ask for it).
+    pub(super) fn compute_forces_in(&mut self, exec: Exec, reuse: bool) -> ReuseCounts {
         // The changes since the last force computation first: walls set anew, or moved more than
         // skin/2 since the near-wall list was found, need a new one; orientations set anew (by
         // the caller, or every step by integrated rotations) make the reuse's entries and the
@@ -99,12 +108,16 @@ impl World {
         let mats = &self.materials;
         let n = p.len();
         let nw = self.walls.len();
-        let refresh2 = self.params.reuse_refresh2();
+        let refresh2 = if reuse {
+            self.params.reuse_refresh2()
+        } else {
+            0.0
+        };
         // One slot per wall and particle (one unused slot when there are no walls), sized above.
         let stride = nw.max(1);
         let frac = self.params.max_overlap_fraction;
         let excess = std::sync::atomic::AtomicBool::new(false);
-        let positive = std::sync::atomic::AtomicUsize::new(0);
+        let tally = AtomicTally::default();
         let image = MinimumImage::of(&self.bx);
         // One material for every particle (the common case): pairs in chunks, contacts found four
         // at a time and their crystal-frame normals looked up together.
@@ -119,6 +132,7 @@ impl World {
         // The cache, when on, has one entry per pair (carried over at list rebuilds); in the
         // one-material case also a mask per chunk of the pairs whose entries are set.
         let use_cache = refresh2 > 0.0 && !matches!(shared, Some(SharedModulus::Constant(_)));
+        let refill = self.cache_buf.is_empty();
         self.cache_buf
             .resize(if use_cache { npairs } else { 0 }, ModulusCache::default());
         let use_masks = use_cache && shared.is_some();
@@ -210,11 +224,15 @@ impl World {
             } else {
                 // SAFETY: as above.
                 let mut cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
-                let mut count = 0;
+                let mut count = Tally::default();
                 for k in ks.clone() {
                     let entry = cache.as_mut().map(|c| &mut c[k - ks.start]);
-                    if let Some((f, mag)) = law.force(k, entry) {
-                        count += (mag > 0.0) as usize;
+                    if let Some((f, mag, refreshed)) = law.force(k, entry) {
+                        count.add(Tally {
+                            positive: (mag > 0.0) as usize,
+                            contacts: 1,
+                            refreshed: refreshed as usize,
+                        });
                         // SAFETY: k is one of segment s's pairs.
                         unsafe {
                             sink.add(list.owner[k] as usize, list.partner[k] as usize, f, mag)
@@ -223,7 +241,7 @@ impl World {
                 }
                 count
             };
-            positive.fetch_add(count, std::sync::atomic::Ordering::Relaxed);
+            tally.add(count);
         };
         let groups = exec.blocks(npairs, 4096).min(seg.count());
         exec.for_each_block(groups, &|g| {
@@ -271,7 +289,9 @@ impl World {
             pass2_block(&input, r, force, csum, on_walls);
         });
         self.overlap_excess = excess.into_inner();
-        self.positive_pairs = positive.into_inner();
+        let tally = tally.into_inner();
+        self.positive_pairs = tally.positive;
+        self.fallback.reused_last = use_cache;
         // Wall reactions, summed in particle order (particles far from every wall add nothing).
         for wi in 0..nw {
             self.wall_force[wi] = self
@@ -279,6 +299,12 @@ impl World {
                 .iter()
                 .map(|&i| self.wall_buf[i as usize * stride + wi])
                 .fold(DVec3::ZERO, |a, b| a + b);
+        }
+        ReuseCounts {
+            reused: use_cache,
+            refill,
+            contacts: tally.contacts,
+            refreshed: tally.refreshed,
         }
     }
 
@@ -310,7 +336,7 @@ impl World {
         let forces: Vec<f64> = (0..self.list.pairs())
             .map(|k| {
                 let mut entry = self.cache_buf.get(k).copied();
-                law.force(k, entry.as_mut()).map_or(0.0, |(_, mag)| mag)
+                law.force(k, entry.as_mut()).map_or(0.0, |(_, mag, _)| mag)
             })
             .collect();
         forces.into_iter().enumerate().map(|(k, f)| {

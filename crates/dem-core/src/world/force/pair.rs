@@ -30,10 +30,15 @@ pub(super) struct PairLaw<'a> {
 }
 
 impl PairLaw<'_> {
-    /// Pair k's force on its partner j (N; −f on its owner i) and the force's magnitude, or None
-    /// when the pair does not touch (its cache entry, if any, is then zeroed: an entry lives only
-    /// while its pair touches). Eq 40 for the composite modulus, eq 58 with damping (eq 59).
-    pub(super) fn force(&self, k: usize, cache: Option<&mut ModulusCache>) -> Option<(DVec3, f64)> {
+    /// Pair k's force on its partner j (N; −f on its owner i), the force's magnitude and whether
+    /// its cache entry was refreshed, or None when the pair does not touch (its cache entry, if
+    /// any, is then zeroed: an entry lives only while its pair touches). Eq 40 for the composite
+    /// modulus, eq 58 with damping (eq 59).
+    pub(super) fn force(
+        &self,
+        k: usize,
+        cache: Option<&mut ModulusCache>,
+    ) -> Option<(DVec3, f64, bool)> {
         let (p, mats) = (self.p, self.mats);
         let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
         let d = self.image.delta(p.position[i], p.position[j]);
@@ -57,6 +62,7 @@ impl PairLaw<'_> {
         let (r1, r2) = (&self.crystal_from_global[i], &self.crystal_from_global[j]);
         // Two isotropic bodies need no reuse (and their modulus is exact without it).
         let isotropic = |m: &MaterialModel| matches!(m, MaterialModel::Isotropic { .. });
+        let mut refreshed = false;
         let e = match cache.filter(|_| !(isotropic(m1) && isotropic(m2))) {
             None => {
                 let (e1, e2) = (m1.modulus(r1, nrm), m2.modulus(r2, nrm));
@@ -70,6 +76,7 @@ impl PairLaw<'_> {
                         m2.modulus_and_gradient(r2, at),
                     )
                 });
+                refreshed = true;
                 value
             }),
         };
@@ -77,6 +84,6 @@ impl PairLaw<'_> {
         let (fe, _) = sphere_force(e, r_eff, delta);
         let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
         let f = (fe + self.gamma * delta_dot).max(0.0);
-        Some((nrm * f, f))
+        Some((nrm * f, f, refreshed))
     }
 }
