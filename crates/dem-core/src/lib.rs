@@ -55,8 +55,8 @@ pub use error::DemError;
 pub use neighbours::SimBox;
 pub use particles::{Particles, Sphere};
 pub use world::{
-    Checkpoint, MaterialModel, Params, ReuseFallback, SavedModulus, Wall, WallMotion, World,
-    DEFAULT_REFRESH_ANGLE, LOOKUP_SPELL,
+    Checkpoint, Friction, MaterialModel, Params, ReuseFallback, SavedModulus, SavedTangential,
+    SavedWallTangential, Wall, WallMotion, World, DEFAULT_REFRESH_ANGLE, LOOKUP_SPELL,
 };
 
 /// Test helpers shared by the crate's unit tests.

@@ -3,6 +3,7 @@
 //! (`magic | u32 format version | u64 payload length | bincode payload | u64 FNV-1a`), and
 //! restarts.
 
+use super::friction::{SavedTangential, SavedWallTangential};
 use super::{check_box, check_particles, rotations_of, ReuseFallback, World};
 use crate::error::DemError;
 use crate::particles::Particles;
@@ -19,6 +20,8 @@ impl World {
             step: self.step,
             moduli: self.saved_moduli(),
             fallback: self.fallback,
+            tangential: self.saved_tangential(),
+            wall_tangential: self.saved_wall_tangential(),
         }
     }
 
@@ -35,6 +38,18 @@ impl World {
             )));
         }
         c.check(self.materials.len())?;
+        if let Some(e) = c
+            .wall_tangential
+            .iter()
+            .find(|e| e.wall as usize >= self.walls.len())
+        {
+            return Err(DemError::Checkpoint(format!(
+                "wall tangential history of particle {}: wall {} of {}",
+                e.particle,
+                e.wall,
+                self.walls.len()
+            )));
+        }
         check_box(&self.bx, &c.particles, self.params.skin)
             .map_err(|e| DemError::Checkpoint(format!("particles: {e}")))?;
         self.crystal_from_global = rotations_of(&c.particles.orientation);
@@ -45,6 +60,7 @@ impl World {
         self.time = c.time;
         self.step = c.step;
         self.rebuild_list_with(&c.moduli);
+        self.set_tangential(&c.tangential, &c.wall_tangential);
         // The forces as the saved run found them (with its entries, or looking up), then the
         // fallback's choice for the next step.
         self.compute_forces_in(Exec::Rayon, c.fallback.reused_last);
@@ -64,6 +80,10 @@ pub struct Checkpoint {
     pub moduli: Vec<SavedModulus>,
     /// Where the reuse's fallback stood ([`ReuseFallback`]).
     pub fallback: ReuseFallback,
+    /// The friction's committed tangential histories of touching pairs and wall contacts
+    /// ([`crate::Params::friction`]; empty without it).
+    pub tangential: Vec<SavedTangential>,
+    pub wall_tangential: Vec<SavedWallTangential>,
 }
 
 /// The layout of versions 2 and 3, before [`Checkpoint::fallback`].
@@ -91,7 +111,7 @@ pub struct SavedModulus {
 
 const CHECKPOINT_MAGIC: &[u8; 8] = b"ANISOCKP";
 /// Version 2 added [`Checkpoint::moduli`]; version 3 (same layout) stores them in the 16-byte
-/// encoding of the `reuse` module; version 4 adds [`Checkpoint::fallback`]. Version 2 files are
+/// encoding of the `reuse` module; version 4 adds [`Checkpoint::fallback`] and the friction's histories. Version 2 files are
 /// read with their moduli dropped (their pairs are looked up afresh at the next step, which is
 /// exact); version 2 and 3 files with the reuse on (the only mode they knew).
 const CHECKPOINT_VERSION: u32 = 4;
@@ -150,6 +170,29 @@ impl Checkpoint {
                 return at(format!(
                     "modulus {} Pa is not finite and positive",
                     e.modulus
+                ));
+            }
+        }
+        for (k, e) in self.tangential.iter().enumerate() {
+            if !(e.i < e.j && (e.j as usize) < n) {
+                return bad(format!(
+                    "tangential history {k} (pair {}, {}): not a pair i < j < {n} of particles",
+                    e.i, e.j
+                ));
+            }
+            if !e.displacement.iter().all(|x| x.is_finite()) {
+                return bad(format!(
+                    "tangential history {k} (pair {}, {}): displacement {:?} m is not finite",
+                    e.i, e.j, e.displacement
+                ));
+            }
+        }
+        for (k, e) in self.wall_tangential.iter().enumerate() {
+            if (e.particle as usize) >= n || !e.displacement.iter().all(|x| x.is_finite()) {
+                return bad(format!(
+                    "wall tangential history {k} (particle {}, wall {}): not a particle below {n} \
+                     with a finite displacement ({:?} m)",
+                    e.particle, e.wall, e.displacement
                 ));
             }
         }
@@ -214,6 +257,8 @@ impl Checkpoint {
                 reused_last: true,
                 lookups_until: None,
             },
+            tangential: vec![],
+            wall_tangential: vec![],
         })
     }
 }

@@ -38,7 +38,7 @@ impl World {
         (0..p.len())
             .map(|i| {
                 let mut e = 0.5 * p.mass[i] * p.velocity[i].length_squared();
-                if self.params.rotations {
+                if self.params.turning() {
                     e += 0.5 * p.inertia(i) * p.angular_velocity[i].length_squared();
                 }
                 e

@@ -79,14 +79,14 @@ mod tests {
     }
 
     #[test]
-    fn the_reuse_steps_aside_for_a_spell_when_most_pairs_refresh() {
+    fn the_reuse_steps_aside_for_a_spell_when_a_tenth_of_the_pairs_refresh() {
         let on = ReuseFallback::default();
-        // Half refreshed: stays; one more: steps aside until step 7 + LOOKUP_SPELL.
+        // A tenth refreshed: stays; one more: steps aside until step 7 + LOOKUP_SPELL.
         assert_eq!(
-            on.after_step(7, counts(true, false, 100, 50)).lookups_until,
+            on.after_step(7, counts(true, false, 1000, 100)).lookups_until,
             None
         );
-        let aside = on.after_step(7, counts(true, false, 100, 51));
+        let aside = on.after_step(7, counts(true, false, 1000, 101));
         assert_eq!(aside.lookups_until, Some(7 + LOOKUP_SPELL));
         assert!(aside.reused_last && !aside.reuse_next());
         // A refill (every pair refreshed because there were no entries) decides nothing.

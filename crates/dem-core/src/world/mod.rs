@@ -14,6 +14,8 @@
 //! - `force`: the force kernel and its determinism invariant (pass 1 by segments, batched or
 //!   pair by pair; pass 2 per particle);
 //! - `step`: the time step, its stability check, runs, and the diagnosis of a failed step;
+//! - `friction`: tangential friction with history, Coulomb's cap, torques and spins
+//!   ([`Friction`]);
 //! - `fallback`: when the modulus reuse steps aside for lookups at every step ([`ReuseFallback`]);
 //! - `rebuild`: Verlet-list rebuilds, which carry the modulus reuse's entries to the new pairs;
 //! - `energy`: kinetic, elastic and gravitational energies, momentum, the largest overlap;
@@ -23,6 +25,7 @@ mod checkpoint;
 mod energy;
 mod fallback;
 mod force;
+mod friction;
 mod material;
 mod params;
 mod rebuild;
@@ -33,6 +36,7 @@ use glam::{DMat3, DQuat, DVec3};
 
 pub use self::checkpoint::{Checkpoint, SavedModulus};
 pub use self::fallback::{ReuseFallback, LOOKUP_SPELL};
+pub use self::friction::{Friction, SavedTangential, SavedWallTangential};
 pub use self::material::MaterialModel;
 pub use self::params::{Params, DEFAULT_REFRESH_ANGLE};
 pub use self::wall::{Wall, WallMotion};
@@ -80,6 +84,12 @@ pub struct World {
     /// Whether the next force computation uses the reuse's entries ([`ReuseFallback`]); empty
     /// `cache_buf` while it does not.
     fallback: ReuseFallback,
+    /// The friction pass's pair and wall histories ([`Params::friction`]; empty without it).
+    friction_histories: self::friction::Histories,
+    /// Each particle's tangential force and torque at the last force computation (N, N m; empty
+    /// without friction).
+    tangential: Vec<DVec3>,
+    torque: Vec<DVec3>,
     /// Per chunk of `PAIR_CHUNK` pairs, which of them had a set cache entry (touched) at the
     /// last force computation (bit l for pair k0 + l); with one material and the cache only.
     touch_buf: Vec<u64>,
@@ -136,6 +146,9 @@ impl World {
             w.check(materials.len())?;
         }
         params.check()?;
+        if let Some(f) = &params.friction {
+            f.check(materials.len())?;
+        }
         check_box(&bx, &particles, params.skin)?;
         let n = particles.len();
         let wall_rt = walls.iter().map(Wall::crystal_from_global).collect();
@@ -156,6 +169,9 @@ impl World {
             positive_pairs: 0,
             cache_buf: vec![],
             fallback: ReuseFallback::default(),
+            friction_histories: Default::default(),
+            tangential: vec![],
+            torque: vec![],
             touch_buf: vec![],
             wall_buf: vec![],
             near_wall: vec![],
@@ -213,6 +229,12 @@ impl World {
         &self.force
     }
 
+    /// Torque on each particle at the last force computation (N m), from friction; empty
+    /// without it ([`Params::friction`]).
+    pub fn torque(&self) -> &[DVec3] {
+        &self.torque
+    }
+
     /// Force each wall received at the last force computation (N), summed over the particles.
     pub fn wall_force(&self) -> &[DVec3] {
         &self.wall_force
@@ -242,6 +264,9 @@ impl World {
     /// [`World::compute_forces`]).
     pub fn set_params(&mut self, params: Params) -> Result<(), DemError> {
         params.check()?;
+        if let Some(f) = &params.friction {
+            f.check(self.materials.len())?;
+        }
         check_box(&self.bx, &self.particles, params.skin)?;
         let old = std::mem::replace(&mut self.params, params);
         if !self.params.allow_unstable_dt {

@@ -4,6 +4,7 @@
 
 use glam::DVec3;
 
+use super::friction::Friction;
 use crate::error::DemError;
 #[cfg(doc)]
 use crate::World;
@@ -52,6 +53,11 @@ pub struct Params {
     /// step (the fallback of docs/dem.md, on by default: no scene needs to set it). Off keeps the
     /// reuse whatever it costs, as the tests of its error bound need.
     pub modulus_reuse_fallback: bool,
+    /// Tangential friction with history, Mindlin's stiffness and Coulomb's cap, and the torques
+    /// and spins it brings (`friction` module); None: frictionless spheres, whose code path and
+    /// results do not change with this field. With friction the orientations are integrated, as
+    /// with [`Params::rotations`].
+    pub friction: Option<Friction>,
 }
 
 impl Params {
@@ -105,11 +111,19 @@ impl Params {
     /// modulus along a fixed normal then changes as it turns, which the reuse (keyed by the
     /// global normal) does not follow.
     pub fn reuse_refresh2(&self) -> f64 {
-        if self.rotations {
+        if self.turning() {
             0.0
         } else {
             self.modulus_refresh_angle.powi(2)
         }
+    }
+}
+
+impl Params {
+    /// Whether orientations are integrated: [`Params::rotations`], or friction, whose torques
+    /// turn the spheres.
+    pub fn turning(&self) -> bool {
+        self.rotations || self.friction.is_some()
     }
 }
 
@@ -125,6 +139,7 @@ impl Default for Params {
             max_overlap_fraction: 0.2,
             modulus_refresh_angle: DEFAULT_REFRESH_ANGLE,
             modulus_reuse_fallback: true,
+            friction: None,
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Verlet-list rebuilds and what depends on the list: the first-order modulus reuse's entries
-//! (keyed by pair index) carried over to the pairs' new indices, so that a rebuild never changes
-//! a modulus (the determinism invariant of `force`), and the particles near the walls.
+//! and the friction's tangential histories (keyed by pair index) carried over to the pairs' new
+//! indices, so that a rebuild never changes a modulus or a history (the determinism invariant of
+//! `force`), and the particles near the walls.
 
 use glam::DVec3;
 
@@ -17,8 +18,10 @@ impl World {
     /// near-wall list is found anew. Counted in [`World::list_builds`].
     pub(super) fn rebuild_list(&mut self) {
         let entries = self.saved_moduli();
+        let (pairs, walls) = (self.saved_tangential(), self.saved_wall_tangential());
         let builds = self.list.builds;
         self.rebuild_list_with(&entries);
+        self.set_tangential(&pairs, &walls);
         self.list.builds = builds + 1;
     }
 

@@ -77,6 +77,8 @@ impl World {
 
     fn advance_with(&mut self, exec: Exec) -> Result<(), DemError> {
         let dt = self.params.dt;
+        // The tangential histories the last force computation wrote are this step's.
+        self.friction_histories.commit();
         let report = integrator::translate(
             &mut self.particles,
             &self.force,
@@ -85,7 +87,10 @@ impl World {
             &self.list.built_at,
             exec,
         );
-        if self.params.rotations {
+        if self.params.turning() {
+            if self.params.friction.is_some() {
+                self.spin_up();
+            }
             integrator::integrate_orientations(&mut self.particles, dt);
             self.refresh_orientations();
         }

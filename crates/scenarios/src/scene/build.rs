@@ -246,6 +246,7 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
         max_overlap_fraction: c.max_overlap_fraction,
         modulus_refresh_angle: c.modulus_refresh_angle,
         modulus_reuse_fallback: true,
+        friction: None,
     };
     params
         .check()

@@ -300,6 +300,7 @@ impl World {
                 .map(|&i| self.wall_buf[i as usize * stride + wi])
                 .fold(DVec3::ZERO, |a, b| a + b);
         }
+        self.friction_pass();
         ReuseCounts {
             reused: use_cache,
             refill,
@@ -314,6 +315,35 @@ impl World {
         (0..self.particles.len())
             .map(|i| -self.wall_buf[i * stride + wall])
             .collect()
+    }
+
+    /// Every touching pair's unit normal (from owner to partner), overlap (m) and normal force
+    /// magnitude (N) at the current state, by increasing pair index: `each(k, n, δ, F_n)`. The
+    /// law one pair at a time with fresh lookups, which is what pass 1 computes whenever this
+    /// is needed (friction integrates rotations, so the modulus reuse is off).
+    pub(super) fn for_each_contact(&self, mut each: impl FnMut(usize, DVec3, f64, f64)) {
+        let excess = std::sync::atomic::AtomicBool::new(false);
+        let image = MinimumImage::of(&self.bx);
+        let law = PairLaw {
+            p: &self.particles,
+            crystal_from_global: &self.crystal_from_global,
+            list: &self.list,
+            mats: &self.materials,
+            image,
+            gamma: self.params.gamma_n,
+            frac: self.params.max_overlap_fraction,
+            refresh2: 0.0,
+            excess: &excess,
+        };
+        let p = &self.particles;
+        for k in 0..self.list.pairs() {
+            if let Some((_, f_n, _)) = law.force(k, None) {
+                let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
+                let d = image.delta(p.position[i], p.position[j]);
+                let dist = d.length();
+                each(k, d * (1.0 / dist), p.radius[i] + p.radius[j] - dist, f_n);
+            }
+        }
     }
 
     /// Normal force magnitude of each candidate pair at the last force computation (N),

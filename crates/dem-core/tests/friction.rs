@@ -1,0 +1,203 @@
+//! Friction (`Params::friction`) against closed forms: a sphere on an incline sticks and rolls
+//! without slipping, at a = 5/7 g sin θ, while tan θ < 7μ/2, and slides above that with
+//! a = g (sin θ − μ cos θ) and ω̇ = 5/2 μ g cos θ / r; the trajectory with friction depends neither
+//! on the threads, nor on the list, nor on restarts; frictionless scenes do not see the field.
+
+use dem_core::{
+    Checkpoint, Friction, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World,
+};
+use glam::DVec3;
+
+const D: f64 = 0.01;
+const RHO: f64 = 7850.0;
+/// Steel: E = 200 GPa, ν = 0.3, G = E / (2 (1 + ν)).
+const E: f64 = 200e9;
+const NU: f64 = 0.3;
+
+fn steel() -> MaterialModel {
+    MaterialModel::Isotropic {
+        e_star: E / (1.0 - NU * NU),
+    }
+}
+
+fn friction(mu: f64) -> Friction {
+    let g = E / (2.0 * (1.0 + NU));
+    Friction {
+        mu,
+        gamma_t: 50.0,
+        compliance: vec![(2.0 - NU) / g],
+    }
+}
+
+fn open_box() -> SimBox {
+    SimBox {
+        lo: DVec3::splat(-10.0),
+        hi: DVec3::splat(10.0),
+        periodic: [false; 3],
+    }
+}
+
+/// A steel sphere resting on a rigid floor under gravity tilted by `theta` about y (the slope
+/// runs down +x), with friction μ: its velocity and spin at `t1` and `t2` (s).
+fn incline(theta: f64, mu: f64, t1: f64, t2: f64) -> ((DVec3, DVec3), (DVec3, DVec3)) {
+    let g = 9.81;
+    let mut p = Particles::default();
+    // Resting at its static overlap under the normal load m g cos θ (eq 58 with R* = R).
+    let m = RHO * std::f64::consts::PI * D.powi(3) / 6.0;
+    let e_star = E / (1.0 - NU * NU);
+    let delta = (m * g * theta.cos() / (4.0 / 3.0 * e_star * (0.5 * D).sqrt())).powf(2.0 / 3.0);
+    p.push(Sphere::new(DVec3::new(0.0, 0.0, 0.5 * D - delta), D, RHO));
+    let params = Params {
+        dt: 1e-6,
+        gravity: DVec3::new(theta.sin(), 0.0, -theta.cos()) * g,
+        gamma_n: 50.0,
+        skin: 1e-4,
+        friction: Some(friction(mu)),
+        ..Params::default()
+    };
+    let mut w = World::new(p, vec![steel()], vec![Wall::floor(0.0)], open_box(), params).unwrap();
+    let dt = w.params().dt;
+    let state = |w: &World| (w.particles().velocity[0], w.particles().angular_velocity[0]);
+    w.run((t1 / dt).round() as u64).unwrap();
+    let a = state(&w);
+    w.run(((t2 - t1) / dt).round() as u64).unwrap();
+    (a, state(&w))
+}
+
+#[test]
+fn a_sphere_rolls_without_slipping_below_tan_theta_7mu_over_2() {
+    let (mu, g, r) = (0.3, 9.81, 0.5 * D);
+    // tan θ = 0.36 < 7μ/2 = 1.05.
+    let theta = 20f64.to_radians();
+    let (t1, t2) = (0.01, 0.05);
+    let ((v1, w1), (v2, w2)) = incline(theta, mu, t1, t2);
+    let a = (v2.x - v1.x) / (t2 - t1);
+    let expect = 5.0 / 7.0 * g * theta.sin();
+    let rel = (a - expect).abs() / expect;
+    eprintln!("rolling: a = {a} m/s², 5/7 g sin θ = {expect}: {rel:e}; v {v2}, ω {w2}");
+    assert!(rel < 1e-9, "a = {a}, expected {expect} ({rel:e})");
+    // No slip: the contact point is at rest, v = ω r (ω about +y for motion along +x).
+    let slip = (v2.x - w2.y * r).abs() / v2.x;
+    assert!(slip < 1e-9, "slip {slip:e}: v {v2}, ω {w2}");
+    assert!(v2.y.abs() < 1e-12 && v2.z.abs() < 1e-9 && w1.x.abs() < 1e-9);
+}
+
+#[test]
+fn a_sphere_slides_above_tan_theta_7mu_over_2() {
+    let (mu, g, r) = (0.3, 9.81, 0.5 * D);
+    // tan θ = 1.73 > 1.05.
+    let theta = 60f64.to_radians();
+    let (t1, t2) = (0.01, 0.05);
+    let ((v1, w1), (v2, w2)) = incline(theta, mu, t1, t2);
+    let a = (v2.x - v1.x) / (t2 - t1);
+    let expect = g * (theta.sin() - mu * theta.cos());
+    let rel = (a - expect).abs() / expect;
+    let spin = (w2.y - w1.y) / (t2 - t1);
+    let spin_expect = 2.5 * mu * g * theta.cos() / r;
+    let rel_spin = (spin - spin_expect).abs() / spin_expect;
+    eprintln!(
+        "sliding: a = {a} m/s² against {expect} ({rel:e}); dω/dt = {spin} against {spin_expect} \
+         ({rel_spin:e})"
+    );
+    assert!(rel < 1e-9, "a = {a}, expected {expect} ({rel:e})");
+    assert!(rel_spin < 1e-9, "dω/dt = {spin}, expected {spin_expect}");
+    // It slips: the contact point moves down the slope.
+    assert!(v2.x - w2.y * r > 0.1 * v2.x);
+}
+
+/// A jittered cubic lattice of 216 spheres (half zirconia from its table, half steel), periodic
+/// in x and y, falling onto a floor with random velocities and spins, friction μ = 0.5.
+fn frictional_world(skin: f64) -> World {
+    use contact_table::random::XorShift64;
+    use contact_table::{Law, Material, TableStore};
+    let table = TableStore::new()
+        .load_existing(&Material::builtin("zirconia").unwrap(), Law::Truncated)
+        .unwrap()
+        .0;
+    let side = 6;
+    let bx = SimBox {
+        lo: DVec3::ZERO,
+        hi: DVec3::new(side as f64 * 0.999 * D, side as f64 * 0.999 * D, 1.0),
+        periodic: [true, true, false],
+    };
+    let mut rng = XorShift64::new(0x5851_f42d_4c95_7f2d);
+    let mut u = move || rng.uniform() - 0.5;
+    let mut p = Particles::default();
+    for k in 0..side {
+        for j in 0..side {
+            for i in 0..side {
+                let c = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * (0.999 * D);
+                let mut s = Sphere::new(c + DVec3::new(u(), u(), u()) * (0.0004 * D), D, RHO);
+                s.velocity = DVec3::new(u(), u(), u()) * 0.1;
+                s.orientation = glam::DQuat::from_xyzw(u(), u(), u(), u()).normalize();
+                s.material = ((i + j + k) % 2) as u16;
+                p.push(s);
+            }
+        }
+    }
+    for w in p.angular_velocity.iter_mut() {
+        *w = DVec3::new(u(), u(), u()) * 20.0;
+    }
+    let g_zr = 77e9; // an isotropic estimate for zirconia's (2 − ν)/G
+    let mut fr = friction(0.5);
+    fr.compliance.push((2.0 - 0.3) / g_zr);
+    fr.compliance.swap(0, 1);
+    let params = Params {
+        dt: 2e-7,
+        gamma_n: 1.0,
+        skin,
+        allow_unstable_dt: true,
+        friction: Some(fr),
+        ..Params::default()
+    };
+    let mats = vec![MaterialModel::Table(std::sync::Arc::new(table)), steel()];
+    World::new(p, mats, vec![Wall::floor(0.0)], bx, params).unwrap()
+}
+
+#[test]
+fn frictional_trajectories_ignore_threads_lists_and_restarts() {
+    let steps = 250;
+    let run = |threads: usize, skin: f64, restart_at: Option<u64>| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut w = frictional_world(skin);
+            if let Some(k) = restart_at {
+                w.run(k).unwrap();
+                let bytes = w.checkpoint().to_bytes();
+                w = frictional_world(skin);
+                w.restore(Checkpoint::from_bytes(&bytes).unwrap()).unwrap();
+            }
+            w.run(steps - restart_at.unwrap_or(0)).unwrap();
+            let c = w.checkpoint();
+            (
+                c.particles,
+                w.list_builds(),
+                c.tangential.len(),
+                c.wall_tangential.len(),
+            )
+        })
+    };
+    let reference = run(1, 1e-5, None);
+    // Friction acted: pairs and floor contacts hold histories, and the spheres turned.
+    assert!(
+        reference.2 > 100 && reference.3 > 10,
+        "{} {}",
+        reference.2,
+        reference.3
+    );
+    let wide = run(2, 4e-3, None);
+    assert!(reference.1 > wide.1, "builds {} vs {}", reference.1, wide.1);
+    assert!(
+        reference.0 == wide.0,
+        "threads or the list change the trajectory"
+    );
+    for k in [1, 97, 180] {
+        assert!(
+            reference.0 == run(1, 1e-5, Some(k)).0,
+            "a restart at step {k} changes the trajectory"
+        );
+    }
+}
