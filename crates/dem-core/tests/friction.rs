@@ -74,7 +74,7 @@ fn a_sphere_rolls_without_slipping_below_tan_theta_7mu_over_2() {
     let a = (v2.x - v1.x) / (t2 - t1);
     let expect = 5.0 / 7.0 * g * theta.sin();
     let rel = (a - expect).abs() / expect;
-    eprintln!("rolling: a = {a} m/s², 5/7 g sin θ = {expect}: {rel:e}; v {v2}, ω {w2}");
+    eprintln!("rolling: a = {a} m/s² against {expect}: {rel:e}; v {v2}, ω {w2}");
     assert!(rel < 1e-9, "a = {a}, expected {expect} ({rel:e})");
     // No slip: the contact point is at rest, v = ω r (ω about +y for motion along +x).
     let slip = (v2.x - w2.y * r).abs() / v2.x;

@@ -83,7 +83,8 @@ mod tests {
         let on = ReuseFallback::default();
         // A tenth refreshed: stays; one more: steps aside until step 7 + LOOKUP_SPELL.
         assert_eq!(
-            on.after_step(7, counts(true, false, 1000, 100)).lookups_until,
+            on.after_step(7, counts(true, false, 1000, 100))
+                .lookups_until,
             None
         );
         let aside = on.after_step(7, counts(true, false, 1000, 101));

@@ -14,10 +14,13 @@
 //!   each body's (2 − ν)/G given as [`Friction::compliance`];
 //! - F_t = −K_t ξ − γ_t v_t, the force on body 2 (−F_t on body 1); if |F_t| > μ F_n it is scaled
 //!   to μ F_n and the history set to the displacement that gives it, ξ = −(F_t + γ_t v_t)/K_t;
-//! - the torques: −r₁ n × F_t on body 1 and −r₂ n × F_t on body 2.
+//! - the torques: −(r₁ − δ/2) n × F_t on body 1 and −(r₂ − δ/2) n × F_t on body 2 (the lever
+//!   arms of LAMMPS's `pair granular`); against a wall −r n × F_t (LAMMPS's `fix wall/gran`).
 //!
 //! This is LAMMPS's `pair granular ... tangential mindlin` with `damping velocity` (its history
-//! update and rescaling); with isotropic materials its effective shear modulus is this G*.
+//! update and rescaling, its relative velocity with the full radii and its lever arms);
+//! with isotropic materials its effective shear modulus is this G*. LAMMPS turns the history into
+//! the tangent plane only when its normal component is positive; here it always is.
 //!
 //! **Determinism.** A force computation reads the histories the last step committed and writes
 //! new ones beside them, which the next step commits before it moves the particles; so computing
@@ -245,8 +248,8 @@ impl World {
             tangential[j] += f;
             tangential[i] -= f;
             let arm = -nrm.cross(f);
-            torque[i] += arm * ri;
-            torque[j] += arm * rj;
+            torque[i] += arm * (ri - 0.5 * delta);
+            torque[j] += arm * (rj - 0.5 * delta);
         });
         for &i in &self.near_wall {
             let i = i as usize;
