@@ -201,3 +201,63 @@ fn frictional_trajectories_ignore_threads_lists_and_restarts() {
         );
     }
 }
+
+/// A sphere thrown along a floor without spin (v₀ = 1 m/s, μ = 0.3, no normal damping) slides, spins up
+/// and rolls: its angular momentum about the contact point is conserved, so it rolls on at
+/// v = 5/7 v₀ with ω = v / r, having lost m v₀² / 7 of kinetic energy. The work of friction,
+/// Σ F_t · v_slip Δt over the steps (midpoint slip velocities, the engine's tangential forces),
+/// equals the energy lost; each within 1e-9 (the issue asks 1e-6).
+#[test]
+fn sliding_turns_into_rolling_and_friction_does_the_work_lost() {
+    let (g, r, v0, mu) = (9.81, 0.5 * D, 1.0, 0.3);
+    let m = RHO * std::f64::consts::PI * D.powi(3) / 6.0;
+    let e_star = E / (1.0 - NU * NU);
+    let delta = (m * g / (4.0 / 3.0 * e_star * r.sqrt())).powf(2.0 / 3.0);
+    let mut p = Particles::default();
+    let mut s = Sphere::new(DVec3::new(0.0, 0.0, r - delta), D, RHO);
+    s.velocity = DVec3::new(v0, 0.0, 0.0);
+    p.push(s);
+    // γ_t damps the tangential spring's vibration once the sphere sticks; it is part of the
+    // tangential force, hence of the friction's work.
+    let fr = friction(mu);
+    let params = Params {
+        dt: 1e-6,
+        gravity: DVec3::new(0.0, 0.0, -g),
+        gamma_n: 0.0,
+        skin: 1e-4,
+        friction: Some(fr),
+        ..Params::default()
+    };
+    let mut w = World::new(p, vec![steel()], vec![Wall::floor(0.0)], open_box(), params).unwrap();
+    let dt = w.params().dt;
+    let kinetic = |w: &World| w.kinetic_energy();
+    let slip = |w: &World| {
+        let p = w.particles();
+        p.velocity[0] + p.angular_velocity[0].cross(DVec3::new(0.0, 0.0, -r))
+    };
+    let e0 = kinetic(&w);
+    let mut work = 0.0;
+    // Sliding lasts 2 v₀ / (7 μ g) = 0.097 s; run 0.15 s.
+    for _ in 0..150_000 {
+        // The floor's tangential force on the sphere (the normal force and gravity are along z).
+        let f_t = DVec3::new(w.force()[0].x, w.force()[0].y, 0.0);
+        let before = slip(&w);
+        w.advance().unwrap();
+        work += f_t.dot(0.5 * (before + slip(&w))) * dt;
+    }
+    let p = w.particles();
+    let (v, omega) = (p.velocity[0], p.angular_velocity[0]);
+    let lost = e0 - kinetic(&w);
+    let rel_v = (v.x - 5.0 / 7.0 * v0).abs() / v0;
+    let rel_roll = (omega.y * r - v.x).abs() / v.x;
+    let rel_lost = (lost - m * v0 * v0 / 7.0).abs() / lost;
+    let rel_work = (-work - lost).abs() / lost;
+    eprintln!(
+        "v = {} (5/7 v₀: {rel_v:e}), ω r − v: {rel_roll:e}, energy lost {lost:e} J (m v₀²/7: \
+         {rel_lost:e}), friction work {:e} J ({rel_work:e})",
+        v.x, -work
+    );
+    assert!(rel_v < 1e-9 && rel_roll < 1e-9, "v {v}, ω {omega}");
+    assert!(rel_lost < 1e-9, "energy lost {lost}");
+    assert!(rel_work < 1e-9, "friction work {} against {lost}", -work);
+}
