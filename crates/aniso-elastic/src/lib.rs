@@ -9,7 +9,9 @@
 //! - [`material`]: named materials, the TOML material format and the built-in crystals;
 //! - [`green`]: the Barnett–Lothe surface Green's function h(θ) of a half-space (eqs 22–25);
 //! - [`fourier`]: its Fourier coefficients a_m, b_m (eqs 26–27);
-//! - [`modulus`]: the truncated (eqs 36–37) and ad hoc (eqs 43–48) contact moduli and eq 40.
+//! - [`modulus`]: the truncated (eqs 36–37) and ad hoc (eqs 43–48) contact moduli and eq 40;
+//! - [`tangential`]: the stick compliance of a circular contact (normal, tangential, coupled), the
+//!   tensor whose nn component is 1/Ẽ* (eqs 22–25, 37, 40; `docs/tangential.md`).
 //!
 //! Units are SI throughout: pascals, and 1/Pa for h, a_m, b_m.
 //!
@@ -30,9 +32,11 @@ pub mod material;
 pub mod modulus;
 pub mod stiffness;
 pub mod symmetry;
+pub mod tangential;
 
 pub use error::ElasticError;
 pub use green::{ContactBasis, HalfSpace, Quadrature};
 pub use material::Material;
 pub use modulus::{AdHoc, Body};
 pub use stiffness::Stiffness;
+pub use tangential::{ContactCompliance, StickModuli};
