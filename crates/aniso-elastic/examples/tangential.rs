@@ -1,5 +1,5 @@
 //! The figures of docs/tangential.md: for every built-in material over a Fibonacci sphere of
-//! contact normals, the coupling κ of one body (on a rigid flat) and of two bodies of the material
+//! contact normals, the couplings κ and ε of one body (on a rigid flat) and of two bodies of the material
 //! in random orientations, the range of the eigenvalues of E_t against Mindlin's 4μ/(2 − ν) with
 //! Voigt–Reuss–Hill constants, the range of E_n, and the convergence of E_t with the quadrature.
 //!
@@ -19,8 +19,8 @@ fn main() {
     println!(
         "## Coupling (one body on a rigid flat; two bodies of the material, random orientations)\n"
     );
-    println!("| material | max κ | mean κ | max κ²/(1−κ²) | mean κ²/(1−κ²) | two bodies: max κ | mean κ |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| material | max κ | mean κ | max κ²/(1−κ²) | mean κ²/(1−κ²) | max ε | mean ε | two bodies: max κ | mean κ | max ε | mean ε |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let mut moduli_rows = vec![];
     for name in Material::builtin_names() {
         let stiffness = Material::builtin(name).unwrap().stiffness;
@@ -30,15 +30,20 @@ fn main() {
             .map(|&n| moduli(&body, n, n.any_orthonormal_vector()))
             .collect();
         let k: Vec<f64> = single.iter().map(StickModuli::coupling).collect();
-        let pairs = pair_couplings(&body);
+        let eps: Vec<f64> = single.iter().map(StickModuli::coupling_ratio).collect();
+        let (pk, pe): (Vec<f64>, Vec<f64>) = pair_couplings(&body).into_iter().unzip();
         println!(
-            "| {name} | {:.4} | {:.4} | {:.2e} | {:.2e} | {:.4} | {:.4} |",
+            "| {name} | {:.4} | {:.4} | {:.2e} | {:.2e} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} |",
             max(&k),
             mean(&k),
             cost(max(&k)),
             mean(&k.iter().map(|&v| cost(v)).collect::<Vec<_>>()),
-            max(&pairs),
-            mean(&pairs)
+            max(&eps),
+            mean(&eps),
+            max(&pk),
+            mean(&pk),
+            max(&pe),
+            mean(&pe)
         );
         moduli_rows.push(moduli_row(name, &stiffness, &single));
     }
@@ -57,17 +62,18 @@ fn moduli(body: &Body, n: DVec3, x: DVec3) -> StickModuli {
     body.stick_moduli(&basis, Quadrature::DEFAULT).unwrap()
 }
 
-/// κ of the composite of two bodies of one material, each in a random orientation, sharing the
+/// (κ, ε) of the composite of two bodies of one material, each in a random orientation, sharing the
 /// contact frame x = X, n = Z of the laboratory: the crystal components of a laboratory vector v
 /// are q⁻¹ v for a body turned by q.
-fn pair_couplings(body: &Body) -> Vec<f64> {
+fn pair_couplings(body: &Body) -> Vec<(f64, f64)> {
     let mut state = 0x2545_f491_4f6c_dd1d_u64;
     (0..PAIRS)
         .map(|_| {
             let (q1, q2) = (random_quat(&mut state), random_quat(&mut state));
             let m1 = moduli(body, q1.inverse() * DVec3::Z, q1.inverse() * DVec3::X);
             let m2 = moduli(body, q2.inverse() * DVec3::Z, q2.inverse() * DVec3::X);
-            m1.composite(Some(&m2)).coupling()
+            let both = m1.composite(Some(&m2));
+            (both.coupling(), both.coupling_ratio())
         })
         .collect()
 }

@@ -25,7 +25,9 @@
 //! - coupling compliance c = C_tn (2-vector) and its dimensionless size
 //!   κ = (cᵀ C_tt⁻¹ c / C_nn)^(1/2) ∈ [0, 1). Keeping c in the 3 × 3 inverse raises the normal
 //!   stiffness (at zero tangential displacement) by exactly 1/(1 − κ²), and the tangential one in
-//!   the direction C_tt⁻¹c by the same factor; dropping c costs a relative error κ²/(1 − κ²).
+//!   the direction C_tt⁻¹c by the same factor; dropping c costs a relative error κ²/(1 − κ²) in
+//!   the stiffnesses. To first order, at a fixed normal approach a tangential force F_t shifts the
+//!   normal force by −cᵀF_t/C_nn; ε = |c|/C_nn bounds it by μ ε F_n at the Coulomb limit.
 //!
 //! Isotropic limit: L⁻¹ = (1/μ)(t⊗t + (1 − ν)(I − t⊗t)), so C_nn = (1 − ν)/(2μ) = 1/E*,
 //! C_tt = (2 − ν)/(4μ) I, c = 0: K_t = 8μa/(2 − ν), Mindlin's stiffness.
@@ -143,6 +145,14 @@ impl StickModuli {
         let e = self.tangential_modulus();
         let q = c[0] * (e[0][0] * c[0] + e[0][1] * c[1]) + c[1] * (e[1][0] * c[0] + e[1][1] * c[1]);
         (q / self.c(2, 2)).max(0.0).sqrt()
+    }
+
+    /// The first-order coupling ratio ε = |c|/C_nn: at a fixed normal approach a tangential force
+    /// F_t changes the normal force by −cᵀF_t/C_nn (stick, incremental), at most μ ε F_n at the
+    /// Coulomb limit |F_t| = μ F_n.
+    pub fn coupling_ratio(&self) -> f64 {
+        let c = self.coupling_compliance();
+        c[0].hypot(c[1]) / self.c(2, 2)
     }
 
     /// The normal modulus with the coupling kept, [C⁻¹]_nn = E_n/(1 − κ²) (Pa): the normal stiffness

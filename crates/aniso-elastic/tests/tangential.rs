@@ -232,6 +232,14 @@ fn check_positive(m: &StickModuli, name: &str, n: DVec3) {
         "{name} {n}: C not positive definite {c}"
     );
     assert!(m.coupling() < 1.0, "{name} {n}: κ = {}", m.coupling());
+    // κ's meaning, against the 3 × 3 inverse: [C⁻¹]_nn = E_n/(1 − κ²).
+    let k2 = m.coupling().powi(2);
+    let want = m.normal_modulus() / (1.0 - k2);
+    assert!(
+        rel(m.coupled_normal_modulus(), want) < 1e-12,
+        "{name} {n}: [C⁻¹]_nn = {} vs E_n/(1 − κ²) = {want}",
+        m.coupled_normal_modulus()
+    );
 }
 
 /// The normal component is the truncated law's Ẽ* = 1/(π a₀) (eq 37): the same quadrature gives
