@@ -5,10 +5,12 @@
 // Published reference values are quoted exactly as printed (3.141593 is their rounded π).
 #![allow(clippy::approx_constant)]
 
+mod common;
 use aniso_elastic::green::{ContactBasis, HalfSpace};
 use aniso_elastic::modulus::{
     angles_from_normal, fibonacci_sphere, normal_from_angles, polar_axes,
 };
+use common::{direction, unit_quat};
 
 fn fibonacci_sphere_01(k: usize) -> Vec<DVec3> {
     fibonacci_sphere(k, 0.1)
@@ -300,20 +302,6 @@ fn material_strategy() -> impl Strategy<Value = &'static str> {
         Just("zirconia"),
         Just("sapphire")
     ]
-}
-
-fn unit_quat() -> impl Strategy<Value = DQuat> {
-    (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)
-        .prop_filter("non-degenerate", |(a, b, c, d)| {
-            a * a + b * b + c * c + d * d > 1e-2
-        })
-        .prop_map(|(a, b, c, d)| DQuat::from_xyzw(a, b, c, d).normalize())
-}
-
-fn direction() -> impl Strategy<Value = DVec3> {
-    (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)
-        .prop_filter("non-degenerate", |(a, b, c)| a * a + b * b + c * c > 1e-2)
-        .prop_map(|(a, b, c)| DVec3::new(a, b, c).normalize())
 }
 
 proptest! {

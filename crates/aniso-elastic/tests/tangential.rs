@@ -3,10 +3,12 @@
 //! component against the truncated law's Ẽ* (eq 37), frame handling, and quadrature convergence.
 //! References are closed forms, symmetry arguments or a finer quadrature, never the code itself.
 
+mod common;
 use aniso_elastic::modulus::{composite_modulus, fibonacci_sphere};
 use aniso_elastic::tangential::mindlin_modulus;
 use aniso_elastic::{Body, ContactBasis, HalfSpace, Material, Quadrature, StickModuli, Stiffness};
-use glam::{DMat3, DQuat, DVec3};
+use common::{direction, unit_quat};
+use glam::{DMat3, DVec3};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -339,20 +341,6 @@ fn material_strategy() -> impl Strategy<Value = &'static str> {
         Just("sapphire"),
         Just("magnesium")
     ]
-}
-
-fn unit_quat() -> impl Strategy<Value = DQuat> {
-    (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)
-        .prop_filter("non-degenerate", |(a, b, c, d)| {
-            a * a + b * b + c * c + d * d > 1e-2
-        })
-        .prop_map(|(a, b, c, d)| DQuat::from_xyzw(a, b, c, d).normalize())
-}
-
-fn direction() -> impl Strategy<Value = DVec3> {
-    (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)
-        .prop_filter("non-degenerate", |(a, b, c)| a * a + b * b + c * c > 1e-2)
-        .prop_map(|(a, b, c)| DVec3::new(a, b, c).normalize())
 }
 
 proptest! {
