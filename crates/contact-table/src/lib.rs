@@ -32,6 +32,8 @@
 //! - [`store`]: where tables are found ([`TableStore`]: given directories, `ANISO_DEM_TABLES`,
 //!   the committed `tables/`), checked, and generated if missing;
 //! - [`law`]: composite modulus (eq 40, Algorithm 3), spherical and elliptic forces (eqs 39, 41);
+//! - [`stick`]: a table of the stick compliance C(n) (normal, tangential and coupled; the tangential
+//!   stiffness of docs/tangential.md), looked up and rotated into a contact frame;
 //! - [`batch`]: the composite modulus of many contacts at once (eq 40 in blocks, single-precision
 //!   lookups).
 //!
@@ -55,6 +57,7 @@ pub mod format;
 pub mod grid;
 pub mod law;
 pub mod random;
+pub mod stick;
 pub mod store;
 pub mod table;
 

@@ -1,0 +1,103 @@
+//! A table of the stick compliance C(n) of `aniso_elastic::tangential` (docs/tangential.md, eq T5:
+//! C = (1/(2π)) ∫₀^π L⁻¹(t(θ)) dθ, whose nn component is 1/Ẽ* of eq 37) over contact directions.
+//!
+//! The six components of C are stored in the **crystal frame**, not in a tangent basis of the
+//! sphere: C depends on n only and C(n) = C(−n), so each component is a smooth even function on
+//! the sphere and the modulus tables' cube-map grid ([`Grid`]) interpolates it as it interpolates
+//! Ẽ* (no tangent basis field is continuous over the whole sphere, so storing E_t in one would put
+//! seams in the table). A lookup rotates the tensor with the body's orientation and projects it on
+//! the contact frame (x = gap_x, y = x × n, n), where [`StickModuli`] gives E_t, E_n and the
+//! coupling; two bodies add compliances. In memory only: there is no file format for it yet.
+
+use aniso_elastic::stiffness::VOIGT_PAIRS;
+#[cfg(feature = "generate")]
+use aniso_elastic::HalfSpace;
+use aniso_elastic::{ContactBasis, ContactCompliance, Material, Quadrature, StickModuli};
+use glam::{DMat3, DQuat, DVec3};
+#[cfg(feature = "generate")]
+use rayon::prelude::*;
+
+use crate::grid::Grid;
+use crate::law::crystal_from_global;
+use crate::table::MaterialStamp;
+use crate::TableError;
+
+/// C(n) of one material at the nodes of a grid, component by component (Voigt order 11, 22, 33,
+/// 23, 13, 12; 1/Pa).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ComplianceTable {
+    material: MaterialStamp,
+    quadrature: Quadrature,
+    grid: Grid,
+    values: [Vec<f64>; 6],
+}
+
+impl ComplianceTable {
+    /// Computes the table in parallel (rayon). Needs the `generate` feature.
+    #[cfg(feature = "generate")]
+    pub fn generate(
+        material: &Material,
+        grid: Grid,
+        quadrature: Quadrature,
+    ) -> Result<Self, TableError> {
+        grid.validate().map_err(TableError::Inconsistent)?;
+        let half_space = HalfSpace::new(&material.stiffness);
+        let tensors = grid
+            .nodes()
+            .par_iter()
+            .with_min_len(64)
+            .map(|&n| half_space.contact_compliance(n, quadrature))
+            .collect::<Result<Vec<ContactCompliance>, _>>()?;
+        let values = std::array::from_fn(|k| {
+            let (i, j) = VOIGT_PAIRS[k];
+            tensors.iter().map(|c| c.crystal.col(j)[i]).collect()
+        });
+        Ok(Self {
+            material: MaterialStamp::of(material),
+            quadrature,
+            grid,
+            values,
+        })
+    }
+
+    pub fn grid(&self) -> Grid {
+        self.grid
+    }
+
+    pub fn quadrature(&self) -> Quadrature {
+        self.quadrature
+    }
+
+    /// The material the table was computed for.
+    pub fn material(&self) -> &MaterialStamp {
+        &self.material
+    }
+
+    /// C at the unit direction `n` of the crystal frame (crystal components, 1/Pa).
+    pub fn lookup(&self, n: DVec3) -> ContactCompliance {
+        let v: [f64; 6] = std::array::from_fn(|k| self.grid.interpolate(&self.values[k], n));
+        let [c11, c22, c33, c23, c13, c12] = v;
+        ContactCompliance {
+            crystal: DMat3::from_cols_array(&[c11, c12, c13, c12, c22, c23, c13, c23, c33]),
+        }
+    }
+
+    /// The stick moduli of a body with orientation `q` (unit quaternion, crystal → global as in
+    /// [`crystal_from_global`]) in the global contact frame of normal `n_global` (from body 1 to
+    /// body 2) and first tangent axis `x_global` (the gap's x; projected on the tangent plane).
+    pub fn stick_moduli(
+        &self,
+        q: DQuat,
+        n_global: DVec3,
+        x_global: DVec3,
+    ) -> Result<StickModuli, TableError> {
+        let rt = crystal_from_global(q)?;
+        let basis = ContactBasis::new(rt * n_global, rt * x_global)?;
+        Ok(self.lookup(basis.n).in_basis(&basis))
+    }
+
+    /// Memory of the stored node values (bytes).
+    pub fn memory_bytes(&self) -> usize {
+        6 * self.grid.len() * std::mem::size_of::<f64>()
+    }
+}
