@@ -36,7 +36,7 @@ fn shear(e: f64, nu: f64) -> f64 {
 const ISOTROPIC: [(f64, f64); 4] = [(200e9, 0.3), (70e9, 0.0), (1e6, 0.49), (100e9, -0.5)];
 
 /// The even part of the isotropic surface Green's tensor (Johnson, *Contact Mechanics*, 1985,
-/// eqs 2.19 and 3.86–3.87 at z = 0): under a point force at the origin, at r t with t the unit
+/// ch. 3, Boussinesq and Cerruti, at z = 0): under a point force at the origin, at r t with t the unit
 /// vector at angle θ, r·U = [(1 − ν) I + ν t⊗t]/(2πμ) in the tangent plane, (1 − ν)/(2πμ) along n,
 /// and no even tangential–normal term (Cerruti's u_z and Boussinesq's u_r are odd in t).
 #[test]

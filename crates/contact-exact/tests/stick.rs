@@ -114,7 +114,7 @@ fn stick_traction_gives_uniform_displacement() {
 }
 
 /// The odd part of the isotropic Green's tensor, β (n⊗t − t⊗n)/r with β = (1 − 2ν)/(4πμ)
-/// (Boussinesq's radial and Cerruti's normal surface displacements, Johnson 1985 eqs 3.86–3.87;
+/// (Boussinesq's radial and Cerruti's normal surface displacements, Johnson 1985 ch. 3;
 /// antisymmetric by reciprocity U_ij(x) = U_ji(−x)): under the stick traction it gives a
 /// displacement that vanishes at the centre and is odd in x, hence does no work against the even
 /// traction and leaves the compliance C unchanged, but is not uniform. Printed: its size at
