@@ -48,8 +48,8 @@ fn main() {
         moduli_rows.push(moduli_row(name, &stiffness, &single));
     }
     println!("\n## E_t eigenvalues and E_n over all directions (GPa) against Mindlin with Voigt–Reuss–Hill μ, ν\n");
-    println!("| material | min λ(E_t) | max λ(E_t) | mean of (λ₁+λ₂)/2 | Mindlin–VRH 4μ/(2−ν) | min E_n | max E_n | VRH E* |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| material | min λ(E_t) | max λ(E_t) | max λ₂/λ₁ | mean of (λ₁+λ₂)/2 | Mindlin–VRH 4μ/(2−ν) | min E_n | max E_n | VRH E* |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for row in moduli_rows {
         println!("{row}");
     }
@@ -94,14 +94,22 @@ fn moduli_row(name: &str, stiffness: &aniso_elastic::Stiffness, single: &[StickM
             )
         },
     );
+    let ratio = single
+        .iter()
+        .map(|m| {
+            let (l1, l2) = m.tangential_eigenvalues();
+            l2 / l1
+        })
+        .fold(1.0_f64, f64::max);
     let (bulk, shear) = hill_moduli(stiffness);
     let nu = poisson_from_bulk_shear(bulk, shear);
     let young = 2.0 * shear * (1.0 + nu);
     let g = |v: f64| v / 1e9;
     format!(
-        "| {name} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+        "| {name} | {:.1} | {:.1} | {:.3} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
         g(lo),
         g(hi),
+        ratio,
         g(mid / single.len() as f64),
         g(mindlin_modulus(shear, nu)),
         g(en_lo),
