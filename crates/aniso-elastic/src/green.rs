@@ -169,23 +169,29 @@ impl HalfSpace {
         mean_rr - acc.to_mat() * (1.0 / n_gamma as f64)
     }
 
+    /// L(t(θ)) at the polar angle θ (rad, from the basis x axis towards y), t(θ) = cos θ x + sin θ y
+    /// = p × n with p = sin θ x − cos θ y (eq 61).
+    fn l_at(&self, basis: &ContactBasis, theta: f64, n_gamma: usize) -> DMat3 {
+        let (s, c) = theta.sin_cos();
+        let p = basis.x * s - basis.y * c;
+        self.barnett_lothe_l(p, basis.n, n_gamma)
+    }
+
     /// The even part of the surface Green's tensor at the polar angle θ (rad, from the basis x axis
     /// towards y), times r: H(θ) = L⁻¹(t(θ))/(2π) with t(θ) = cos θ x + sin θ y, in crystal
     /// components (1/Pa). The surface displacement at r t(θ) under a unit point force f at the
     /// origin is H(θ)·f/r plus a part odd in θ (Barnett & Lothe 1975; eq 22 is n·H·n, and
     /// `tangential.rs` uses the whole tensor).
     pub fn surface_green_even(&self, basis: &ContactBasis, theta: f64, n_gamma: usize) -> DMat3 {
-        let (s, c) = theta.sin_cos();
-        let p = basis.x * s - basis.y * c;
-        let l = self.barnett_lothe_l(p, basis.n, n_gamma);
-        l.inverse() * (1.0 / (2.0 * std::f64::consts::PI))
+        self.l_at(basis, theta, n_gamma).inverse() * (1.0 / (2.0 * std::f64::consts::PI))
     }
 
-    /// h(θ; 0) of eq 25 at one angle θ (rad) from the basis x axis towards y.
+    /// h(θ; 0) of eq 25 at one angle θ (rad) from the basis x axis towards y: n·H(θ)·n of
+    /// [`HalfSpace::surface_green_even`] (evaluated as n·(L⁻¹n)/(2π), the arithmetic the committed
+    /// tables were generated with).
     pub fn h(&self, basis: &ContactBasis, theta: f64, n_gamma: usize) -> f64 {
-        basis
-            .n
-            .dot(self.surface_green_even(basis, theta, n_gamma) * basis.n)
+        let l = self.l_at(basis, theta, n_gamma);
+        basis.n.dot(l.inverse() * basis.n) / (2.0 * std::f64::consts::PI)
     }
 
     /// h(θ_j; 0) at the quadrature's θ samples θ_j = jπ/N_θ (units 1/Pa).
