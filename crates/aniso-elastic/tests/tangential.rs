@@ -122,6 +122,39 @@ fn check_isotropic_tensor(m: &StickModuli, e_t: f64, e_n: f64) -> f64 {
     worst
 }
 
+/// A transversely isotropic solid indented along its axis X3 = n: L(t) is the same for every t in
+/// the plane and, the planes containing the axis being mirror planes, splits into the antiplane
+/// part L_tt = (C44 C66)^½ (antiplane shear with moduli C66 along m and C44 along n; Ting 1996,
+/// ch. 5–7) and the in-plane part, diagonal, with L_nn = M3/2 (Delafargue & Ulm 2004, eq 9, the
+/// indentation modulus) and L_mm = (C11/C33)^½ L_nn (orthotropic symmetry, Ting 1996). So
+/// E_t = 4/(1/L_tt + 1/L_mm) I and E_n = 2 L_nn: a closed form of the tangential modulus of an
+/// anisotropic body. Cases: a strongly anisotropic solid (C11/C44 = 15; converged 64 × 64 rule, as
+/// in `tests/moduli.rs`), one with C33 > C11, a mildly anisotropic one, and magnesium.
+#[test]
+fn transversely_isotropic_along_axis_closed_form() {
+    let magnesium = Material::builtin("magnesium").unwrap().stiffness;
+    let cases = [
+        Stiffness::hexagonal(300e9, 80e9, 20e9, 120e9, 40e9).unwrap(),
+        Stiffness::hexagonal(100e9, 200e9, 30e9, 40e9, 50e9).unwrap(),
+        Stiffness::hexagonal(200e9, 180e9, 50e9, 60e9, 70e9).unwrap(),
+        magnesium,
+    ];
+    let mut worst = 0.0_f64;
+    for c in cases {
+        let (c11, c33, c44, c12, c13) = (c.c(1, 1), c.c(3, 3), c.c(4, 4), c.c(1, 2), c.c(1, 3));
+        let c66 = 0.5 * (c11 - c12);
+        let l_nn =
+            ((c11 * c33 - c13 * c13) / c11 / (1.0 / c44 + 2.0 / ((c11 * c33).sqrt() + c13))).sqrt();
+        let (l_tt, l_mm) = ((c44 * c66).sqrt(), (c11 / c33).sqrt() * l_nn);
+        let want = 4.0 / (1.0 / l_tt + 1.0 / l_mm);
+        let basis = ContactBasis::new(DVec3::Z, DVec3::new(0.6, 0.8, 0.0)).unwrap();
+        let quad = Quadrature::new(64, 64).unwrap();
+        let m = Body::new(&c).stick_moduli(&basis, quad).unwrap();
+        worst = worst.max(check_isotropic_tensor(&m, want, 2.0 * l_nn));
+    }
+    eprintln!("transversely isotropic along its axis vs closed form: {worst:.1e}");
+}
+
 /// In-plane anisotropy of E_t: (λ_max − λ_min)/(λ_max + λ_min) (0 for a multiple of I).
 fn in_plane_anisotropy(m: &StickModuli) -> f64 {
     let (lo, hi) = m.tangential_eigenvalues();
