@@ -13,17 +13,8 @@ use contact_table::stick::ComplianceTable;
 use contact_table::Law;
 use glam::{DMat3, DVec3};
 
-fn directions(k: usize) -> Vec<DVec3> {
-    let mut v = aniso_elastic::modulus::fibonacci_sphere(k, 0.37);
-    v.extend([
-        DVec3::Z,
-        -DVec3::Z,
-        DVec3::X,
-        DVec3::ONE.normalize(),
-        DVec3::new(1.0, -1.0, 1e-9).normalize(),
-    ]);
-    v
-}
+mod common;
+use common::directions;
 
 fn max_abs(m: DMat3) -> f64 {
     m.to_cols_array()
@@ -39,17 +30,17 @@ fn sub2(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
     std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] - b[i][j]))
 }
 
+/// The table on the modulus tables' default grid (the truncated law's cubic cube map, 48 cells).
+fn default_grid_table(material: &Material) -> ComplianceTable {
+    ComplianceTable::generate(material, Law::Truncated.default_grid(), Quadrature::DEFAULT).unwrap()
+}
+
 #[test]
 fn default_grid_accuracy_below_1e_5() {
     for name in ["iron", "quartz", "zirconia"] {
         let material = Material::builtin(name).unwrap();
         let body = Body::new(&material.stiffness);
-        let table = ComplianceTable::generate(
-            &material,
-            Law::Truncated.default_grid(),
-            Quadrature::DEFAULT,
-        )
-        .unwrap();
+        let table = default_grid_table(&material);
         let (mut worst_c, mut worst_et) = (0.0_f64, 0.0_f64);
         for n in directions(1500) {
             let basis = ContactBasis::from_normal(n).unwrap();
@@ -84,12 +75,7 @@ fn default_grid_accuracy_below_1e_5() {
 fn composite_from_orientations_matches_direct() {
     let material = Material::builtin("zirconia").unwrap();
     let body = Body::new(&material.stiffness);
-    let table = ComplianceTable::generate(
-        &material,
-        Law::Truncated.default_grid(),
-        Quadrature::DEFAULT,
-    )
-    .unwrap();
+    let table = default_grid_table(&material);
     let mut rng = XorShift64::new(7);
     let mut worst = 0.0_f64;
     for _ in 0..200 {

@@ -9,19 +9,7 @@ use contact_table::{Grid, Interp, Law, TableError};
 use glam::{DMat3, DQuat, DVec3};
 
 mod common;
-use common::table;
-
-fn directions(k: usize) -> Vec<DVec3> {
-    let mut v = aniso_elastic::modulus::fibonacci_sphere(k, 0.37);
-    v.extend([
-        DVec3::Z,
-        -DVec3::Z,
-        DVec3::X,
-        DVec3::ONE.normalize(),
-        DVec3::new(1.0, -1.0, 1e-9).normalize(),
-    ]);
-    v
-}
+use common::{directions, table};
 
 /// The default grid's largest relative error is below 1e-5 (measured 1.7e-6, docs/tables.md) for
 /// both laws, including the poles, cube edges and corners; n and −n give the same value.

@@ -5,7 +5,21 @@
 use aniso_elastic::Material;
 use contact_table::random::XorShift64;
 use contact_table::{Law, ModulusTable, TableStore};
-use glam::{DMat3, DQuat};
+use glam::{DMat3, DQuat, DVec3};
+
+/// The interpolation tests' directions: a Fibonacci sphere of `k` plus the poles, an axis, a cube
+/// corner and a point next to a cube edge.
+pub fn directions(k: usize) -> Vec<DVec3> {
+    let mut v = aniso_elastic::modulus::fibonacci_sphere(k, 0.37);
+    v.extend([
+        DVec3::Z,
+        -DVec3::Z,
+        DVec3::X,
+        DVec3::ONE.normalize(),
+        DVec3::new(1.0, -1.0, 1e-9).normalize(),
+    ]);
+    v
+}
 
 /// A table of a built-in material, generated in memory.
 #[cfg(feature = "generate")]
