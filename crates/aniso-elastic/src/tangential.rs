@@ -44,7 +44,8 @@
 //!
 //! The θ-mean is the trapezoid rule on [0, π) with the points of [`Quadrature`], L from
 //! [`HalfSpace::barnett_lothe_l`]; both integrands are smooth and π-periodic (exponential
-//! convergence, measured in `tests/tangential.rs`).
+//! convergence: `Quadrature::DEFAULT` is within 6.1e-11 of 128 × 128 for E_t, measured by
+//! `examples/tangential.rs` and asserted in `tests/tangential.rs`).
 
 use glam::{DMat3, DVec3};
 
