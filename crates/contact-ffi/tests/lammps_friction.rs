@@ -14,7 +14,9 @@
 //! Runs only when the plugin was built (`ANISO_DEM_LAMMPS_PLUGIN`, as tests/lammps.rs); the
 //! plugin itself is not used.
 
-use dem_core::{Friction, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World};
+use dem_core::{
+    Friction, MaterialModel, Params, Particles, SimBox, Sphere, Tangential, Wall, World,
+};
 use glam::{DQuat, DVec3};
 
 mod lammps_support;
@@ -47,7 +49,9 @@ fn dem_impact(pair: bool, v: DVec3, w: DVec3, mu: f64) -> Vec<(DVec3, DVec3)> {
         friction: Some(Friction {
             mu,
             gamma_t: 0.0,
-            compliance: vec![(2.0 - NU) / g],
+            tangential: vec![Tangential::Mindlin {
+                compliance: (2.0 - NU) / g,
+            }],
         }),
         ..Params::default()
     };

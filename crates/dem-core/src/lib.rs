@@ -56,7 +56,7 @@ pub use neighbours::SimBox;
 pub use particles::{Particles, Sphere};
 pub use world::{
     Checkpoint, Friction, MaterialModel, Params, ReuseFallback, SavedModulus, SavedTangential,
-    SavedWallTangential, Wall, WallMotion, World, DEFAULT_REFRESH_ANGLE, LOOKUP_SPELL,
+    SavedWallTangential, Tangential, Wall, WallMotion, World, DEFAULT_REFRESH_ANGLE, LOOKUP_SPELL,
 };
 
 /// Test helpers shared by the crate's unit tests.

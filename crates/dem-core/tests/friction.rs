@@ -4,7 +4,7 @@
 //! on the threads, nor on the list, nor on restarts; frictionless scenes do not see the field.
 
 use dem_core::{
-    Checkpoint, Friction, MaterialModel, Params, Particles, SimBox, Sphere, Wall, World,
+    Checkpoint, Friction, MaterialModel, Params, Particles, SimBox, Sphere, Tangential, Wall, World,
 };
 use glam::DVec3;
 
@@ -25,7 +25,9 @@ fn friction(mu: f64) -> Friction {
     Friction {
         mu,
         gamma_t: 50.0,
-        compliance: vec![(2.0 - NU) / g],
+        tangential: vec![Tangential::Mindlin {
+            compliance: (2.0 - NU) / g,
+        }],
     }
 }
 
@@ -140,8 +142,12 @@ fn frictional_world(skin: f64) -> World {
     }
     let g_zr = 77e9; // an isotropic estimate for zirconia's (2 − ν)/G
     let mut fr = friction(0.5);
-    fr.compliance.push((2.0 - 0.3) / g_zr);
-    fr.compliance.swap(0, 1);
+    fr.tangential.insert(
+        0,
+        Tangential::Mindlin {
+            compliance: (2.0 - 0.3) / g_zr,
+        },
+    );
     let params = Params {
         dt: 2e-7,
         gamma_n: 1.0,
@@ -260,4 +266,121 @@ fn sliding_turns_into_rolling_and_friction_does_the_work_lost() {
     assert!(rel_v < 1e-9 && rel_roll < 1e-9, "v {v}, ω {omega}");
     assert!(rel_lost < 1e-9, "energy lost {lost}");
     assert!(rel_work < 1e-9, "friction work {} against {lost}", -work);
+}
+
+/// The anisotropic tangential stiffness (`Tangential::Anisotropic`, docs/tangential.md) decides
+/// the rebound spin of an oblique impact by the crystal's orientation. A zirconia sphere hits a
+/// rigid floor at 10° from the normal (μ = 1, sticking through most of the contact) in an
+/// orientation where E_t along the floor's normal is most anisotropic among a few, turned about
+/// the normal so that an eigenvector of E_t lies along the slip: once along the eigenvector of
+/// the larger eigenvalue λ₁, once (turned by 90°) along that of the smaller λ₂. Each rebound spin
+/// equals that of the same sphere with Mindlin's scalar stiffness 2a λ (compliance 4/λ), to the
+/// small change of E_t as the crystal turns during the impact; the two differ by far more.
+#[test]
+fn the_rebound_spin_follows_the_tangential_tensor_of_the_orientation() {
+    use aniso_elastic::Quadrature;
+    use contact_table::stick::ComplianceTable;
+    use contact_table::{Law, Material, TableStore};
+    use glam::DQuat;
+    use std::sync::Arc;
+    let zr = Material::builtin("zirconia").unwrap();
+    let normal_table = Arc::new(
+        TableStore::new()
+            .load_existing(&zr, Law::Truncated)
+            .unwrap()
+            .0,
+    );
+    let stick = Arc::new(
+        ComplianceTable::generate(&zr, Law::Truncated.default_grid(), Quadrature::DEFAULT).unwrap(),
+    );
+    let n = -DVec3::Z; // from the sphere to the floor
+                       // E_t on the floor's plane (x, y) of a sphere in orientation q.
+    let e_t = |q: DQuat| {
+        let r = glam::DMat3::from_quat(q).transpose();
+        let c = r.transpose() * stick.lookup(r * n).crystal * r;
+        let m = [[c.x_axis.x, c.y_axis.x], [c.x_axis.y, c.y_axis.y]];
+        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+        [
+            [m[1][1] / det, -m[0][1] / det],
+            [-m[1][0] / det, m[0][0] / det],
+        ]
+    };
+    let eigen = |e: [[f64; 2]; 2]| {
+        let mean = 0.5 * (e[0][0] + e[1][1]);
+        let r = (0.5 * (e[0][0] - e[1][1])).hypot(e[0][1]);
+        let phi = 0.5 * (2.0 * e[0][1]).atan2(e[0][0] - e[1][1]);
+        (mean + r, mean - r, phi)
+    };
+    // The most anisotropic of a few orientations.
+    let mut rng = contact_table::random::XorShift64::new(12);
+    let q = (0..40)
+        .map(|_| rng.uniform_quaternion())
+        .max_by(|a, b| {
+            let ratio = |q: DQuat| {
+                let (l1, l2, _) = eigen(e_t(q));
+                l1 / l2
+            };
+            ratio(*a).total_cmp(&ratio(*b))
+        })
+        .unwrap();
+    let (l1, l2, phi) = eigen(e_t(q));
+    assert!(l1 / l2 > 1.3, "eigenvalue ratio {}", l1 / l2);
+    // Turned about z so that the eigenvector of λ₁ is along x, and by 90° more.
+    let q1 = DQuat::from_rotation_z(-phi) * q;
+    let q2 = DQuat::from_rotation_z(std::f64::consts::FRAC_PI_2) * q1;
+    for (q, l) in [(q1, l1), (q2, l2)] {
+        let e = e_t(q);
+        assert!(
+            e[0][1].abs() < 1e-9 * l && (e[0][0] - l).abs() < 1e-9 * l,
+            "{e:?}"
+        );
+    }
+    let impact = |q: DQuat, law: Tangential| {
+        let mut p = Particles::default();
+        let mut s = Sphere::new(DVec3::new(0.0, 0.0, 0.5 * D + 1e-8), D, 5680.0);
+        let theta = 10f64.to_radians();
+        s.velocity = DVec3::new(theta.sin(), 0.0, -theta.cos());
+        s.orientation = q;
+        p.push(s);
+        let params = Params {
+            dt: 1e-7,
+            gravity: DVec3::ZERO,
+            gamma_n: 0.0,
+            skin: 1e-3,
+            friction: Some(Friction {
+                mu: 1.0,
+                gamma_t: 0.0,
+                tangential: vec![law],
+            }),
+            ..Params::default()
+        };
+        let mats = vec![MaterialModel::Table(normal_table.clone())];
+        let mut w = World::new(p, mats, vec![Wall::floor(0.0)], open_box(), params).unwrap();
+        w.run(2000).unwrap();
+        assert!(
+            w.particles().velocity[0].z > 0.9 * theta.cos(),
+            "it rebounds"
+        );
+        w.particles().angular_velocity[0].y
+    };
+    let mut spins = vec![];
+    for (q, l) in [(q1, l1), (q2, l2)] {
+        let aniso = impact(q, Tangential::Anisotropic(stick.clone()));
+        let iso = impact(
+            q,
+            Tangential::Mindlin {
+                compliance: 4.0 / l,
+            },
+        );
+        let rel = (aniso - iso).abs() / iso.abs();
+        eprintln!(
+            "λ = {:.4e} Pa: rebound spin {aniso} rad/s, Mindlin with 2aλ {iso} ({rel:e})",
+            l
+        );
+        assert!(rel < 2e-3, "{aniso} against {iso}");
+        spins.push(aniso);
+    }
+    let apart = (spins[0] - spins[1]).abs() / spins[0].abs();
+    eprintln!("the two orientations' spins differ by {apart:e}");
+    assert!(apart > 0.02, "{spins:?}");
 }

@@ -10,10 +10,14 @@
 //!
 //! - the history ξ (the tangential displacement) is turned into the current tangent plane with
 //!   its length kept, then ξ ← ξ + v_t Δt;
-//! - K_t = 8 G* a with 1/G* = (2 − ν₁)/G₁ + (2 − ν₂)/G₂ (Mindlin; a rigid wall adds nothing),
-//!   each body's (2 − ν)/G given as [`Friction::compliance`];
+//! - the no-slip stiffness K_t, per material by [`Tangential`]: Mindlin's K_t = 8 G* a with
+//!   1/G* = (2 − ν₁)/G₁ + (2 − ν₂)/G₂ ([`Tangential::Mindlin`], a scalar; a rigid wall adds
+//!   nothing), or the anisotropic K_t = 2a E_t ([`Tangential::Anisotropic`], docs/tangential.md):
+//!   each body's stick compliance C(n) from its crystal's table, rotated into the global frame,
+//!   the two added, and E_t the inverse of the sum's tangential block, a 2 × 2 tensor in the
+//!   contact plane (the normal–tangential coupling is neglected, docs/tangential.md);
 //! - F_t = −K_t ξ − γ_t v_t, the force on body 2 (−F_t on body 1); if |F_t| > μ F_n it is scaled
-//!   to μ F_n and the history set to the displacement that gives it, ξ = −(F_t + γ_t v_t)/K_t;
+//!   to μ F_n and the history set to the displacement that gives it, ξ = −K_t⁻¹ (F_t + γ_t v_t);
 //! - the torques: −(r₁ − δ/2) n × F_t on body 1 and −(r₂ − δ/2) n × F_t on body 2 (the lever
 //!   arms of LAMMPS's `pair granular`); against a wall −r n × F_t (LAMMPS's `fix wall/gran`).
 //!
@@ -31,7 +35,10 @@
 //! list order and adds each particle's tangential forces in a buffer of its own before the total,
 //! so the sums depend neither on threads nor on the list's non-touching pairs.
 
-use glam::DVec3;
+use std::sync::Arc;
+
+use contact_table::stick::ComplianceTable;
+use glam::{DMat3, DVec3};
 
 use super::World;
 use crate::error::DemError;
@@ -43,9 +50,37 @@ pub struct Friction {
     pub mu: f64,
     /// Tangential viscous damping γ_t ≥ 0 (N s/m), on the tangential slip velocity.
     pub gamma_t: f64,
-    /// Per material (by material index): Mindlin's compliance (2 − ν)/G (1/Pa), positive. For an
-    /// anisotropic crystal an isotropic estimate, e.g. Voigt–Reuss–Hill's G and ν.
-    pub compliance: Vec<f64>,
+    /// Per material (by material index): its no-slip tangential stiffness.
+    pub tangential: Vec<Tangential>,
+}
+
+/// A material's no-slip tangential stiffness (module documentation).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Tangential {
+    /// Mindlin's isotropic law: the body's compliance (2 − ν)/G (1/Pa), positive. For an
+    /// anisotropic crystal an isotropic estimate, e.g. with Voigt–Reuss–Hill's G and ν
+    /// (`aniso_elastic::tangential::hill_moduli`).
+    Mindlin { compliance: f64 },
+    /// The crystal's stick compliance C(n) (`contact_table::stick::ComplianceTable`, of the same
+    /// material as the body's modulus table).
+    Anisotropic(Arc<ComplianceTable>),
+}
+
+impl Tangential {
+    /// The body's tangential compliance along the global normal `n`, in the global frame, as a
+    /// 3 × 3 matrix whose tangential block is what adds between bodies (1/Pa): Mindlin's
+    /// (2 − ν)/(4G) times the identity, or Rᵀ C(R n) R for a crystal (R global → crystal).
+    fn global_compliance(&self, crystal_from_global: &DMat3, n: DVec3) -> DMat3 {
+        match self {
+            Tangential::Mindlin { compliance } => {
+                DMat3::from_diagonal(DVec3::splat(0.25 * compliance))
+            }
+            Tangential::Anisotropic(table) => {
+                let c = table.lookup(*crystal_from_global * n).crystal;
+                crystal_from_global.transpose() * c * *crystal_from_global
+            }
+        }
+    }
 }
 
 impl Friction {
@@ -65,33 +100,73 @@ impl Friction {
                 self.gamma_t
             ));
         }
-        if self.compliance.len() != materials {
+        if self.tangential.len() != materials {
             return bad(format!(
-                "friction has {} tangential compliances (2 - nu)/G but there are {materials} \
-                 materials: give one per material",
-                self.compliance.len()
+                "friction has {} tangential laws but there are {materials} materials: give one \
+                 per material",
+                self.tangential.len()
             ));
         }
-        for (m, c) in self.compliance.iter().enumerate() {
-            if !(c.is_finite() && *c > 0.0) {
-                return bad(format!(
-                    "material {m}: tangential compliance (2 - nu)/G = {c} 1/Pa must be positive \
-                     and finite"
-                ));
+        for (m, t) in self.tangential.iter().enumerate() {
+            if let Tangential::Mindlin { compliance: c } = t {
+                if !(c.is_finite() && *c > 0.0) {
+                    return bad(format!(
+                        "material {m}: tangential compliance (2 - nu)/G = {c} 1/Pa must be \
+                         positive and finite"
+                    ));
+                }
             }
         }
         Ok(())
     }
 }
 
+/// A contact's no-slip tangential stiffness: Mindlin's scalar (N/m), or a tensor on the contact
+/// plane, given with its inverse on the plane (N/m and m/N, 3 × 3 matrices that map the plane to
+/// itself and the normal to zero).
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Stiffness {
+    Scalar(f64),
+    Tensor { k: DMat3, k_inv: DMat3 },
+}
+
+impl Stiffness {
+    /// K_t = 2a E_t for the summed global compliance `c` of two bodies at normal `n`, contact
+    /// radius `a`: E_t the inverse of c's block on the plane.
+    fn from_compliance(c: DMat3, n: DVec3, a: f64) -> Self {
+        let (t1, t2) = n.any_orthonormal_pair();
+        let m = [
+            [t1.dot(c * t1), t1.dot(c * t2)],
+            [t2.dot(c * t1), t2.dot(c * t2)],
+        ];
+        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+        let e = [
+            [m[1][1] / det, -m[0][1] / det],
+            [-m[1][0] / det, m[0][0] / det],
+        ];
+        // Σ_ab x_a y_b t_a t_bᵀ as a matrix.
+        let outer = |u: DVec3, w: DVec3| DMat3::from_cols(u * w.x, u * w.y, u * w.z);
+        let basis = [t1, t2];
+        let (mut k, mut k_inv) = (DMat3::ZERO, DMat3::ZERO);
+        for a_ in 0..2 {
+            for b_ in 0..2 {
+                let o = outer(basis[a_], basis[b_]);
+                k += o * (2.0 * a * e[a_][b_]);
+                k_inv += o * (m[a_][b_] / (2.0 * a));
+            }
+        }
+        Stiffness::Tensor { k, k_inv }
+    }
+}
+
 /// One contact's tangential force on body 2 and its new history (module documentation): `n` the
-/// unit normal from body 1 to body 2, `v` the contact point's relative velocity, `k_t` (N/m),
-/// `gamma_t` (N s/m), `cap` = μ F_n (N), `dt` (s), `xi` the committed history (m).
+/// unit normal from body 1 to body 2, `v` the contact point's relative velocity, `k_t` the
+/// stiffness, `gamma_t` (N s/m), `cap` = μ F_n (N), `dt` (s), `xi` the committed history (m).
 #[inline]
 pub(crate) fn tangential_force(
     n: DVec3,
     v: DVec3,
-    k_t: f64,
+    k_t: Stiffness,
     gamma_t: f64,
     cap: f64,
     dt: f64,
@@ -104,13 +179,47 @@ pub(crate) fn tangential_force(
         x *= before / after;
     }
     x += vt * dt;
-    let mut f = -(x * k_t) - vt * gamma_t;
+    let spring = match k_t {
+        Stiffness::Scalar(k) => x * k,
+        Stiffness::Tensor { k, .. } => k * x,
+    };
+    let mut f = -spring - vt * gamma_t;
     let magnitude = f.length();
     if magnitude > cap {
         f *= cap / magnitude;
-        x = -(f + vt * gamma_t) / k_t;
+        x = match k_t {
+            Stiffness::Scalar(k) => -(f + vt * gamma_t) / k,
+            Stiffness::Tensor { k_inv, .. } => -(k_inv * (f + vt * gamma_t)),
+        };
     }
     (f, x)
+}
+
+/// The stiffness of a contact between bodies of laws `t1` (crystal-from-global rotation `r1`)
+/// and `t2` (None: a rigid wall) at normal `n`, overlap `delta`, composite radius `r_eff`.
+fn contact_stiffness(
+    t1: &Tangential,
+    r1: &DMat3,
+    t2: Option<(&Tangential, &DMat3)>,
+    n: DVec3,
+    delta: f64,
+    r_eff: f64,
+) -> Stiffness {
+    let a = (r_eff * delta).sqrt();
+    match (t1, t2) {
+        (Tangential::Mindlin { compliance: c1 }, None) => Stiffness::Scalar(8.0 * a / c1),
+        (
+            Tangential::Mindlin { compliance: c1 },
+            Some((Tangential::Mindlin { compliance: c2 }, _)),
+        ) => Stiffness::Scalar(8.0 * a / (c1 + c2)),
+        _ => {
+            let mut c = t1.global_compliance(r1, n);
+            if let Some((t2, r2)) = t2 {
+                c += t2.global_compliance(r2, n);
+            }
+            Stiffness::from_compliance(c, n, a)
+        }
+    }
 }
 
 /// The tangential history of the pairs of the list and of each particle's wall contacts, with
@@ -240,8 +349,12 @@ impl World {
             let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
             let (ri, rj) = (p.radius[i], p.radius[j]);
             let r_eff = ri * rj / (ri + rj);
-            let c = fr.compliance[p.material[i] as usize] + fr.compliance[p.material[j] as usize];
-            let k_t = 8.0 * (r_eff * delta).sqrt() / c;
+            let rot = &self.crystal_from_global;
+            let (ti, tj) = (
+                &fr.tangential[p.material[i] as usize],
+                &fr.tangential[p.material[j] as usize],
+            );
+            let k_t = contact_stiffness(ti, &rot[i], Some((tj, &rot[j])), nrm, delta, r_eff);
             let v = p.velocity[j] - p.velocity[i] - (spin(i) + spin(j)).cross(nrm);
             let (f, x) = tangential_force(nrm, v, k_t, gamma_t, mu * f_n, dt, h.pair[k]);
             h.pair_next[k] = x;
@@ -261,9 +374,18 @@ impl World {
                 // The wall's normal force on the particle, as pass 2 found it.
                 let f_n = -self.wall_buf[i * stride + wi].dot(w.normal);
                 let nrm = -w.normal;
-                let c_wall = w.material.map_or(0.0, |(m, _)| fr.compliance[m as usize]);
-                let c = fr.compliance[p.material[i] as usize] + c_wall;
-                let k_t = 8.0 * (p.radius[i] * delta).sqrt() / c;
+                let wall = w
+                    .material
+                    .map(|(m, _)| (&fr.tangential[m as usize], &self.wall_rt[wi]));
+                let ti = &fr.tangential[p.material[i] as usize];
+                let k_t = contact_stiffness(
+                    ti,
+                    &self.crystal_from_global[i],
+                    wall,
+                    nrm,
+                    delta,
+                    p.radius[i],
+                );
                 let v = self.wall_velocity[wi] - p.velocity[i] - spin(i).cross(nrm);
                 let slot = i * stride + wi;
                 let (f, x) = tangential_force(nrm, v, k_t, gamma_t, mu * f_n, dt, h.wall[slot]);
@@ -302,21 +424,71 @@ mod tests {
     #[test]
     fn the_tangential_force_is_a_capped_spring_and_damper() {
         let n = DVec3::Z;
-        let (k, g, dt) = (1e6, 2.0, 1e-6);
+        let (kk, g, dt) = (1e6, 2.0, 1e-6);
+        let k = Stiffness::Scalar(kk);
         let v = DVec3::new(0.1, 0.0, 5.0); // the normal part is ignored
         let (f, x) = tangential_force(n, v, k, g, 10.0, dt, DVec3::new(1e-6, 0.0, 0.0));
         let x_expect = DVec3::new(1e-6 + 0.1 * dt, 0.0, 0.0);
         assert!((x - x_expect).length() < 1e-21, "{x}");
         assert!(
-            (f - (-x_expect * k - DVec3::new(0.2, 0.0, 0.0))).length() < 1e-15,
+            (f - (-x_expect * kk - DVec3::new(0.2, 0.0, 0.0))).length() < 1e-15,
             "{f}"
         );
         // Capped: |F| = μ F_n and −(F + γ v_t)/k is the history.
         let (f, x) = tangential_force(n, v, k, g, 0.5, dt, DVec3::new(1e-6, 0.0, 0.0));
         assert!((f.length() - 0.5).abs() < 1e-15 && f.x < 0.0, "{f}");
-        assert!((x + (f + DVec3::new(0.2, 0.0, 0.0)) / k).length() < 1e-21);
+        assert!((x + (f + DVec3::new(0.2, 0.0, 0.0)) / kk).length() < 1e-21);
         // Turned into the plane, length kept.
         let (_, x) = tangential_force(n, DVec3::ZERO, k, g, 10.0, dt, DVec3::new(3e-6, 0.0, 4e-6));
         assert!((x - DVec3::new(5e-6, 0.0, 0.0)).length() < 1e-20, "{x}");
+    }
+
+    /// A tensor stiffness built from an isotropic compliance equals the scalar one; built from an
+    /// anisotropic one it maps the plane to itself, its inverse undoes it there, and the capped
+    /// history reproduces the capped force.
+    #[test]
+    fn tensor_stiffness_inverts_the_tangential_compliance_on_the_plane() {
+        let n = DVec3::new(0.3, -0.5, 0.8).normalize();
+        let a = 1e-5;
+        let iso = Stiffness::from_compliance(DMat3::from_diagonal(DVec3::splat(2e-12)), n, a);
+        let Stiffness::Tensor { k, k_inv } = iso else {
+            panic!()
+        };
+        let (t1, t2) = n.any_orthonormal_pair();
+        let scalar = 2.0 * a / 2e-12;
+        for t in [t1, t2, (t1 - 2.0 * t2).normalize()] {
+            assert!(((k * t) - t * scalar).length() < 1e-9 * scalar);
+            assert!(((k_inv * (k * t)) - t).length() < 1e-14);
+        }
+        assert!((k * n).length() < 1e-9 * scalar && (k_inv * n).length() < 1e-9 / scalar);
+        // An anisotropic, symmetric positive definite compliance.
+        let c = DMat3::from_cols(
+            DVec3::new(3e-12, 0.4e-12, -0.2e-12),
+            DVec3::new(0.4e-12, 2e-12, 0.1e-12),
+            DVec3::new(-0.2e-12, 0.1e-12, 4e-12),
+        );
+        let Stiffness::Tensor { k, k_inv } = Stiffness::from_compliance(c, n, a) else {
+            panic!()
+        };
+        // u = (C_tt/2a) f for f in the plane: K maps it back to f.
+        for f in [t1, t2, t1 + 3.0 * t2] {
+            let u = c * f;
+            let u_plane = u - n * u.dot(n);
+            assert!(((k * u_plane) * (1.0 / (2.0 * a)) - f).length() < 1e-12 * f.length());
+            assert!(((k_inv * f) * (2.0 * a) - u_plane).length() < 1e-12 * u_plane.length());
+        }
+        let v = t1 * 0.3 + t2 * 0.1;
+        let (f, x) = tangential_force(
+            n,
+            v,
+            Stiffness::Tensor { k, k_inv },
+            2.0,
+            1e-3,
+            1e-6,
+            t2 * 1e-7,
+        );
+        assert!((f.length() - 1e-3).abs() < 1e-15);
+        let back = -(k * x) - (v - n * v.dot(n)) * 2.0;
+        assert!((back - f).length() < 1e-12 * f.length(), "{back} vs {f}");
     }
 }

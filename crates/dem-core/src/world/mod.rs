@@ -36,7 +36,7 @@ use glam::{DMat3, DQuat, DVec3};
 
 pub use self::checkpoint::{Checkpoint, SavedModulus};
 pub use self::fallback::{ReuseFallback, LOOKUP_SPELL};
-pub use self::friction::{Friction, SavedTangential, SavedWallTangential};
+pub use self::friction::{Friction, SavedTangential, SavedWallTangential, Tangential};
 pub use self::material::MaterialModel;
 pub use self::params::{Params, DEFAULT_REFRESH_ANGLE};
 pub use self::wall::{Wall, WallMotion};
