@@ -60,6 +60,8 @@ use crate::stiffness::Stiffness;
 pub struct ContactCompliance {
     /// C in the crystal frame (symmetric to rounding: L is symmetric).
     pub crystal: DMat3,
+    /// The unit normal (crystal frame) C belongs to; C(−n) = C(n).
+    pub normal: DVec3,
 }
 
 impl HalfSpace {
@@ -76,14 +78,24 @@ impl HalfSpace {
         }
         // C = π · mean_θ H(θ).
         let c = sum * (std::f64::consts::PI / quad.n_theta as f64);
-        Ok(ContactCompliance { crystal: c })
+        Ok(ContactCompliance {
+            crystal: c,
+            normal: basis.n,
+        })
     }
 }
 
 impl ContactCompliance {
     /// Its components in the contact frame (x, y, n) of `basis` (crystal components of the same
-    /// normal; the basis's n must be the one C was computed for, up to sign).
+    /// normal; the basis's n must be the one C was computed for, up to sign: checked in debug
+    /// builds).
     pub fn in_basis(&self, basis: &ContactBasis) -> StickModuli {
+        debug_assert!(
+            basis.n.cross(self.normal).length() < 1e-6,
+            "basis normal {} is not the compliance's {}",
+            basis.n,
+            self.normal
+        );
         let p = DMat3::from_cols(basis.x, basis.y, basis.n);
         StickModuli {
             compliance: p.transpose() * self.crystal * p,

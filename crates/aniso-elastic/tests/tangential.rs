@@ -396,3 +396,16 @@ proptest! {
         prop_assert!(err < 1e-9, "{} {}: {:e}", name, n, err);
     }
 }
+
+/// A basis of another normal is refused (debug builds).
+#[cfg(debug_assertions)]
+#[test]
+#[should_panic(expected = "is not the compliance's")]
+fn in_basis_refuses_another_normal() {
+    let body = Body::new(&Material::builtin("quartz").unwrap().stiffness);
+    let c = body
+        .half_space()
+        .contact_compliance(DVec3::Z, Quadrature::DEFAULT)
+        .unwrap();
+    let _ = c.in_basis(&ContactBasis::from_normal(DVec3::X).unwrap());
+}

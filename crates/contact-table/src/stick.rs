@@ -79,6 +79,7 @@ impl ComplianceTable {
         let [c11, c22, c33, c23, c13, c12] = v;
         ContactCompliance {
             crystal: DMat3::from_cols_array(&[c11, c12, c13, c12, c22, c23, c13, c23, c33]),
+            normal: n,
         }
     }
 

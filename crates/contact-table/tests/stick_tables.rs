@@ -50,7 +50,11 @@ fn default_grid_accuracy_below_1e_5() {
                 .max(max_abs(looked.compliance - direct.compliance) / max_abs(direct.compliance));
             let (a, b) = (looked.tangential_modulus(), direct.tangential_modulus());
             worst_et = worst_et.max(max2(sub2(a, b)) / max2(b));
-            assert_eq!(table.lookup(n), table.lookup(-n), "{name}: n and -n differ");
+            assert_eq!(
+                table.lookup(n).crystal,
+                table.lookup(-n).crystal,
+                "{name}: n and -n differ"
+            );
         }
         eprintln!(
             "{name}: stick table ({:?}, {} KiB) vs direct: C {worst_c:.1e}, E_t {worst_et:.1e}",
