@@ -28,7 +28,8 @@ A scene file has these tables (relative paths are relative to the scene file):
   [box]          lo, hi (m; with generated particles), periodic = [x, y, z]
   [[material]]   type (LAMMPS atom type), name (built-in or material TOML), orientations =
                  \"random\" | \"identity\" | [w, x, y, z] | \"file\" (id w x y z lines), seed
-  [contact]      gamma_n (N s/m), skin (m), max_overlap_fraction, modulus_refresh_angle (rad)
+  [contact]      gamma_n (N s/m), skin (m), max_overlap_fraction, modulus_refresh_angle (rad),
+                 friction (μ), gamma_t (N s/m), tangential = \"anisotropic\" | \"mindlin\"
   [[wall]]       point, normal (into the domain), material = \"rigid\" | name, orientation,
                  velocity (m/s) or oscillate = { amplitude (m), frequency (Hz) }
   [run]          dt (s) | \"auto\", dt_safety, steps, gravity (m/s²), threads

@@ -7,14 +7,19 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use std::sync::Arc;
+
 use aniso_elastic::Material;
 use anyhow::{bail, Context, Result};
+use contact_table::stick::ComplianceTable;
+use contact_table::Law;
 use dem_core::{
-    DemError, MaterialModel, Params, Particles, SimBox, Sphere, Wall, WallMotion, World,
+    DemError, Friction, MaterialModel, Params, Particles, SimBox, Sphere, Tangential, Wall,
+    WallMotion, World,
 };
 use glam::{DQuat, DVec3};
 
-use super::format::{Orientations, Scene, TimeStep};
+use super::format::{ContactSpec, Orientations, Scene, TangentialSpec, TimeStep};
 use super::generate::{self, TypeDraw};
 
 /// A scene ready to run, with what the outputs need to name its particles as the input did.
@@ -86,10 +91,63 @@ fn vec3(v: [f64; 3], key: &str) -> Result<DVec3> {
     Ok(v)
 }
 
+/// The friction of `[contact]` (None without `friction`), with a tangential law per material
+/// (`materials` by model index): the crystal's stick-compliance table, generated here on the
+/// modulus tables' default grid, or Mindlin's with Voigt–Reuss–Hill constants; isotropic
+/// materials always take Mindlin's, which is then exact.
+fn friction(c: &ContactSpec, materials: &[Material]) -> Result<Option<Friction>> {
+    use aniso_elastic::symmetry::Symmetry;
+    use aniso_elastic::tangential::{hill_moduli, poisson_from_bulk_shear};
+    let Some(mu) = c.friction else {
+        if c.gamma_t != 0.0 {
+            bail!(
+                "[contact] gamma_t = {} is given without friction = μ",
+                c.gamma_t
+            );
+        }
+        return Ok(None);
+    };
+    if !(mu.is_finite() && mu >= 0.0) {
+        bail!("[contact] friction = {mu} must be a finite, non-negative coefficient μ");
+    }
+    if !(c.gamma_t.is_finite() && c.gamma_t >= 0.0) {
+        bail!(
+            "[contact] gamma_t = {} N s/m must be finite and non-negative",
+            c.gamma_t
+        );
+    }
+    let tangential = materials
+        .iter()
+        .map(|m| {
+            if c.tangential == TangentialSpec::Anisotropic && m.symmetry != Symmetry::Isotropic {
+                let table = ComplianceTable::generate(
+                    m,
+                    Law::Truncated.default_grid(),
+                    aniso_elastic::Quadrature::DEFAULT,
+                )
+                .with_context(|| format!("the stick-compliance table of {}", m.name))?;
+                return Ok(Tangential::Anisotropic(Arc::new(table)));
+            }
+            let (bulk, shear) = hill_moduli(&m.stiffness);
+            let nu = poisson_from_bulk_shear(bulk, shear);
+            Ok(Tangential::Mindlin {
+                compliance: (2.0 - nu) / shear,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Some(Friction {
+        mu,
+        gamma_t: c.gamma_t,
+        tangential,
+    }))
+}
+
 /// Builds the scene of `scene`, whose relative paths are relative to `dir`.
 pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
     // Materials first: generated particles may take their density from them.
     let mut models: Vec<MaterialModel> = vec![];
+    // The materials of `models`, by index, for the friction's tangential laws.
+    let mut resolved: Vec<Material> = vec![];
     let mut model_of_name: HashMap<String, (u16, Option<f64>)> = HashMap::new();
     let mut by_type: HashMap<u32, usize> = HashMap::new();
     if scene.materials.is_empty() {
@@ -104,6 +162,7 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
             crate::material_model(&m).with_context(|| format!("{key}: material {name:?}"))?;
         let k = (models.len() as u16, m.density_kg_m3);
         models.push(model);
+        resolved.push(m);
         model_of_name.insert(name.to_string(), k);
         Ok(k)
     };
@@ -246,7 +305,7 @@ pub fn build(scene: &Scene, dir: &Path) -> Result<BuiltScene> {
         max_overlap_fraction: c.max_overlap_fraction,
         modulus_refresh_angle: c.modulus_refresh_angle,
         modulus_reuse_fallback: true,
-        friction: None,
+        friction: friction(c, &resolved)?,
     };
     params
         .check()

@@ -171,6 +171,25 @@ pub struct ContactSpec {
     /// The first-order modulus reuse's refresh angle (rad; 0 looks up every step).
     #[serde(default = "default_refresh")]
     pub modulus_refresh_angle: f64,
+    /// Coulomb's friction coefficient μ; absent: frictionless spheres.
+    pub friction: Option<f64>,
+    /// Tangential viscous damping γ_t (N s/m), with friction.
+    #[serde(default)]
+    pub gamma_t: f64,
+    /// The no-slip tangential stiffness, with friction.
+    #[serde(default)]
+    pub tangential: TangentialSpec,
+}
+
+/// `[contact] tangential`: how the no-slip tangential stiffness follows from the materials.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TangentialSpec {
+    /// The crystal's tangential modulus tensor E_t (docs/tangential.md): K_t = 2a E_t.
+    #[default]
+    Anisotropic,
+    /// Mindlin's isotropic K_t = 8 G* a with the Voigt–Reuss–Hill G and ν of each material.
+    Mindlin,
 }
 
 fn default_overlap() -> f64 {
@@ -188,6 +207,9 @@ impl Default for ContactSpec {
             skin: None,
             max_overlap_fraction: default_overlap(),
             modulus_refresh_angle: default_refresh(),
+            friction: None,
+            gamma_t: 0.0,
+            tangential: TangentialSpec::Anisotropic,
         }
     }
 }

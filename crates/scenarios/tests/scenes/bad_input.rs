@@ -107,6 +107,24 @@ fn scene_file_mistakes_name_the_key() {
             vec!["ouput", "unknown field"],
         ),
         (
+            "negative friction",
+            scene(DATA, RUN, "").replace("gamma_n = 1.0", "gamma_n = 1.0\nfriction = -0.5"),
+            vec!["[contact] friction = -0.5", "non-negative"],
+        ),
+        (
+            "tangential damping without friction",
+            scene(DATA, RUN, "").replace("gamma_n = 1.0", "gamma_n = 1.0\ngamma_t = 2.0"),
+            vec!["[contact] gamma_t = 2", "without friction"],
+        ),
+        (
+            "unknown tangential law",
+            scene(DATA, RUN, "").replace(
+                "gamma_n = 1.0",
+                "gamma_n = 1.0\nfriction = 0.5\ntangential = \"mindlyn\"",
+            ),
+            vec!["mindlyn", "anisotropic", "mindlin"],
+        ),
+        (
             "wrong type",
             scene(DATA, "dt = 1e-7\nsteps = \"ten\"", ""),
             vec!["steps", "invalid type", "line"],

@@ -47,6 +47,11 @@ fn layer_data() -> String {
 /// reuse keeps entries a checkpoint must carry), outputs every 100 steps; `floor` adds keys to
 /// the floor's `[[wall]]`.
 fn layer_scene(dir: &Path, floor: &str) -> PathBuf {
+    layer_scene_with(dir, floor, "")
+}
+
+/// [`layer_scene`] with `contact` added to `[contact]`.
+fn layer_scene_with(dir: &Path, floor: &str, contact: &str) -> PathBuf {
     let text = format!(
         r#"
 [particles]
@@ -60,6 +65,7 @@ orientations = "random"
 seed = 3
 [contact]
 gamma_n = 10.0
+{contact}
 [[wall]]
 point = [0.0, 0.0, 0.0]
 normal = [0.0, 0.0, 1.0]
@@ -124,6 +130,7 @@ fn example_scenes_run_at_a_small_size() {
         ("settle.toml", "200"),
         ("agitated.toml", "200"),
         ("vibrated.toml", "300"),
+        ("frictional-pour.toml", "300"),
     ] {
         let out_dir = tmp(&format!("example-{scene}"));
         let path = scenes_dir().join(scene);
@@ -197,70 +204,76 @@ fn velocity_jitter_adds_uniform_components_to_the_data_files_velocities() {
 #[test]
 fn a_restart_reaches_the_uninterrupted_final_state_byte_for_byte() {
     let dir = tmp("restart");
-    let scene = layer_scene(
-        &dir,
-        "oscillate = { amplitude = [0.0, 0.0, 0.0002], frequency = 100.0 }",
-    );
-    let (a, b) = (dir.join("a"), dir.join("b"));
-    let sc = scene.to_str().unwrap();
-    ok(
-        &dem(&[
-            sc,
-            "--out",
-            a.to_str().unwrap(),
-            "--steps",
-            "400",
-            "--threads",
-            "2",
-        ]),
-        "a",
-    );
-    ok(
-        &dem(&[
-            sc,
-            "--out",
-            b.to_str().unwrap(),
-            "--steps",
-            "200",
-            "--threads",
-            "1",
-        ]),
-        "b",
-    );
-    let ck = b.join("checkpoint-200.bin");
-    assert!(ck.is_file());
-    let first = std::fs::read(b.join("final.data")).unwrap();
-    ok(
-        &dem(&[
-            sc,
-            "--out",
-            b.to_str().unwrap(),
-            "--steps",
-            "400",
-            "--restart",
-            ck.to_str().unwrap(),
-        ]),
-        "b restarted",
-    );
-    for f in [
-        "final.data",
-        "final_orientations.txt",
-        "thermo.csv",
-        "particles.pvd",
-    ] {
-        let (x, y) = (
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
+    // Frictionless, and with friction (the tangential histories in the checkpoint, zirconia's
+    // tangential tensor, turning grains).
+    for (tag, contact) in [("", ""), ("-friction", "friction = 0.5\ngamma_t = 1.0")] {
+        let scene = layer_scene_with(
+            &dir,
+            "oscillate = { amplitude = [0.0, 0.0, 0.0002], frequency = 100.0 }",
+            contact,
         );
-        assert!(x == y, "{f} differs after the restart");
+        let (a, b) = (dir.join(format!("a{tag}")), dir.join(format!("b{tag}")));
+        let sc = scene.to_str().unwrap();
+        ok(
+            &dem(&[
+                sc,
+                "--out",
+                a.to_str().unwrap(),
+                "--steps",
+                "400",
+                "--threads",
+                "2",
+            ]),
+            "a",
+        );
+        ok(
+            &dem(&[
+                sc,
+                "--out",
+                b.to_str().unwrap(),
+                "--steps",
+                "200",
+                "--threads",
+                "1",
+            ]),
+            "b",
+        );
+        let ck = b.join("checkpoint-200.bin");
+        assert!(ck.is_file());
+        let first = std::fs::read(b.join("final.data")).unwrap();
+        ok(
+            &dem(&[
+                sc,
+                "--out",
+                b.to_str().unwrap(),
+                "--steps",
+                "400",
+                "--restart",
+                ck.to_str().unwrap(),
+            ]),
+            "b restarted",
+        );
+        for f in [
+            "final.data",
+            "final_orientations.txt",
+            "thermo.csv",
+            "particles.pvd",
+        ] {
+            let (x, y) = (
+                std::fs::read(a.join(f)).unwrap(),
+                std::fs::read(b.join(f)).unwrap(),
+            );
+            assert!(x == y, "{f} differs after the restart{tag}");
+        }
+        // The run moved (the final state is not the state at the checkpoint).
+        assert_ne!(first, std::fs::read(a.join("final.data")).unwrap());
+        let s = summary(&b);
+        assert_eq!(
+            (s["start_step"].as_u64(), s["final_step"].as_u64()),
+            (Some(200), Some(400))
+        );
     }
-    // The run moved (the final state is not the state at the checkpoint).
-    assert_ne!(first, std::fs::read(a.join("final.data")).unwrap());
-    let s = summary(&b);
-    assert_eq!(
-        (s["start_step"].as_u64(), s["final_step"].as_u64()),
-        (Some(200), Some(400))
-    );
+    let ck = dir.join("b").join("checkpoint-200.bin");
     // Another scene (the pour's 500 particles) refuses the checkpoint.
     let other = scenes_dir().join("pour.toml");
     let c = dir.join("c");
@@ -485,6 +498,7 @@ fn help_explains_the_format_and_points_to_the_reference() {
         "orientations",
         "[[wall]]",
         "checkpoint_every",
+        "friction",
         "--restart",
     ] {
         assert!(text.contains(key), "--help does not mention {key}:\n{text}");
