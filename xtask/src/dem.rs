@@ -206,6 +206,11 @@ pub struct BenchArgs {
     /// stability estimate (`World::stable_time_step`), which the message names.
     #[arg(long, default_value_t = 1e-6)]
     dt: f64,
+    /// Coulomb friction μ with tangential damping 10 N s/m (as γ_n): Mindlin's stiffness for
+    /// the isotropic law (ν = 0.3), the crystal's tangential tensor for the anisotropic one
+    /// (docs/dem.md, Friction). Absent: frictionless.
+    #[arg(long)]
+    friction: Option<f64>,
     #[arg(long)]
     json: bool,
 }
@@ -259,12 +264,37 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
         hi: data.hi,
         periodic: [true, true, false],
     };
+    let friction = match a.friction {
+        None => None,
+        Some(mu) => {
+            let tangential = if orient {
+                let zr = Material::builtin("zirconia").expect("built-in");
+                let table = contact_table::stick::ComplianceTable::generate(
+                    &zr,
+                    contact_table::Law::Truncated.default_grid(),
+                    aniso_elastic::Quadrature::DEFAULT,
+                )?;
+                dem_core::Tangential::Anisotropic(std::sync::Arc::new(table))
+            } else {
+                let (e, nu) = (200e9, 0.3);
+                dem_core::Tangential::Mindlin {
+                    compliance: (2.0 - nu) / (e / (2.0 * (1.0 + nu))),
+                }
+            };
+            Some(dem_core::Friction {
+                mu,
+                gamma_t: 10.0,
+                tangential: vec![tangential],
+            })
+        }
+    };
     let params = Params {
         dt: a.dt,
         gamma_n: 10.0,
         skin: a.skin,
         modulus_refresh_angle: a.refresh_angle,
         modulus_reuse_fallback: a.reuse_fallback,
+        friction,
         ..Params::default()
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -340,6 +370,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
             "law": a.law,
             "modulus_refresh_angle_rad": a.refresh_angle,
             "modulus_reuse_fallback": a.reuse_fallback,
+            "friction": a.friction,
             "spatial_sort": a.spatial_sort,
             "mean_contact_pairs": pairs as f64 / samples as f64,
             "particle_steps_per_s": n as f64 * a.steps as f64 / wall,
