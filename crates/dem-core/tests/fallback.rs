@@ -111,16 +111,18 @@ fn the_reuse_steps_aside_where_normals_keep_turning_and_only_there() {
         let (p, bx) = lattice(1.0, 0.98, true);
         let p = with_materials(&p, &mats);
         let mut w = world(&p, bx, &mats, 3e-4, dem_core::DEFAULT_REFRESH_ANGLE);
-        let seen = changes(&mut w, 2 * LOOKUP_SPELL + 10);
+        let seen = changes(&mut w, 3 * LOOKUP_SPELL + 10);
         // Aside after the first step (the world's creation filled the entries), back after the
-        // spell, aside again after one step of refilling and one of reuse.
+        // spell, aside again after one step of refilling and one of reuse, for twice as long.
         let s1 = seen[0].0;
+        let s2 = s1 + LOOKUP_SPELL + 2;
         assert_eq!(
-            seen[..3],
+            seen[..4],
             [
                 (s1, true),
                 (s1 + LOOKUP_SPELL, false),
-                (s1 + LOOKUP_SPELL + 2, true)
+                (s2, true),
+                (s2 + 2 * LOOKUP_SPELL, false)
             ],
             "{} materials: {seen:?}",
             mats.len()

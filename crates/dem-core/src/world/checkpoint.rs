@@ -256,6 +256,7 @@ impl Checkpoint {
             fallback: ReuseFallback {
                 reused_last: true,
                 lookups_until: None,
+                failed_tries: 0,
             },
             tangential: vec![],
             wall_tangential: vec![],
