@@ -61,9 +61,17 @@ pub struct Args {
     json: bool,
 }
 
-/// Million particle-steps per second of a LAMMPS log ("Loop time of T on P procs for S steps
-/// with N atoms", the last such line).
-fn lammps_rate(log: &str) -> Result<f64> {
+/// The last "Loop time of T on P procs for S steps with N atoms" line of a LAMMPS log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopTime {
+    pub seconds: f64,
+    pub procs: u64,
+    pub steps: u64,
+    pub atoms: u64,
+}
+
+/// The last "Loop time" line of a LAMMPS log.
+pub fn loop_time(log: &str) -> Result<LoopTime> {
     let line = log
         .lines()
         .rev()
@@ -71,12 +79,30 @@ fn lammps_rate(log: &str) -> Result<f64> {
         .context("no \"Loop time\" line in the LAMMPS log")?;
     let w: Vec<&str> = line.split_whitespace().collect();
     // Loop time of T on P procs for S steps with N atoms
-    let num = |i: usize| -> Result<f64> {
+    let field = |i: usize| -> Result<&str> {
         w.get(i)
-            .and_then(|s| s.parse().ok())
+            .copied()
             .with_context(|| format!("unexpected LAMMPS line {line:?}"))
     };
-    Ok(num(11)? * num(8)? / num(3)? / 1e6)
+    let int = |i: usize| -> Result<u64> {
+        field(i)?
+            .parse()
+            .with_context(|| format!("unexpected LAMMPS line {line:?}"))
+    };
+    Ok(LoopTime {
+        seconds: field(3)?
+            .parse()
+            .with_context(|| format!("unexpected LAMMPS line {line:?}"))?,
+        procs: int(5)?,
+        steps: int(8)?,
+        atoms: int(11)?,
+    })
+}
+
+/// Million particle-steps per second of a LAMMPS log (its last "Loop time" line).
+fn lammps_rate(log: &str) -> Result<f64> {
+    let t = loop_time(log)?;
+    Ok(t.atoms as f64 * t.steps as f64 / t.seconds / 1e6)
 }
 
 /// One configuration: LAMMPS on some ranks, or ours on (threads, law, refresh angle).

@@ -215,11 +215,27 @@ fn check_plugin(lmp: &Path, plugin: &Path, dir: &Path) -> Result<String> {
     Ok(version)
 }
 
-pub fn run(args: Args) -> Result<ExitCode> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+/// The paths `cargo xtask lammps-plugin` prints.
+pub struct Plugin {
+    pub plugin: PathBuf,
+    pub lmp: PathBuf,
+    pub mpirun: PathBuf,
+    pub version: String,
+    /// `<target>/lammps`, the directory of the venv and the plugin.
+    pub dir: PathBuf,
+}
+
+/// The workspace root (the parent of xtask's manifest directory).
+pub fn workspace_root() -> Result<PathBuf> {
+    Ok(Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .context("xtask has no parent directory")?
-        .to_path_buf();
+        .to_path_buf())
+}
+
+/// Steps 1 to 4 of the module documentation; what is current is reused.
+pub fn build(python: &str, force: bool) -> Result<Plugin> {
+    let root = workspace_root()?;
     let target = match std::env::var_os("CARGO_TARGET_DIR") {
         Some(t) => root.join(t),
         None => root.join("target"),
@@ -227,7 +243,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let dir = target.join("lammps");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let venv = dir.join("venv");
-    ensure_venv(&args.python, &venv, args.force)?;
+    ensure_venv(python, &venv, force)?;
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     run_checked(
@@ -239,22 +255,27 @@ pub fn run(args: Args) -> Result<ExitCode> {
     )?;
     let staticlib = target.join("release/libcontact_ffi.a");
 
-    let plugin = build_plugin(
-        &root,
-        &venv,
-        &staticlib,
-        &dir.join("aniso_hertz.so"),
-        args.force,
-    )?;
+    let plugin = build_plugin(&root, &venv, &staticlib, &dir.join("aniso_hertz.so"), force)?;
     // The venv's `lmp` is the wheel's launcher: it puts the mpich wheel's library directory on
     // LD_LIBRARY_PATH before starting the real executable.
     let lmp = venv.join("bin/lmp");
     let version = check_plugin(&lmp, &plugin, &dir)?;
+    Ok(Plugin {
+        plugin,
+        lmp,
+        mpirun: venv.join("bin/mpirun"),
+        version,
+        dir,
+    })
+}
+
+pub fn run(args: Args) -> Result<ExitCode> {
+    let p = build(&args.python, args.force)?;
     let report = json!({
-        "plugin": plugin,
-        "lmp": lmp,
-        "mpirun": venv.join("bin/mpirun"),
-        "lammps_version": version,
+        "plugin": p.plugin,
+        "lmp": p.lmp,
+        "mpirun": p.mpirun,
+        "lammps_version": p.version,
     });
     println!("{report}");
     Ok(ExitCode::SUCCESS)

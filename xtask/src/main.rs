@@ -6,6 +6,7 @@
 //! - `impact`, `bench-dem`: DEM verification and benchmark runs;
 //! - `compare-lammps`: the benchmark side by side with LAMMPS, interleaved;
 //! - `lammps-plugin`: the LAMMPS plugin of pair style `aniso/hertz` (venv, library, `.so`);
+//! - `lammps-speed`: `aniso/hertz` against LAMMPS's granular Hertz per step, alternated;
 //! - `validate`: the accuracy study and speed against accuracy.
 
 use clap::{Parser, Subcommand};
@@ -15,6 +16,7 @@ mod contact;
 mod dem;
 mod gen_tables;
 mod lammps_plugin;
+mod lammps_speed;
 mod scenes;
 mod stats;
 mod validate;
@@ -40,6 +42,8 @@ enum Task {
     CompareLammps(compare::Args),
     /// Build the LAMMPS plugin of pair style aniso/hertz (prints its paths as JSON).
     LammpsPlugin(lammps_plugin::Args),
+    /// Cost per step of pair style aniso/hertz against LAMMPS's granular Hertz (alternated runs).
+    LammpsSpeed(lammps_speed::Args),
     /// The accuracy study and speed against accuracy (docs/validation/).
     Validate(validate::Args),
 }
@@ -53,6 +57,7 @@ fn main() -> std::process::ExitCode {
         Task::BenchDem(args) => dem::bench(args),
         Task::CompareLammps(args) => compare::run(args),
         Task::LammpsPlugin(args) => lammps_plugin::run(args),
+        Task::LammpsSpeed(args) => lammps_speed::run(args),
         Task::Validate(args) => validate::run(args),
     };
     match result {

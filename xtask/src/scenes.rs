@@ -14,6 +14,10 @@
 //! Larger sizes tile the 10 000-sphere scene in the periodic plane (as `tile.py` does): 100 000 is
 //! 5 × 2 tiles, 1 000 000 is 10 × 10. The top of the box is raised by 5 cm so that no grain leaves
 //! it during a benchmark (LAMMPS's fixed z boundary loses atoms that do).
+//!
+//! The same scenes also come as data files of `atom_style bpm/sphere` (a molecule id of 0 per
+//! atom, otherwise the same numbers), the atom style of `pair_style aniso/hertz`
+//! (`cargo xtask lammps-speed`).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -40,6 +44,15 @@ impl Scene {
     }
 }
 
+/// The atom style a scene's data file is written for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AtomStyle {
+    /// `atom_style sphere`: id type diameter density x y z.
+    Sphere,
+    /// `atom_style bpm/sphere`: id molecule type diameter density x y z (molecule 0).
+    BpmSphere,
+}
+
 /// The (nx, ny) tiling of the 10 000-sphere scene for `particles` spheres.
 fn tiling(particles: usize) -> Result<(usize, usize)> {
     Ok(match particles {
@@ -53,8 +66,28 @@ fn tiling(particles: usize) -> Result<(usize, usize)> {
 /// The data file of `scene` at `particles` spheres in `dir` (written once; an existing file is
 /// reused), from the benchmark inputs in `bench` (`pack10k.data.gz`, `gen_loose.py`).
 pub fn prepare(scene: Scene, particles: usize, bench: &Path, dir: &Path) -> Result<PathBuf> {
+    prepare_as(scene, particles, bench, dir, AtomStyle::Sphere)
+}
+
+/// [`prepare`] for the atom style `style` (`<scene><k>k.data` for `sphere`,
+/// `<scene><k>k-bpm.data` for `bpm/sphere`).
+pub fn prepare_as(
+    scene: Scene,
+    particles: usize,
+    bench: &Path,
+    dir: &Path,
+    style: AtomStyle,
+) -> Result<PathBuf> {
     let (nx, ny) = tiling(particles)?;
-    let path = dir.join(format!("{}{}k.data", scene.name(), particles / 1000));
+    let suffix = match style {
+        AtomStyle::Sphere => "",
+        AtomStyle::BpmSphere => "-bpm",
+    };
+    let path = dir.join(format!(
+        "{}{}k{suffix}.data",
+        scene.name(),
+        particles / 1000
+    ));
     if path.is_file() {
         return Ok(path);
     }
@@ -111,7 +144,8 @@ pub fn prepare(scene: Scene, particles: usize, bench: &Path, dir: &Path) -> Resu
     }
     d.hi.z += 0.05;
     let d = tiled(&d, nx, ny);
-    let text = to_data_text(&d, &format!("aniso-dem benchmark scene {}", scene.name()));
+    let title = format!("aniso-dem benchmark scene {}", scene.name());
+    let text = to_data_text(&d, &title, style);
     scenarios::write_atomic(&path, text.as_bytes())?;
     Ok(path)
 }
@@ -147,18 +181,22 @@ fn tiled(d: &DataFile, nx: usize, ny: usize) -> DataFile {
 
 /// A data file LAMMPS's `read_data` and [`dem_core::lammps::parse`] read back to the same bits
 /// (Rust's shortest round-trip form of every number).
-fn to_data_text(d: &DataFile, title: &str) -> String {
+fn to_data_text(d: &DataFile, title: &str, style: AtomStyle) -> String {
     let types = d.atom_type.iter().copied().max().unwrap_or(1);
     let mut s = format!("{title}\n\n{} atoms\n{types} atom types\n\n", d.id.len());
     for (a, name) in ["x", "y", "z"].iter().enumerate() {
         let _ = writeln!(s, "{:?} {:?} {name}lo {name}hi", d.lo[a], d.hi[a]);
     }
-    s.push_str("\nAtoms # sphere\n\n");
+    let (header, molecule) = match style {
+        AtomStyle::Sphere => ("sphere", ""),
+        AtomStyle::BpmSphere => ("bpm/sphere", " 0"),
+    };
+    let _ = write!(s, "\nAtoms # {header}\n\n");
     for k in 0..d.id.len() {
         let p = d.position[k];
         let _ = writeln!(
             s,
-            "{} {} {:?} {:?} {:?} {:?} {:?}",
+            "{}{molecule} {} {:?} {:?} {:?} {:?} {:?}",
             d.id[k], d.atom_type[k], d.diameter[k], d.density[k], p.x, p.y, p.z
         );
     }
@@ -191,8 +229,13 @@ mod tests {
             ],
             velocity: vec![DVec3::new(0.3 * 0.7, -1.0 / 7.0, 0.0), DVec3::ZERO],
         };
-        let back = dem_core::lammps::parse(&to_data_text(&d, "t")).unwrap();
+        let back = dem_core::lammps::parse(&to_data_text(&d, "t", AtomStyle::Sphere)).unwrap();
         assert_eq!(back, d);
+        // bpm/sphere: the same lines with a molecule id of 0 after the atom id.
+        let bpm = to_data_text(&d, "t", AtomStyle::BpmSphere);
+        assert!(bpm.contains("Atoms # bpm/sphere"), "{bpm}");
+        let line = bpm.lines().find(|l| l.starts_with("9 ")).unwrap();
+        assert_eq!(line, "9 0 1 0.011 5680.0 0.19 0.07 0.01");
         let t = tiled(&d, 3, 2);
         assert_eq!(t.id, vec![1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]);
         assert!(
