@@ -179,6 +179,68 @@ int32_t aniso_composite_moduli(const struct AnisoTable *t1,
                                double *out);
 
 /**
+ * The crystal-from-global matrices Rᵀ (eq 62) of `n` orientations at once, for
+ * `aniso_composite_moduli_indexed`: quaternion k is `q[4k..4k+4]`, (w, x, y, z), unit to 1e-9;
+ * its matrix goes to `out[9k..9k+9]` column by column (`out[9k + 3c + r]` = Rᵀ row r,
+ * column c), the matrix `aniso_composite_modulus` forms from it. On failure the message names
+ * the first bad entry (such as `q[7]`) and `out` is left untouched. With `n = 0`
+ * nothing is read or written. Status: `ANISO_OK`, `ANISO_ERR_NULL` or `ANISO_ERR_ARGUMENT`.
+ *
+ * # Safety
+ * `q` is null or points to `4n` doubles, `out` to `9n` writable doubles that do not overlap
+ * `q`; both aligned as C aligns doubles.
+ */
+int32_t aniso_orientation_matrices(size_t n, const double *q, double *out);
+
+/**
+ * The composite moduli Ẽ* (Pa) of `n` contacts between bodies given by index, equal to the bit
+ * to `aniso_composite_modulus` contact by contact (eq 40 in blocks, as
+ * `aniso_composite_moduli`).
+ *
+ * `matrices` holds `n_bodies` crystal-from-global matrices as `aniso_orientation_matrices`
+ * writes them (9 doubles each). Contact k is between body `body1[k]`, of table `t1`, and body
+ * `body2[k]`, of table `t2`, along the global unit normal `normals[3k..3k+3]`; its modulus
+ * goes to `out[k]`. `t2 = NULL` makes every body 2 rigid (`body2` is then ignored and may be
+ * null). Every index (in 0..n_bodies) and normal is checked before anything is computed: on
+ * failure the message names the first bad entry (such as `body2[7]` or `normals[7]`) and
+ * `out` is left untouched. With `n = 0` nothing is read or written. Status: `ANISO_OK`,
+ * `ANISO_ERR_NULL` or `ANISO_ERR_ARGUMENT`.
+ *
+ * # Safety
+ * `t1` is null or a live handle, `t2` null or a live handle; `matrices` is null or points to
+ * `9 n_bodies` doubles, `body1` and `body2` to `n` ints, `normals` to `3n` doubles, `out` to `n`
+ * writable doubles that overlap none of the inputs; all aligned as C aligns them.
+ */
+int32_t aniso_composite_moduli_indexed(const struct AnisoTable *t1,
+                                       const struct AnisoTable *t2,
+                                       size_t n_bodies,
+                                       const double *matrices,
+                                       size_t n,
+                                       const int32_t *body1,
+                                       const int32_t *body2,
+                                       const double *normals,
+                                       double *out);
+
+/**
+ * `aniso_sphere_force` for `n` contacts at once, the same bits: contact k's force goes to
+ * `force[k]` and, unless `stiffness` is null, its stiffness to `stiffness[k]`, from
+ * `e_star[k]`, `r_eff[k]` and `delta[k]`. Every argument is checked first: on failure the
+ * message names the first bad entry (such as `delta[7]`) and nothing is written. With `n = 0`
+ * nothing is read or written. Status: `ANISO_OK`, `ANISO_ERR_NULL` or `ANISO_ERR_ARGUMENT`.
+ *
+ * # Safety
+ * `e_star`, `r_eff` and `delta` are null or point to `n` doubles; `force` and `stiffness` are
+ * null or point to `n` writable doubles that overlap none of the inputs nor each other; all
+ * aligned as C aligns doubles.
+ */
+int32_t aniso_sphere_forces(size_t n,
+                            const double *e_star,
+                            const double *r_eff,
+                            const double *delta,
+                            double *force,
+                            double *stiffness);
+
+/**
  * The spherical Hertz force (N) and stiffness dF/dδ (N/m) of eq 41:
  * F = (4/3) Ẽ* R^½ δ^{3/2}, dF/dδ = 2 Ẽ* (R δ)^½, for the composite modulus `e_star` (Pa,
  * finite and > 0), the composite radius `r_eff` = R₁R₂/(R₁ + R₂) (m, finite and > 0; the

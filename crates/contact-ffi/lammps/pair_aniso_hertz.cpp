@@ -231,22 +231,47 @@ double PairAnisoHertz::normal_force(int i, int j, int itype, int jtype, const do
   return f > 0.0 ? f : 0.0;
 }
 
+/* compute() in three passes, each contact's numbers the same bits as normal_force() gives:
+   1. every local and ghost atom's crystal-from-global matrix, once per step
+      (aniso_orientation_matrices); then, walking the neighbour list, the touching pairs;
+   2. their composite moduli in batches, one per type pair (aniso_composite_moduli_indexed,
+      AVX2 where the CPU has it), and their elastic forces (aniso_sphere_forces);
+   3. damping and the forces on the atoms, in neighbour-list order as before. */
 void PairAnisoHertz::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
   double **x = atom->x;
+  double **v = atom->v;
   double **f = atom->f;
+  double **quat = atom->quat;
   double *radius = atom->radius;
   int *type = atom->type;
   const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
+  const size_t n_types = atom->ntypes + 1;
 
   const int inum = list->inum;
   int *ilist = list->ilist;
   int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
+  // 1. orientations, then the touching pairs
+  rmat.resize((size_t) 9 * nall);
+  if (nall > 0 && aniso_orientation_matrices(nall, quat[0], rmat.data()) != ANISO_OK) {
+    double m[9];
+    for (int k = 0; k < nall; k++)
+      if (aniso_orientation_matrices(1, quat[k], m) != ANISO_OK)
+        error->one(FLERR, "pair aniso/hertz: atom {}: {}", atom->tag[k], aniso_last_error());
+    error->one(FLERR, "pair aniso/hertz: orientations refused: {}", aniso_last_error());
+  }
+  c_i.clear();
+  c_j.clear();
+  c_r.clear();
+  c_normal.clear();
+  c_key.clear();
+  bool one_key = true;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int itype = type[i];
@@ -259,20 +284,100 @@ void PairAnisoHertz::compute(int eflag, int vflag)
       const double radsum = radius[i] + radius[j];
       if (rsq >= radsum * radsum) continue;
       const double r = sqrt(rsq);
-      const double fmag = normal_force(i, j, itype, type[j], del, r);
-      // force on i along del = x_i - x_j (repulsive)
-      const double fpair = fmag / r;
-      f[i][0] += del[0] * fpair;
-      f[i][1] += del[1] * fpair;
-      f[i][2] += del[2] * fpair;
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= del[0] * fpair;
-        f[j][1] -= del[1] * fpair;
-        f[j][2] -= del[2] * fpair;
-      }
-      if (evflag) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, fpair, del[0], del[1], del[2]);
+      // the normal from i to j, as dem-core (the modulus is even in it)
+      const double rinv = 1.0 / r;
+      const int key = itype * (int) n_types + type[j];
+      if (!c_key.empty() && key != c_key[0]) one_key = false;
+      c_i.push_back(i);
+      c_j.push_back(j);
+      c_r.push_back(r);
+      c_normal.insert(c_normal.end(), {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv});
+      c_key.push_back(key);
     }
   }
+  const size_t nc = c_i.size();
+
+  // 2. moduli by type pair, elastic forces
+  c_e.resize(nc);
+  if (nc > 0) {
+    if (one_key) {
+      moduli(c_key[0], nall, nc, c_i.data(), c_j.data(), c_normal.data(), c_e.data());
+    } else {
+      // group the contacts by type pair, compute each group, put the moduli back in place
+      std::vector<size_t> start(n_types * n_types + 1, 0);
+      for (const int key : c_key) start[key + 1]++;
+      for (size_t k = 1; k < start.size(); k++) start[k] += start[k - 1];
+      std::vector<size_t> order(nc), fill(start.begin(), start.end() - 1);
+      for (size_t c = 0; c < nc; c++) order[fill[c_key[c]]++] = c;
+      std::vector<int> gi(nc), gj(nc);
+      std::vector<double> gn(3 * nc), ge(nc);
+      for (size_t k = 0; k < nc; k++) {
+        const size_t c = order[k];
+        gi[k] = c_i[c];
+        gj[k] = c_j[c];
+        for (int d = 0; d < 3; d++) gn[3 * k + d] = c_normal[3 * c + d];
+      }
+      for (size_t key = 0; key + 1 < start.size(); key++) {
+        const size_t a = start[key], m = start[key + 1] - a;
+        if (m > 0) moduli((int) key, nall, m, &gi[a], &gj[a], &gn[3 * a], &ge[a]);
+      }
+      for (size_t k = 0; k < nc; k++) c_e[order[k]] = ge[k];
+    }
+  }
+  c_reff.resize(nc);
+  c_delta.resize(nc);
+  c_fe.resize(nc);
+  for (size_t c = 0; c < nc; c++) {
+    const int i = c_i[c], j = c_j[c];
+    const double radsum = radius[i] + radius[j];
+    c_reff[c] = radius[i] * radius[j] / radsum;
+    c_delta[c] = radsum - c_r[c];
+  }
+  if (nc > 0 &&
+      aniso_sphere_forces(nc, c_e.data(), c_reff.data(), c_delta.data(), c_fe.data(), nullptr) !=
+          ANISO_OK)
+    error->one(FLERR, "pair aniso/hertz: force failed: {}", aniso_last_error());
+
+  // 3. damping, forces on the atoms
+  for (size_t c = 0; c < nc; c++) {
+    const int i = c_i[c], j = c_j[c];
+    const double *n = &c_normal[3 * c];
+    // d(delta)/dt = (v_i - v_j) . n, positive while the spheres approach
+    const double delta_dot =
+        (v[i][0] - v[j][0]) * n[0] + (v[i][1] - v[j][1]) * n[1] + (v[i][2] - v[j][2]) * n[2];
+    const int itype = type[i], jtype = type[j];
+    const double fn = c_fe[c] + gamma_n[itype][jtype] * delta_dot;
+    const double fmag = fn > 0.0 ? fn : 0.0;
+    const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+    const double r = c_r[c];
+    // force on i along del = x_i - x_j (repulsive)
+    const double fpair = fmag / r;
+    f[i][0] += del[0] * fpair;
+    f[i][1] += del[1] * fpair;
+    f[i][2] += del[2] * fpair;
+    if (newton_pair || j < nlocal) {
+      f[j][0] -= del[0] * fpair;
+      f[j][1] -= del[1] * fpair;
+      f[j][2] -= del[2] * fpair;
+    }
+    if (evflag) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, fpair, del[0], del[1], del[2]);
+  }
+}
+
+/* The composite moduli of m contacts of type pair `key` (itype * (ntypes + 1) + jtype) between
+   atoms i[k] and j[k] along normals[3k..3k+3], from the matrices of pass 1. */
+void PairAnisoHertz::moduli(int key, int nall, size_t m, const int *i, const int *j,
+                            const double *normals, double *e)
+{
+  const int n_types = atom->ntypes + 1;
+  const int itype = key / n_types, jtype = key % n_types;
+  const AnisoTable *ti = table[(size_t) itype * n_types + jtype];
+  const AnisoTable *tj = table[(size_t) jtype * n_types + itype];
+  const int status =
+      aniso_composite_moduli_indexed(ti, tj, nall, rmat.data(), m, i, j, normals, e);
+  if (status != ANISO_OK)
+    error->one(FLERR, "pair aniso/hertz: composite moduli of types {} {} failed (status {}): {}",
+               itype, jtype, status, aniso_last_error());
 }
 
 double PairAnisoHertz::single(int i, int j, int itype, int jtype, double rsq,

@@ -485,6 +485,273 @@ pub unsafe extern "C" fn aniso_composite_moduli(
     })
 }
 
+/// The crystal-from-global matrices Rᵀ (eq 62) of `n` orientations at once, for
+/// `aniso_composite_moduli_indexed`: quaternion k is `q[4k..4k+4]`, (w, x, y, z), unit to 1e-9;
+/// its matrix goes to `out[9k..9k+9]` column by column (`out[9k + 3c + r]` = Rᵀ row r,
+/// column c), the matrix `aniso_composite_modulus` forms from it. On failure the message names
+/// the first bad entry (such as `q[7]`) and `out` is left untouched. With `n = 0`
+/// nothing is read or written. Status: `ANISO_OK`, `ANISO_ERR_NULL` or `ANISO_ERR_ARGUMENT`.
+///
+/// # Safety
+/// `q` is null or points to `4n` doubles, `out` to `9n` writable doubles that do not overlap
+/// `q`; both aligned as C aligns doubles.
+#[no_mangle]
+pub unsafe extern "C" fn aniso_orientation_matrices(n: usize, q: *const f64, out: *mut f64) -> i32 {
+    guard(|| {
+        if n == 0 {
+            return Ok(());
+        }
+        let n4 = n.checked_mul(4).ok_or_else(|| {
+            Failure::argument(format!("n: {n} orientations do not fit in memory"))
+        })?;
+        // SAFETY: the caller's contract on `q`.
+        let qs = unsafe { doubles(q, n4, "q") }?;
+        let out = matrices_mut(out, n)?;
+        // Every quaternion is checked before anything is written.
+        for (k, q) in qs.chunks_exact(4).enumerate() {
+            orientation([q[0], q[1], q[2], q[3]], "q").map_err(|e| indexed(e, "q", k))?;
+        }
+        for (q, o) in qs.chunks_exact(4).zip(out.iter_mut()) {
+            *o = orientation([q[0], q[1], q[2], q[3]], "q")?;
+        }
+        Ok(())
+    })
+}
+
+/// A refusal of argument `name` as a refusal of its entry `name[k]` (the message is formed only
+/// on failure, so that the checks of a batch allocate nothing).
+fn indexed(f: Failure, name: &str, k: usize) -> Failure {
+    let rest = f.message.strip_prefix(name).unwrap_or(&f.message);
+    Failure {
+        status: f.status,
+        message: format!("{name}[{k}]{rest}"),
+    }
+}
+
+/// `n` writable matrices at `p`, refusing null and misaligned pointers.
+fn matrices_mut<'a>(p: *mut f64, n: usize) -> Result<&'a mut [DMat3], Failure> {
+    if p.is_null() {
+        return Err(Failure::null("out"));
+    }
+    if !p.is_aligned() {
+        return Err(Failure::argument(format!(
+            "out: {p:?} is not aligned to a double"
+        )));
+    }
+    if n.checked_mul(std::mem::size_of::<DMat3>()).is_none() {
+        return Err(Failure::argument(format!(
+            "n: {n} matrices do not fit in memory"
+        )));
+    }
+    // SAFETY: `DMat3` is three `DVec3` columns of three f64 (repr(C), align 8, no padding), so
+    // `9n` writable doubles that overlap nothing else, by the caller's contract, are `n`
+    // matrices.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p.cast::<DMat3>(), n) })
+}
+
+/// The composite moduli Ẽ* (Pa) of `n` contacts between bodies given by index, equal to the bit
+/// to `aniso_composite_modulus` contact by contact (eq 40 in blocks, as
+/// `aniso_composite_moduli`).
+///
+/// `matrices` holds `n_bodies` crystal-from-global matrices as `aniso_orientation_matrices`
+/// writes them (9 doubles each). Contact k is between body `body1[k]`, of table `t1`, and body
+/// `body2[k]`, of table `t2`, along the global unit normal `normals[3k..3k+3]`; its modulus
+/// goes to `out[k]`. `t2 = NULL` makes every body 2 rigid (`body2` is then ignored and may be
+/// null). Every index (in 0..n_bodies) and normal is checked before anything is computed: on
+/// failure the message names the first bad entry (such as `body2[7]` or `normals[7]`) and
+/// `out` is left untouched. With `n = 0` nothing is read or written. Status: `ANISO_OK`,
+/// `ANISO_ERR_NULL` or `ANISO_ERR_ARGUMENT`.
+///
+/// # Safety
+/// `t1` is null or a live handle, `t2` null or a live handle; `matrices` is null or points to
+/// `9 n_bodies` doubles, `body1` and `body2` to `n` ints, `normals` to `3n` doubles, `out` to `n`
+/// writable doubles that overlap none of the inputs; all aligned as C aligns them.
+#[no_mangle]
+pub unsafe extern "C" fn aniso_composite_moduli_indexed(
+    t1: *const AnisoTable,
+    t2: *const AnisoTable,
+    n_bodies: usize,
+    matrices: *const f64,
+    n: usize,
+    body1: *const i32,
+    body2: *const i32,
+    normals: *const f64,
+    out: *mut f64,
+) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's contract on the handles.
+        let t1 = unsafe { handle(t1, "t1") }?;
+        let t2 = if t2.is_null() {
+            None
+        } else {
+            // SAFETY: the caller's contract on `t2`.
+            Some(unsafe { handle(t2, "t2") }?)
+        };
+        if n == 0 {
+            return Ok(());
+        }
+        let too_many = || Failure::argument(format!("n: {n} contacts do not fit in memory"));
+        let n3 = n.checked_mul(3).ok_or_else(too_many)?;
+        let nine = n_bodies.checked_mul(9).ok_or_else(|| {
+            Failure::argument(format!("n_bodies: {n_bodies} do not fit in memory"))
+        })?;
+        // SAFETY: the caller's contract on `matrices` and `normals`.
+        let (m, ns) = unsafe {
+            (
+                doubles(matrices, nine, "matrices")?,
+                doubles(normals, n3, "normals")?,
+            )
+        };
+        // SAFETY: as in `matrices_mut`: 9 n_bodies aligned doubles are n_bodies matrices.
+        let m = unsafe { std::slice::from_raw_parts(m.as_ptr().cast::<DMat3>(), n_bodies) };
+        let indices = |p: *const i32, name: &str| -> Result<&[i32], Failure> {
+            if p.is_null() {
+                return Err(Failure::null(name));
+            }
+            if !p.is_aligned() {
+                return Err(Failure::argument(format!(
+                    "{name}: {p:?} is not aligned to an int"
+                )));
+            }
+            // SAFETY: non-null, aligned, `n` readable ints by the caller's contract.
+            let b = unsafe { std::slice::from_raw_parts(p, n) };
+            if let Some((k, i)) = b
+                .iter()
+                .enumerate()
+                .find(|(_, &i)| i < 0 || i as usize >= n_bodies)
+            {
+                return Err(Failure::argument(format!(
+                    "{name}[{k}]: body {i} is not in 0..{n_bodies}"
+                )));
+            }
+            Ok(b)
+        };
+        let b1 = indices(body1, "body1")?;
+        let b2 = match t2 {
+            Some(_) => Some(indices(body2, "body2")?),
+            None => None,
+        };
+        if out.is_null() {
+            return Err(Failure::null("out"));
+        }
+        if !out.is_aligned() {
+            return Err(Failure::argument(format!(
+                "out: {out:?} is not aligned to a double"
+            )));
+        }
+        for (k, v) in ns.chunks_exact(3).enumerate() {
+            normal([v[0], v[1], v[2]], "normals").map_err(|e| indexed(e, "normals", k))?;
+        }
+        let nk = |k: usize| DVec3::new(ns[3 * k], ns[3 * k + 1], ns[3 * k + 2]);
+        // SAFETY: non-null, aligned, `n` writable doubles overlapping no input by the caller's
+        // contract.
+        let out = unsafe { std::slice::from_raw_parts_mut(out, n) };
+        match (t2, b2) {
+            (Some(t2), Some(b2)) => contact_table::batch::composite_moduli(
+                t1,
+                t2,
+                |k| (&m[b1[k] as usize], &m[b2[k] as usize], nk(k)),
+                out,
+            ),
+            _ => {
+                for (k, o) in out.iter_mut().enumerate() {
+                    *o = composite_modulus(t1, &m[b1[k] as usize], None, nk(k));
+                }
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The checks of `aniso_sphere_force` on one contact's arguments.
+fn force_arguments(e_star: f64, r_eff: f64, delta: f64, at: &str) -> Result<(), Failure> {
+    if !(e_star.is_finite() && e_star > 0.0) {
+        return Err(Failure::argument(format!(
+            "e_star{at}: the composite modulus {e_star:e} Pa is not finite and positive"
+        )));
+    }
+    if !(r_eff.is_finite() && r_eff > 0.0) {
+        return Err(Failure::argument(format!(
+            "r_eff{at}: the composite radius {r_eff:e} m is not finite and positive"
+        )));
+    }
+    if !(delta.is_finite() && delta >= 0.0) {
+        return Err(Failure::argument(format!(
+            "delta{at}: the overlap {delta:e} m is not finite and non-negative"
+        )));
+    }
+    Ok(())
+}
+
+/// `aniso_sphere_force` for `n` contacts at once, the same bits: contact k's force goes to
+/// `force[k]` and, unless `stiffness` is null, its stiffness to `stiffness[k]`, from
+/// `e_star[k]`, `r_eff[k]` and `delta[k]`. Every argument is checked first: on failure the
+/// message names the first bad entry (such as `delta[7]`) and nothing is written. With `n = 0`
+/// nothing is read or written. Status: `ANISO_OK`, `ANISO_ERR_NULL` or `ANISO_ERR_ARGUMENT`.
+///
+/// # Safety
+/// `e_star`, `r_eff` and `delta` are null or point to `n` doubles; `force` and `stiffness` are
+/// null or point to `n` writable doubles that overlap none of the inputs nor each other; all
+/// aligned as C aligns doubles.
+#[no_mangle]
+pub unsafe extern "C" fn aniso_sphere_forces(
+    n: usize,
+    e_star: *const f64,
+    r_eff: *const f64,
+    delta: *const f64,
+    force: *mut f64,
+    stiffness: *mut f64,
+) -> i32 {
+    guard(|| {
+        if n == 0 {
+            return Ok(());
+        }
+        // SAFETY: the caller's contract on the inputs.
+        let (e, r, d) = unsafe {
+            (
+                doubles(e_star, n, "e_star")?,
+                doubles(r_eff, n, "r_eff")?,
+                doubles(delta, n, "delta")?,
+            )
+        };
+        let writable = |p: *mut f64, name: &str| -> Result<(), Failure> {
+            if p.is_null() {
+                return Err(Failure::null(name));
+            }
+            if !p.is_aligned() {
+                return Err(Failure::argument(format!(
+                    "{name}: {p:?} is not aligned to a double"
+                )));
+            }
+            Ok(())
+        };
+        writable(force, "force")?;
+        if !stiffness.is_null() {
+            writable(stiffness, "stiffness")?;
+        }
+        for k in 0..n {
+            force_arguments(e[k], r[k], d[k], "").map_err(|f| {
+                let (name, rest) = f.message.split_once(':').unwrap_or(("", &f.message));
+                Failure::argument(format!("{name}[{k}]:{rest}"))
+            })?;
+        }
+        // SAFETY: checked non-null and aligned; `n` writable doubles overlapping nothing else by
+        // the caller's contract.
+        let f = unsafe { std::slice::from_raw_parts_mut(force, n) };
+        for k in 0..n {
+            f[k] = sphere_force(e[k], r[k], d[k]).0;
+        }
+        if !stiffness.is_null() {
+            // SAFETY: as for `force`.
+            let s = unsafe { std::slice::from_raw_parts_mut(stiffness, n) };
+            for k in 0..n {
+                s[k] = sphere_force(e[k], r[k], d[k]).1;
+            }
+        }
+        Ok(())
+    })
+}
+
 /// The spherical Hertz force (N) and stiffness dF/dδ (N/m) of eq 41:
 /// F = (4/3) Ẽ* R^½ δ^{3/2}, dF/dδ = 2 Ẽ* (R δ)^½, for the composite modulus `e_star` (Pa,
 /// finite and > 0), the composite radius `r_eff` = R₁R₂/(R₁ + R₂) (m, finite and > 0; the
@@ -509,21 +776,7 @@ pub unsafe extern "C" fn aniso_sphere_force(
         if stiffness.is_null() {
             return Err(Failure::null("stiffness"));
         }
-        if !(e_star.is_finite() && e_star > 0.0) {
-            return Err(Failure::argument(format!(
-                "e_star: the composite modulus {e_star:e} Pa is not finite and positive"
-            )));
-        }
-        if !(r_eff.is_finite() && r_eff > 0.0) {
-            return Err(Failure::argument(format!(
-                "r_eff: the composite radius {r_eff:e} m is not finite and positive"
-            )));
-        }
-        if !(delta.is_finite() && delta >= 0.0) {
-            return Err(Failure::argument(format!(
-                "delta: the overlap {delta:e} m is not finite and non-negative"
-            )));
-        }
+        force_arguments(e_star, r_eff, delta, "")?;
         let (f, k) = sphere_force(e_star, r_eff, delta);
         // SAFETY: both checked non-null, writable by the caller's contract.
         unsafe {
