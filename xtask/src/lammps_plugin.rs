@@ -269,6 +269,33 @@ pub fn build(python: &str, force: bool) -> Result<Plugin> {
     })
 }
 
+/// The LAMMPS of an existing venv (made by [`build`]) with another plugin file, checked to load.
+pub fn existing(plugin: &Path) -> Result<Plugin> {
+    let root = workspace_root()?;
+    let target = match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(t) => root.join(t),
+        None => root.join("target"),
+    };
+    let dir = target.join("lammps");
+    let lmp = dir.join("venv/bin/lmp");
+    if !lmp.is_file() {
+        bail!(
+            "{} is missing: run cargo xtask lammps-plugin first",
+            lmp.display()
+        );
+    }
+    let plugin = std::fs::canonicalize(plugin)
+        .with_context(|| format!("the plugin {} is missing", plugin.display()))?;
+    let version = check_plugin(&lmp, &plugin, &dir)?;
+    Ok(Plugin {
+        plugin,
+        lmp,
+        mpirun: dir.join("venv/bin/mpirun"),
+        version,
+        dir,
+    })
+}
+
 pub fn run(args: Args) -> Result<ExitCode> {
     let p = build(&args.python, args.force)?;
     let report = json!({

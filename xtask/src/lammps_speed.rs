@@ -56,6 +56,9 @@ pub struct Args {
     /// The JSON summary (default `<target>/lammps/speed-<scene><k>k.json`).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Time this plugin file instead of building one from the sources (the venv must exist).
+    #[arg(long)]
+    plugin: Option<PathBuf>,
     /// Python for the plugin's virtual environment (as `cargo xtask lammps-plugin`).
     #[arg(long, default_value = "python3")]
     python: String,
@@ -248,7 +251,10 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
     if a.scene == Scene::Pour {
         bail!("--scene pour is not a benchmark of this task: use settled or shaken");
     }
-    let plugin = lammps_plugin::build(&a.python, false).context("building the LAMMPS plugin")?;
+    let plugin = match &a.plugin {
+        Some(p) => lammps_plugin::existing(p)?,
+        None => lammps_plugin::build(&a.python, false).context("building the LAMMPS plugin")?,
+    };
     let root = lammps_plugin::workspace_root()?;
     let input = root.join("crates/contact-ffi/lammps/bench/in.speed");
     let target = plugin
@@ -275,7 +281,9 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
     } else {
         None
     };
-    let logs = plugin.dir.join("speed-logs");
+    let logs = plugin
+        .dir
+        .join(format!("speed-logs/{:?}{}k", a.scene, a.size / 1000).to_lowercase());
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
     let out_path = a.out.clone().unwrap_or_else(|| {
         plugin
@@ -402,6 +410,7 @@ pub fn run(a: Args) -> Result<std::process::ExitCode> {
         "material": a.material,
         "lammps_version": setup.plugin.version,
         "input": setup.input,
+        "plugin": setup.plugin.plugin,
         "data": setup.bpm,
         "cpu": cpu_model,
         "cpus": cpus,
