@@ -364,6 +364,20 @@ void PairAnisoHertz::compute(int eflag, int vflag)
   }
 }
 
+/* Bytes of the per-type arrays and of compute()'s buffers (as LAMMPS's memory report counts
+   them: what is allocated, not what is used). */
+double PairAnisoHertz::memory_usage()
+{
+  double bytes = Pair::memory_usage();
+  const double n = atom->ntypes + 1;
+  bytes += 3.0 * n * n * sizeof(double);    // setflag, cutsq, gamma_n (at most)
+  bytes += (double) rmat.capacity() * sizeof(double);
+  for (const auto *v : {&c_i, &c_j, &c_key}) bytes += (double) v->capacity() * sizeof(int);
+  for (const auto *v : {&c_r, &c_normal, &c_e, &c_reff, &c_delta, &c_fe})
+    bytes += (double) v->capacity() * sizeof(double);
+  return bytes;
+}
+
 /* The composite moduli of m contacts of type pair `key` (itype * (ntypes + 1) + jtype) between
    atoms i[k] and j[k] along normals[3k..3k+3], from the matrices of pass 1. */
 void PairAnisoHertz::moduli(int key, int nall, size_t m, const int *i, const int *j,

@@ -30,6 +30,7 @@ class PairAnisoHertz : public Pair {
   double single(int, int, int, int, double, double, double, double &) override;
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
+  double memory_usage() override;
 
  protected:
   double **gamma_n;                       // N s/m per type pair
