@@ -231,26 +231,23 @@ double PairAnisoHertz::normal_force(int i, int j, int itype, int jtype, const do
   return f > 0.0 ? f : 0.0;
 }
 
-/* compute() in three passes, each contact's numbers the same bits as normal_force() gives:
+/* compute() in passes, each contact's numbers the same bits as normal_force() gives:
    1. every local and ghost atom's crystal-from-global matrix, once per step
-      (aniso_orientation_matrices); then, walking the neighbour list, the touching pairs;
-   2. their composite moduli in batches, one per type pair (aniso_composite_moduli_indexed,
-      AVX2 where the CPU has it), and their elastic forces (aniso_sphere_forces);
+      (aniso_orientation_matrices); then, walking the neighbour list, the touching pairs, a
+      chunk of CHUNK pairs at a time (so that the buffers stay in cache), each chunk through
+   2. the composite moduli in batches, one per type pair (aniso_composite_moduli_indexed, AVX2
+      where the CPU has it), and the elastic forces (aniso_sphere_forces);
    3. damping and the forces on the atoms, in neighbour-list order as before. */
 void PairAnisoHertz::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
   double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
   double **quat = atom->quat;
   double *radius = atom->radius;
   int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
-  const int newton_pair = force->newton_pair;
-  const size_t n_types = atom->ntypes + 1;
+  const int nall = atom->nlocal + atom->nghost;
+  const int n_types = atom->ntypes + 1;
 
   const int inum = list->inum;
   int *ilist = list->ilist;
@@ -266,12 +263,14 @@ void PairAnisoHertz::compute(int eflag, int vflag)
         error->one(FLERR, "pair aniso/hertz: atom {}: {}", atom->tag[k], aniso_last_error());
     error->one(FLERR, "pair aniso/hertz: orientations refused: {}", aniso_last_error());
   }
-  c_i.clear();
-  c_j.clear();
+  for (auto *b : {&c_i, &c_j, &c_key}) {
+    b->clear();
+    b->reserve(CHUNK);
+  }
   c_r.clear();
+  c_r.reserve(CHUNK);
   c_normal.clear();
-  c_key.clear();
-  bool one_key = true;
+  c_normal.reserve(3 * CHUNK);
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int itype = type[i];
@@ -286,43 +285,57 @@ void PairAnisoHertz::compute(int eflag, int vflag)
       const double r = sqrt(rsq);
       // the normal from i to j, as dem-core (the modulus is even in it)
       const double rinv = 1.0 / r;
-      const int key = itype * (int) n_types + type[j];
-      if (!c_key.empty() && key != c_key[0]) one_key = false;
       c_i.push_back(i);
       c_j.push_back(j);
       c_r.push_back(r);
       c_normal.insert(c_normal.end(), {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv});
-      c_key.push_back(key);
+      c_key.push_back(itype * n_types + type[j]);
+      if (c_i.size() == CHUNK) flush(nall);
     }
   }
+  flush(nall);
+}
+
+/* Passes 2 and 3 for the buffered touching pairs, which it then forgets. */
+void PairAnisoHertz::flush(int nall)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double *radius = atom->radius;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const size_t n_types = atom->ntypes + 1;
   const size_t nc = c_i.size();
+  if (nc == 0) return;
 
   // 2. moduli by type pair, elastic forces
   c_e.resize(nc);
-  if (nc > 0) {
-    if (one_key) {
-      moduli(c_key[0], nall, nc, c_i.data(), c_j.data(), c_normal.data(), c_e.data());
-    } else {
-      // group the contacts by type pair, compute each group, put the moduli back in place
-      std::vector<size_t> start(n_types * n_types + 1, 0);
-      for (const int key : c_key) start[key + 1]++;
-      for (size_t k = 1; k < start.size(); k++) start[k] += start[k - 1];
-      std::vector<size_t> order(nc), fill(start.begin(), start.end() - 1);
-      for (size_t c = 0; c < nc; c++) order[fill[c_key[c]]++] = c;
-      std::vector<int> gi(nc), gj(nc);
-      std::vector<double> gn(3 * nc), ge(nc);
-      for (size_t k = 0; k < nc; k++) {
-        const size_t c = order[k];
-        gi[k] = c_i[c];
-        gj[k] = c_j[c];
-        for (int d = 0; d < 3; d++) gn[3 * k + d] = c_normal[3 * c + d];
-      }
-      for (size_t key = 0; key + 1 < start.size(); key++) {
-        const size_t a = start[key], m = start[key + 1] - a;
-        if (m > 0) moduli((int) key, nall, m, &gi[a], &gj[a], &gn[3 * a], &ge[a]);
-      }
-      for (size_t k = 0; k < nc; k++) c_e[order[k]] = ge[k];
+  bool one_key = true;
+  for (size_t c = 1; c < nc && one_key; c++) one_key = c_key[c] == c_key[0];
+  if (one_key) {
+    moduli(c_key[0], nall, nc, c_i.data(), c_j.data(), c_normal.data(), c_e.data());
+  } else {
+    // group the contacts by type pair, compute each group, put the moduli back in place
+    std::vector<size_t> start(n_types * n_types + 1, 0);
+    for (const int key : c_key) start[key + 1]++;
+    for (size_t k = 1; k < start.size(); k++) start[k] += start[k - 1];
+    std::vector<size_t> order(nc), fill(start.begin(), start.end() - 1);
+    for (size_t c = 0; c < nc; c++) order[fill[c_key[c]]++] = c;
+    std::vector<int> gi(nc), gj(nc);
+    std::vector<double> gn(3 * nc), ge(nc);
+    for (size_t k = 0; k < nc; k++) {
+      const size_t c = order[k];
+      gi[k] = c_i[c];
+      gj[k] = c_j[c];
+      for (int d = 0; d < 3; d++) gn[3 * k + d] = c_normal[3 * c + d];
     }
+    for (size_t key = 0; key + 1 < start.size(); key++) {
+      const size_t a = start[key], m = start[key + 1] - a;
+      if (m > 0) moduli((int) key, nall, m, &gi[a], &gj[a], &gn[3 * a], &ge[a]);
+    }
+    for (size_t k = 0; k < nc; k++) c_e[order[k]] = ge[k];
   }
   c_reff.resize(nc);
   c_delta.resize(nc);
@@ -333,9 +346,8 @@ void PairAnisoHertz::compute(int eflag, int vflag)
     c_reff[c] = radius[i] * radius[j] / radsum;
     c_delta[c] = radsum - c_r[c];
   }
-  if (nc > 0 &&
-      aniso_sphere_forces(nc, c_e.data(), c_reff.data(), c_delta.data(), c_fe.data(), nullptr) !=
-          ANISO_OK)
+  if (aniso_sphere_forces(nc, c_e.data(), c_reff.data(), c_delta.data(), c_fe.data(), nullptr) !=
+      ANISO_OK)
     error->one(FLERR, "pair aniso/hertz: force failed: {}", aniso_last_error());
 
   // 3. damping, forces on the atoms
@@ -362,6 +374,9 @@ void PairAnisoHertz::compute(int eflag, int vflag)
     }
     if (evflag) ev_tally(i, j, nlocal, newton_pair, 0.0, 0.0, fpair, del[0], del[1], del[2]);
   }
+  for (auto *b : {&c_i, &c_j, &c_key}) b->clear();
+  c_r.clear();
+  c_normal.clear();
 }
 
 /* Bytes of the per-type arrays and of compute()'s buffers (as LAMMPS's memory report counts

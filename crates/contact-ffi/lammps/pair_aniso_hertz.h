@@ -46,13 +46,15 @@ class PairAnisoHertz : public Pair {
   double normal_force(int i, int j, int itype, int jtype, const double del[3], double r);
 
   // compute()'s buffers, kept between steps: every atom's crystal-from-global matrix (9
-  // doubles), and per touching pair the atoms, distance, unit normal, type-pair key, composite
-  // modulus, composite radius, overlap and elastic force
+  // doubles), and per touching pair of the current chunk the atoms, distance, unit normal,
+  // type-pair key, composite modulus, composite radius, overlap and elastic force
   std::vector<double> rmat;
   std::vector<int> c_i, c_j, c_key;
   std::vector<double> c_r, c_normal, c_e, c_reff, c_delta, c_fe;
   void moduli(int key, int nall, size_t m, const int *i, const int *j, const double *normals,
               double *e);
+  void flush(int nall);
+  static constexpr size_t CHUNK = 4096;    // touching pairs per flush()
 };
 
 }    // namespace LAMMPS_NS
