@@ -1,7 +1,7 @@
-"""Benchmark: e_star through a table for 10⁶ directions from Python (Table.lookup, including its
-unit-length checks and the new output array) against the Rust batch
-(ModulusTable::lookup_many on the same normals into a preallocated output, timed in Rust),
-interleaved in one process; medians over the repetitions.
+"""Benchmark: e_star through a table for 10⁶ directions from Python (Table.lookup with its
+unit-length checks, into a new array and into a preallocated one with out=) against the Rust
+batch (ModulusTable::lookup_many on the same normals into a preallocated output, timed in
+Rust), interleaved in one process; medians over the repetitions.
 
     python crates/aniso-py/examples/bench_lookup.py [--count 1000000] [--repeats 31]
 """
@@ -26,17 +26,22 @@ n /= np.linalg.norm(n, axis=1)[:, None]
 table = ad.Material(args.material).table("truncated")
 assert np.array_equal(table.lookup(n[:1000]), table.lookup(n[:1000]))
 
-python_s, rust_s = [], []
+out = np.empty(args.count)
+times = {"Python Table.lookup(n)": [], "Python Table.lookup(n, out=out)": [], "Rust lookup_many": []}
 for _ in range(args.repeats):
     t0 = time.perf_counter()
     table.lookup(n)
-    python_s.append(time.perf_counter() - t0)
-    rust_s.append(_aniso_dem._bench_rust_lookup(table, n, 1)[0])
+    t1 = time.perf_counter()
+    table.lookup(n, out=out)
+    t2 = time.perf_counter()
+    times["Python Table.lookup(n)"].append(t1 - t0)
+    times["Python Table.lookup(n, out=out)"].append(t2 - t1)
+    times["Rust lookup_many"].append(_aniso_dem._bench_rust_lookup(table, n, 1)[0])
+assert np.array_equal(out, table.lookup(n))
 
-py_med, rs_med = np.median(python_s), np.median(rust_s)
+rust = np.median(times["Rust lookup_many"])
 print(f"{args.count} directions, {args.material} truncated table, {args.repeats} repetitions")
-print(f"Python Table.lookup: median {py_med * 1e3:.2f} ms ({py_med / args.count * 1e9:.2f} ns/direction),"
-      f" range {min(python_s) * 1e3:.2f}-{max(python_s) * 1e3:.2f} ms")
-print(f"Rust lookup_many:    median {rs_med * 1e3:.2f} ms ({rs_med / args.count * 1e9:.2f} ns/direction),"
-      f" range {min(rust_s) * 1e3:.2f}-{max(rust_s) * 1e3:.2f} ms")
-print(f"ratio of medians: {py_med / rs_med:.3f}")
+for name, t in times.items():
+    med = np.median(t)
+    print(f"{name:32s} median {med * 1e3:6.2f} ms ({med / args.count * 1e9:5.2f} ns/direction), "
+          f"range {min(t) * 1e3:.2f}-{max(t) * 1e3:.2f} ms, {med / rust:.3f}x the Rust batch")

@@ -62,6 +62,14 @@ pub(crate) fn panic_error(payload: Box<dyn std::any::Any + Send>) -> PyErr {
     PyRuntimeError::new_err(format!("internal error in aniso_dem: {what}"))
 }
 
+/// For the tests: panics with `message` where the package's computations run (without the
+/// GIL, in [`detached`]), to show that a panic becomes a `RuntimeError`.
+#[pyfunction]
+#[pyo3(name = "_panic")]
+fn panic_for_tests(py: Python<'_>, message: String) -> PyResult<()> {
+    detached(py, || -> PyResult<()> { panic!("{message}") })
+}
+
 /// The module `aniso_dem._aniso_dem`.
 #[pymodule]
 fn _aniso_dem(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -73,6 +81,7 @@ fn _aniso_dem(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calc::contact, m)?)?;
     m.add_function(wrap_pyfunction!(world::run_scene, m)?)?;
     m.add_function(wrap_pyfunction!(material::builtin_materials, m)?)?;
+    m.add_function(wrap_pyfunction!(panic_for_tests, m)?)?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     Ok(())
 }

@@ -12,7 +12,7 @@ use std::time::Instant;
 use contact_table::law::{composite_modulus, crystal_from_global};
 use contact_table::{ModulusTable, TableError};
 use glam::{DMat3, DQuat, DVec3};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -65,11 +65,17 @@ fn orientations(q: &[[f64; 4]], name: &str) -> PyResult<Vec<DMat3>> {
         .collect()
 }
 
-/// `lookup_many` of the unit normals `n` into `out`, checking each block before looking it up.
+/// `lookup_many` of the unit normals `n` into `out`, checking each block before looking it up
+/// (a branch-free pass the compiler vectorises; the first bad row is found only on failure).
 fn checked_lookup(t: &ModulusTable, n: &[DVec3], out: &mut [f64]) -> PyResult<()> {
     for (b, (nb, ob)) in n.chunks(BLOCK).zip(out.chunks_mut(BLOCK)).enumerate() {
-        for (k, &v) in nb.iter().enumerate() {
-            check_unit(v, "normals", b * BLOCK + k)?;
+        let unit = nb.iter().fold(true, |all, v| {
+            all & ((v.length_squared() - 1.0).abs() <= 2.0 * UNIT_TOLERANCE)
+        });
+        if !unit {
+            for (k, &v) in nb.iter().enumerate() {
+                check_unit(v, "normals", b * BLOCK + k)?;
+            }
         }
         t.lookup_many(nb, ob);
     }
@@ -120,21 +126,43 @@ impl Table {
     }
 
     /// Ẽ*_B (Pa) at each row of the (N, 3) array of unit crystal-frame directions `normals`
-    /// (each checked to be of unit length to 1e-9).
+    /// (each checked to be of unit length to 1e-9), in a new array or written into `out`, a
+    /// C-contiguous float64 array of N entries (then returned).
+    #[pyo3(signature = (normals, out = None))]
     fn lookup<'py>(
         &self,
         py: Python<'py>,
         normals: ArrayArg<'py>,
+        out: Option<Bound<'py, PyArray1<f64>>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let rows = rows::<3>(&normals, "normals")?;
         let t = &self.inner;
-        let out = detached(py, || {
-            let n = as_dvec3(&rows);
-            let mut out = vec![0.0; n.len()];
-            checked_lookup(t, n, &mut out)?;
-            Ok(out)
-        })?;
-        Ok(array1(py, out))
+        let n = as_dvec3(&rows);
+        let Some(out) = out else {
+            let values = detached(py, || {
+                let mut values = vec![0.0; n.len()];
+                checked_lookup(t, n, &mut values)?;
+                Ok(values)
+            })?;
+            return Ok(array1(py, values));
+        };
+        {
+            let mut guard = out
+                .try_readwrite()
+                .map_err(|e| PyValueError::new_err(format!("out: cannot write into it ({e})")))?;
+            let slice = guard
+                .as_slice_mut()
+                .ok()
+                .filter(|s| s.len() == n.len())
+                .ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "out: expected a contiguous float64 array of {} entries",
+                        n.len()
+                    ))
+                })?;
+            detached(py, || checked_lookup(t, n, slice))?;
+        }
+        Ok(out)
     }
 
     /// Checks the table against `material` and `law`; `ValueError` if it was computed for other

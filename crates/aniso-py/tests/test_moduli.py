@@ -189,6 +189,22 @@ def test_argument_errors_name_the_row():
         ad.composite_moduli(t, q[:1], [[0, 0, 1]], t)
 
 
+def test_lookup_into_a_preallocated_array():
+    t = ad.Material("iron").table()
+    n = unit(directions(300))
+    out = np.full(300, np.nan)
+    assert t.lookup(n, out=out) is out
+    assert np.array_equal(out, t.lookup(n))
+    with pytest.raises(ValueError, match="out: expected a contiguous float64 array of 300 entries"):
+        t.lookup(n, out=np.empty(299))
+    with pytest.raises(ValueError, match="out: expected a contiguous float64 array"):
+        t.lookup(n, out=np.empty(600)[::2])
+    with pytest.raises(ValueError, match=r"normals\[7\]: .* has length"):
+        bad = n.copy()
+        bad[7] *= 1.001
+        t.lookup(bad, out=out)
+
+
 def test_table_file_errors(tmp_path):
     with pytest.raises(ValueError, match="no/such.bin"):
         ad.Table.load("no/such.bin")
@@ -226,3 +242,12 @@ def test_the_gil_is_released_during_a_computation():
         th.join()
         sys.setswitchinterval(interval)
     assert during > 20000, f"the counting thread ran {during} times during the call"
+
+
+def test_a_rust_panic_becomes_a_runtime_error():
+    from aniso_dem import _aniso_dem
+
+    with pytest.raises(RuntimeError, match=r"^internal error in aniso_dem: boom at the boundary$"):
+        _aniso_dem._panic("boom at the boundary")
+    # The module still works afterwards.
+    assert ad.Material("steel").e_star([[0, 0, 1]])[0] > 0

@@ -60,9 +60,10 @@ class Table:
     @property
     def max_value(self) -> float:
         """Largest node value (Pa)."""
-    def lookup(self, normals: _Array) -> _F64:
+    def lookup(self, normals: _Array, out: Optional[_F64] = None) -> _F64:
         """Ẽ*_B (Pa) at each row of the (N, 3) array of unit crystal-frame directions
-        (each of unit length to 1e-9, else ValueError)."""
+        (each of unit length to 1e-9, else ValueError), in a new array or written into out
+        (a C-contiguous float64 array of N entries, returned)."""
     def check(self, material: Material, law: _Law = "truncated") -> None:
         """ValueError unless the table was computed for this material and law."""
 
