@@ -588,3 +588,45 @@ fn contact_fields(out: &mut Map<String, Value>, c: &contact_exact::EllipticConta
     out.insert("p0_pa".into(), json!(c.p0));
     out.insert("stiffness_n_per_m".into(), json!(c.stiffness));
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A query answered from its JSON text and from its parsed value gives the same answer, or
+    /// the same error, except that the text's malformed values also name a column.
+    #[test]
+    fn a_parsed_query_is_answered_as_its_line() {
+        let lines = [
+            r#"{"material": "zirconia", "normal": [1, 1, 1]}"#,
+            r#"{"material": "quartz", "alpha": 0.5, "beta": 1.2, "law": "adhoc"}"#,
+            r#"{"material": "iron", "normal": [0, 0, 1], "body2": {"material": "quartz", "normal": [1, 0, 0]}, "m": 1e6, "n": 2e6, "delta": 1e-7}"#,
+            r#"{"material": "zirconia", "normal": [0, 0, 0]}"#,
+            r#"{"material": "zirconia", "normal": [0, 0, 1], "law": "sideways"}"#,
+            r#"{"material": "zirconia", "alpha": "nan", "beta": 1.0}"#,
+        ];
+        let mut tables = Tables::new();
+        let mut errors = 0;
+        for line in lines {
+            let value: Value = serde_json::from_str(line).unwrap();
+            match (
+                answer_line(line, &mut tables),
+                answer_value(value, &mut tables),
+            ) {
+                (Ok(a), Ok(b)) => assert_eq!(a, b, "{line}"),
+                (Err(a), Err(b)) => {
+                    assert_eq!(format!("{a:#}"), format!("{b:#}"), "{line}");
+                    errors += 1;
+                }
+                (a, b) => panic!("{line}: {a:?} against {b:?}"),
+            }
+        }
+        assert_eq!(errors, 3);
+        let unknown = answer_value(json!({"material": "zirconia", "colour": 1}), &mut tables);
+        let message = format!("{:#}", unknown.unwrap_err());
+        assert!(
+            message.starts_with("malformed query: unknown field `colour`"),
+            "{message}"
+        );
+    }
+}
