@@ -495,10 +495,13 @@ impl World {
 /// Runs a scene file as the `dem` binary does (`cargo run -p scenarios --bin dem -- SCENE
 /// --out OUT`), writing its outputs into `out`, and returns its `summary.json` as a dict.
 /// `steps` is the step to run to, `threads` the thread count, `restart` a checkpoint to continue
-/// from. Ctrl-C stops the run with a checkpoint (as a signal stops the binary) and raises
+/// from. `callback(state)` is called at every step that is a multiple of `every`, with a dict of
+/// the state ([`scene_state`]); if it returns True the run ends there, with its final outputs.
+/// Ctrl-C stops the run with a checkpoint (as a signal stops the binary) and raises
 /// KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (path, out, steps = None, threads = None, restart = None))]
+#[pyo3(signature = (path, out, steps = None, threads = None, restart = None, callback = None, every = 1000))]
+#[allow(clippy::too_many_arguments)]
 pub fn run_scene<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -506,7 +509,15 @@ pub fn run_scene<'py>(
     steps: Option<u64>,
     threads: Option<usize>,
     restart: Option<PathBuf>,
+    callback: Option<Bound<'py, PyAny>>,
+    every: u64,
 ) -> PyResult<Bound<'py, PyAny>> {
+    if every == 0 {
+        return Err(PyValueError::new_err("every: must be at least 1 step"));
+    }
+    let callback = callback.map(Bound::unbind);
+    // The callback's exception, raised once the run has ended.
+    let raised: std::sync::Mutex<Option<PyErr>> = std::sync::Mutex::new(None);
     let opts = scenarios::scene::run::Options {
         out: out.clone(),
         steps,
@@ -516,10 +527,29 @@ pub fn run_scene<'py>(
     let stop = AtomicBool::new(false);
     let (tx, rx) = mpsc::channel();
     let result = std::thread::scope(|scope| -> PyResult<_> {
-        let (stop, opts, path) = (&stop, &opts, &path);
+        let (stop, opts, path, callback, raised) = (&stop, &opts, &path, &callback, &raised);
         scope.spawn(move || {
             let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                scenarios::scene::run::run(path, opts, stop)
+                let mut observe = |s: &scenarios::scene::build::BuiltScene| {
+                    Python::attach(|py| {
+                        let cb = callback.as_ref().expect("observed only with a callback");
+                        let stop = cb
+                            .bind(py)
+                            .call1((scene_state(py, s)?,))
+                            .and_then(|r| r.is_truthy());
+                        stop.map_err(|e| {
+                            *raised.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+                            anyhow::anyhow!("the callback raised an exception")
+                        })
+                    })
+                };
+                let observer = callback.as_ref().map(|_| {
+                    (
+                        every,
+                        &mut observe as &mut (dyn FnMut(&_) -> anyhow::Result<bool> + Send),
+                    )
+                });
+                scenarios::scene::run::run_observed(path, opts, stop, observer)
             }));
             let _ = tx.send(r);
         });
@@ -553,6 +583,9 @@ pub fn run_scene<'py>(
     if let Some(e) = interrupted {
         return Err(e);
     }
+    if let Some(e) = raised.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
     finished.map_err(|e| SimulationError::new_err(format!("{e:#}")))?;
     let summary = out.join("summary.json");
     let text = std::fs::read_to_string(&summary).map_err(|e| {
@@ -560,4 +593,38 @@ pub fn run_scene<'py>(
     })?;
     // Python's reader, which reads every number back to the bit the runner wrote.
     py.import("json")?.call_method1("loads", (text,))
+}
+
+/// The state a scene's callback receives: `step`, `time` (s), `kinetic_energy`,
+/// `elastic_energy` (J), `contact_pairs`, and as new arrays `positions`, `velocities` (N, 3),
+/// `orientations` (N, 4, (w, x, y, z)) and `ids` (the atom ids of the rows).
+fn scene_state<'py>(
+    py: Python<'py>,
+    s: &scenarios::scene::build::BuiltScene,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let w = &s.world;
+    let p = w.particles();
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("step", w.step())?;
+    d.set_item("time", w.time())?;
+    d.set_item("kinetic_energy", w.kinetic_energy())?;
+    d.set_item("elastic_energy", w.elastic_energy())?;
+    d.set_item("contact_pairs", w.contact_pairs())?;
+    d.set_item(
+        "positions",
+        array2::<3>(py, p.position.iter().map(|v| v.to_array()).collect()),
+    )?;
+    d.set_item(
+        "velocities",
+        array2::<3>(py, p.velocity.iter().map(|v| v.to_array()).collect()),
+    )?;
+    d.set_item(
+        "orientations",
+        array2::<4>(
+            py,
+            p.orientation.iter().map(|q| [q.w, q.x, q.y, q.z]).collect(),
+        ),
+    )?;
+    d.set_item("ids", s.ids.clone())?;
+    Ok(d)
 }

@@ -56,6 +56,33 @@ def test_run_scene_writes_the_binarys_outputs(dem_binary_run, tmp_path):
     assert json.loads((tmp_path / "out" / "summary.json").read_text()) == summary
 
 
+def test_a_scene_run_with_a_callback_ends_where_it_says(tmp_path):
+    seen = []
+
+    def record(state):
+        seen.append((state["step"], state["positions"].shape, state["ids"][:3]))
+        return state["step"] >= 150
+
+    summary = ad.run_scene(SETTLE, tmp_path / "cb", steps=STEPS, callback=record, every=50)
+    assert [s for s, _, _ in seen] == [50, 100, 150]
+    assert all(shape == (440, 3) for _, shape, _ in seen)
+    assert summary["complete"] is True and summary["final_step"] == 150
+    # The state at step 150 is the binary's at --steps 150.
+    ref = tmp_path / "ref"
+    subprocess.run(
+        ["cargo", "run", "-q", "--profile", PROFILE, "-p", "scenarios", "--bin", "dem", "--",
+         str(SETTLE), "--out", str(ref), "--steps", "150"],
+        cwd=ROOT, check=True, capture_output=True,
+    )
+    assert read_data_file(tmp_path / "cb" / "final.data") == read_data_file(ref / "final.data")
+
+    def fail(state):
+        raise KeyError("from the callback")
+
+    with pytest.raises(KeyError, match="from the callback"):
+        ad.run_scene(SETTLE, tmp_path / "fail", steps=STEPS, callback=fail, every=100)
+
+
 def test_callbacks_record_and_stop_a_run():
     w = ad.World.from_scene(SETTLE)
     seen = []

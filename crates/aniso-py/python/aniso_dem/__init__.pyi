@@ -93,10 +93,14 @@ def run_scene(
     steps: Optional[int] = None,
     threads: Optional[int] = None,
     restart: Optional[_Path] = None,
+    callback: Optional[Callable[[Dict[str, Any]], Optional[bool]]] = None,
+    every: int = 1000,
 ) -> Dict[str, Any]:
     """Runs a scene file as the dem binary does, writing its outputs into out; returns its
-    summary.json. A failed run raises SimulationError; Ctrl-C checkpoints and raises
-    KeyboardInterrupt."""
+    summary.json. callback(state) is called every `every` steps with a dict (step, time,
+    kinetic_energy, elastic_energy, contact_pairs, positions, velocities, orientations, ids);
+    returning True ends the run there with its final outputs. A failed run raises
+    SimulationError; Ctrl-C checkpoints and raises KeyboardInterrupt."""
 
 class World:
     """A DEM world of frictionless, elastically anisotropic spheres (dem-core)."""

@@ -45,6 +45,24 @@ const CHUNK_SECONDS: f64 = 0.2;
 /// Runs the scene file `scene_path` with `opts`; `stop` set (by a signal handler) ends the run
 /// after the current chunk with a checkpoint and an error.
 pub fn run(scene_path: &Path, opts: &Options, stop: &AtomicBool) -> Result<Finished> {
+    run_observed(scene_path, opts, stop, None)
+}
+
+/// An observer of a run: called with the scene every `every` steps (at the steps that are
+/// multiples of it); `Ok(true)` ends the run there as if its last step had been reached (the
+/// final outputs are written and the summary is complete), an error ends it with that error.
+pub type Observer<'a> = (u64, &'a mut (dyn FnMut(&BuiltScene) -> Result<bool> + Send));
+
+/// [`run`] with an optional [`Observer`] (the Python package's callbacks).
+pub fn run_observed(
+    scene_path: &Path,
+    opts: &Options,
+    stop: &AtomicBool,
+    observer: Option<Observer<'_>>,
+) -> Result<Finished> {
+    if observer.as_ref().is_some_and(|(every, _)| *every == 0) {
+        bail!("an observer needs an interval of at least 1 step");
+    }
     // The output directory is checked (and created) only once the scene and any restart have
     // been checked, when the run's record begins ([`RunRecord::begin`]): a refused scene leaves
     // no directory behind.
@@ -55,7 +73,7 @@ pub fn run(scene_path: &Path, opts: &Options, stop: &AtomicBool) -> Result<Finis
         .build()
         .context("starting the thread pool")?;
     // Inside the pool: parallel loops called from a worker run small jobs inline.
-    pool.install(|| run_in_pool(scene_path, &scene, opts, stop))
+    pool.install(|| run_in_pool(scene_path, &scene, opts, stop, observer))
 }
 
 fn run_in_pool(
@@ -63,6 +81,7 @@ fn run_in_pool(
     scene: &Scene,
     opts: &Options,
     stop: &AtomicBool,
+    mut observer: Option<Observer<'_>>,
 ) -> Result<Finished> {
     let dir = scene_path
         .parent()
@@ -70,7 +89,7 @@ fn run_in_pool(
         .unwrap_or(Path::new("."));
     let mut s =
         build::build(scene, dir).with_context(|| format!("scene file {}", scene_path.display()))?;
-    let end = opts.steps.unwrap_or(scene.run.steps);
+    let mut end = opts.steps.unwrap_or(scene.run.steps);
     if let Some(path) = &opts.restart {
         let bytes = std::fs::read(path)
             .with_context(|| format!("--restart {}: cannot read it", path.display()))?;
@@ -152,8 +171,10 @@ fn run_in_pool(
             );
         }
         let next_of = |k: u64| step.checked_div(k).map_or(u64::MAX, |q| (q + 1) * k);
+        let observe_every = observer.as_ref().map_or(0, |(k, _)| *k);
         let next = end
             .min(next_of(every))
+            .min(next_of(observe_every))
             .min(next_of(ck_every))
             .min(step + cap);
         let good = s.world.checkpoint();
@@ -186,6 +207,11 @@ fn run_in_pool(
         let done = next - step;
         cap = ((done as f64 * CHUNK_SECONDS / dt.max(1e-9)) as u64).clamp(1, 1_000_000);
         let step = s.world.step();
+        if let Some((k, observe)) = observer.as_mut() {
+            if scheduled(step, *k) && observe(&s)? {
+                end = step;
+            }
+        }
         if scheduled(step, every) || step == end {
             out.snapshot(&s)?;
         }
