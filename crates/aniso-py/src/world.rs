@@ -496,9 +496,9 @@ impl World {
 /// --out OUT`), writing its outputs into `out`, and returns its `summary.json` as a dict.
 /// `steps` is the step to run to, `threads` the thread count, `restart` a checkpoint to continue
 /// from. `callback(state)` is called at every step that is a multiple of `every`, with a dict of
-/// the state ([`scene_state`]); if it returns True the run ends there, with its final outputs.
-/// Ctrl-C stops the run with a checkpoint (as a signal stops the binary) and raises
-/// KeyboardInterrupt.
+/// the state (step, time, energies, contact pairs, positions, velocities, orientations, ids); if
+/// it returns True the run ends there, with its final outputs. Ctrl-C stops the run with a
+/// checkpoint (as a signal stops the binary) and raises KeyboardInterrupt.
 #[pyfunction]
 #[pyo3(signature = (path, out, steps = None, threads = None, restart = None, callback = None, every = 1000))]
 #[allow(clippy::too_many_arguments)]
