@@ -210,6 +210,9 @@ impl World {
             allow_unstable_dt,
             max_overlap_fraction,
             modulus_refresh_angle,
+            modulus_reuse_fallback: true,
+            // Friction from Python is not exposed yet (scene files have it: `run_scene`).
+            friction: None,
         };
         let m = models.clone();
         let inner = detached(py, || {
