@@ -13,7 +13,6 @@
 //! Otherwise it prints why it skipped and passes.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use contact_table::law::{composite_modulus_of_orientations, sphere_force};
 use contact_table::random::XorShift64;
@@ -103,37 +102,14 @@ fn run_input(
     tag: &str,
 ) -> (Atom, Atom, f64) {
     let dump = dir.join(format!("{tag}.dump"));
-    let mut cmd = if ranks == 1 {
-        Command::new(&s.lmp)
-    } else {
-        let mut c = Command::new(&s.mpirun);
-        c.arg("-np").arg(ranks.to_string()).arg(&s.lmp);
-        c
-    };
-    cmd.current_dir(dir)
-        .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
-        .arg(input)
-        .arg("-var")
-        .arg("plugin")
-        .arg(&s.plugin)
-        .arg("-var")
-        .arg("dump")
-        .arg(&dump);
-    let mut gamma = f64::NAN;
-    for (k, v) in &case.vars {
-        cmd.arg("-var").arg(k).arg(v);
-        if k == "gamma" {
-            gamma = v.parse().unwrap();
-        }
-    }
-    let out = cmd.output().expect("cannot start LAMMPS");
-    assert!(
-        out.status.success(),
-        "{tag}: LAMMPS failed ({}): {cmd:?}\n{}{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let mut vars: Vec<(&str, String)> = vec![("dump", dump.display().to_string())];
+    vars.extend(case.vars.iter().map(|(k, v)| (k.as_str(), v.clone())));
+    s.run(input, ranks, dir, &vars, tag);
+    let gamma = case
+        .vars
+        .iter()
+        .find(|(k, _)| k == "gamma")
+        .map_or(f64::NAN, |(_, v)| v.parse().unwrap());
     let (a1, a2) = read_dump(&dump, tag);
     (a1, a2, gamma)
 }
@@ -239,22 +215,12 @@ fn lammps_quaternions_rotate_body_to_space() {
     std::fs::create_dir_all(&dir).unwrap();
     let dump = dir.join("spin.dump");
     let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.spin");
-    let out = Command::new(&s.lmp)
-        .current_dir(&dir)
-        .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
-        .arg(&input)
-        .arg("-var")
-        .arg("plugin")
-        .arg(&s.plugin)
-        .arg("-var")
-        .arg("dump")
-        .arg(&dump)
-        .output()
-        .expect("cannot start LAMMPS");
-    assert!(
-        out.status.success(),
-        "LAMMPS failed on {input:?}: {}",
-        String::from_utf8_lossy(&out.stdout)
+    s.run(
+        &input,
+        1,
+        &dir,
+        &[("dump", dump.display().to_string())],
+        "spin",
     );
     let text = std::fs::read_to_string(&dump).unwrap();
     let frames: Vec<Vec<f64>> = text
@@ -301,34 +267,12 @@ fn restart_gives_the_same_forces() {
             .push(("restart".into(), restart.display().to_string()));
         let (b1, b2, _) = run(&s, &case, np, &dir, &tag);
         let dump = dir.join(format!("{tag}-read.dump"));
-        let mut cmd = if np == 1 {
-            Command::new(&s.lmp)
-        } else {
-            let mut c = Command::new(&s.mpirun);
-            c.arg("-np").arg(np.to_string()).arg(&s.lmp);
-            c
-        };
         let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("lammps/tests/in.read_restart");
-        let out = cmd
-            .current_dir(&dir)
-            .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
-            .arg(&input)
-            .arg("-var")
-            .arg("plugin")
-            .arg(&s.plugin)
-            .arg("-var")
-            .arg("restart")
-            .arg(&restart)
-            .arg("-var")
-            .arg("dump")
-            .arg(&dump)
-            .output()
-            .expect("cannot start LAMMPS");
-        assert!(
-            out.status.success(),
-            "{tag}: LAMMPS failed on {input:?}: {}",
-            String::from_utf8_lossy(&out.stdout)
-        );
+        let vars = [
+            ("restart", restart.display().to_string()),
+            ("dump", dump.display().to_string()),
+        ];
+        s.run(&input, np, &dir, &vars, &tag);
         let (a1, a2) = read_dump(&dump, &tag);
         for (before, after) in [(&b1, &a1), (&b2, &a2)] {
             assert_eq!(before.q, after.q, "{tag}: quaternion");
@@ -441,31 +385,9 @@ fn packing_forces_match_the_rust_api() {
             ],
         };
         let dump = dir.join(format!("{tag}.dump"));
-        let mut cmd = if np == 1 {
-            Command::new(&s.lmp)
-        } else {
-            let mut c = Command::new(&s.mpirun);
-            c.arg("-np").arg(np.to_string()).arg(&s.lmp);
-            c
-        };
-        cmd.current_dir(&dir)
-            .args(["-log", "none", "-nocite", "-screen", "none", "-in"])
-            .arg(&input)
-            .arg("-var")
-            .arg("plugin")
-            .arg(&s.plugin)
-            .arg("-var")
-            .arg("dump")
-            .arg(&dump);
-        for (k, v) in &case.vars {
-            cmd.arg("-var").arg(k).arg(v);
-        }
-        let out = cmd.output().expect("cannot start LAMMPS");
-        assert!(
-            out.status.success(),
-            "{tag}: LAMMPS failed: {}",
-            String::from_utf8_lossy(&out.stdout)
-        );
+        let mut vars: Vec<(&str, String)> = vec![("dump", dump.display().to_string())];
+        vars.extend(case.vars.iter().map(|(k, v)| (k.as_str(), v.clone())));
+        s.run(&input, np, &dir, &vars, &tag);
         let (atoms, _) = read_atoms(&dump, &tag);
         let atoms: Vec<Atom> = atoms.into_iter().map(|(_, a)| a).collect();
         let mut sum = vec![DVec3::ZERO; atoms.len()];
