@@ -9,10 +9,11 @@
 //! the contact frame (x = gap_x, y = x × n, n), where [`StickModuli`] gives E_t, E_n and the
 //! coupling; two bodies add compliances. In memory only: there is no file format for it yet.
 
-use aniso_elastic::stiffness::VOIGT_PAIRS;
 #[cfg(feature = "generate")]
-use aniso_elastic::HalfSpace;
-use aniso_elastic::{ContactBasis, ContactCompliance, Material, Quadrature, StickModuli};
+use aniso_elastic::stiffness::VOIGT_PAIRS;
+use aniso_elastic::{ContactBasis, ContactCompliance, Quadrature, StickModuli};
+#[cfg(feature = "generate")]
+use aniso_elastic::{HalfSpace, Material};
 use glam::{DMat3, DQuat, DVec3};
 #[cfg(feature = "generate")]
 use rayon::prelude::*;

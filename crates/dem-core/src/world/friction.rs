@@ -323,7 +323,7 @@ impl World {
     /// touching pair and wall contact into [`World::force`], their torques into
     /// [`World::torque`], and the new histories.
     pub(super) fn friction_pass(&mut self) {
-        let Some(fr) = self.params.friction.clone() else {
+        let Some(fr) = self.params.friction.as_ref() else {
             return;
         };
         let (mu, gamma_t, dt) = (fr.mu, fr.gamma_t, self.params.dt);
