@@ -23,14 +23,14 @@ use crate::law::crystal_from_global;
 use crate::table::MaterialStamp;
 use crate::TableError;
 
-/// C(n) of one material at the nodes of a grid, component by component (Voigt order 11, 22, 33,
-/// 23, 13, 12; 1/Pa).
+/// C(n) of one material at the nodes of a grid, the six components of each node together (Voigt
+/// order 11, 22, 33, 23, 13, 12; 1/Pa), so that a lookup reads one stencil.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ComplianceTable {
     material: MaterialStamp,
     quadrature: Quadrature,
     grid: Grid,
-    values: [Vec<f64>; 6],
+    values: Vec<[f64; 6]>,
 }
 
 impl ComplianceTable {
@@ -49,10 +49,15 @@ impl ComplianceTable {
             .with_min_len(64)
             .map(|&n| half_space.contact_compliance(n, quadrature))
             .collect::<Result<Vec<ContactCompliance>, _>>()?;
-        let values = std::array::from_fn(|k| {
-            let (i, j) = VOIGT_PAIRS[k];
-            tensors.iter().map(|c| c.crystal.col(j)[i]).collect()
-        });
+        let values = tensors
+            .iter()
+            .map(|c| {
+                std::array::from_fn(|k| {
+                    let (i, j) = VOIGT_PAIRS[k];
+                    c.crystal.col(j)[i]
+                })
+            })
+            .collect();
         Ok(Self {
             material: MaterialStamp::of(material),
             quadrature,
@@ -76,8 +81,7 @@ impl ComplianceTable {
 
     /// C at the unit direction `n` of the crystal frame (crystal components, 1/Pa).
     pub fn lookup(&self, n: DVec3) -> ContactCompliance {
-        let v: [f64; 6] = std::array::from_fn(|k| self.grid.interpolate(&self.values[k], n));
-        let [c11, c22, c33, c23, c13, c12] = v;
+        let [c11, c22, c33, c23, c13, c12] = self.grid.interpolate_fields(&self.values, n);
         ContactCompliance {
             crystal: DMat3::from_cols_array(&[c11, c12, c13, c12, c22, c23, c13, c23, c33]),
             normal: n,

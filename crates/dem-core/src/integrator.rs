@@ -284,6 +284,50 @@ pub fn integrate_orientations(p: &mut Particles, dt: f64) {
     }
 }
 
+/// The rotation step of every free sphere, its blocks run by `exec`: with `torque`, the spin
+/// first (ω ← ω + Δt T / I, I = 2/5 m r², eq 55b), then the orientation by eq 53
+/// ([`orientation_step`]); and each sphere's crystal-from-global rotation Rᵀ renewed in
+/// `crystal_from_global` (fixed spheres' too, unchanged). The operations of
+/// [`integrate_orientations`] per sphere, so the same bits.
+pub(crate) fn rotate(
+    p: &mut Particles,
+    torque: Option<&[DVec3]>,
+    crystal_from_global: &mut [glam::DMat3],
+    dt: f64,
+    exec: Exec,
+) {
+    let n = p.len();
+    assert!(crystal_from_global.len() == n && torque.is_none_or(|t| t.len() == n));
+    let (mass, radius, fixed) = (&p.mass, &p.radius, &p.fixed);
+    let (omega, orientation, rot) = (
+        Shared::new(&mut p.angular_velocity),
+        Shared::new(&mut p.orientation),
+        Shared::new(crystal_from_global),
+    );
+    let blocks = exec.blocks(n, 1024);
+    exec.for_each_block(blocks, &|b| {
+        let r = block_range(n, blocks, b, 1);
+        // SAFETY: the blocks' ranges are disjoint.
+        let (w, q, rt) = unsafe {
+            (
+                omega.part(r.clone()),
+                orientation.part(r.clone()),
+                rot.part(r.clone()),
+            )
+        };
+        for (o, i) in r.enumerate() {
+            if !fixed[i] {
+                if let Some(t) = torque {
+                    let inertia = 0.4 * mass[i] * radius[i] * radius[i];
+                    w[o] += t[i] * (dt / inertia);
+                }
+                q[o] = orientation_step(q[o], w[o], dt);
+            }
+            rt[o] = glam::DMat3::from_quat(q[o]).transpose();
+        }
+    });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -107,9 +107,11 @@ fn a_sphere_slides_above_tan_theta_7mu_over_2() {
     assert!(v2.x - w2.y * r > 0.1 * v2.x);
 }
 
-/// A jittered cubic lattice of 216 spheres (half zirconia from its table, half steel), periodic
-/// in x and y, falling onto a floor with random velocities and spins, friction μ = 0.5.
-fn frictional_world(skin: f64) -> World {
+/// A jittered cubic lattice of 216 spheres, periodic in x and y, falling onto a floor with random
+/// velocities and spins, friction μ = 0.5: half zirconia from its table with an isotropic
+/// tangential estimate and half steel (`mixed`, the several-material path of the force kernel),
+/// or all zirconia with the crystal's tangential tensor (the one-material, batched path).
+fn frictional_world(skin: f64, mixed: bool) -> World {
     use contact_table::random::XorShift64;
     use contact_table::{Law, Material, TableStore};
     let table = TableStore::new()
@@ -132,7 +134,7 @@ fn frictional_world(skin: f64) -> World {
                 let mut s = Sphere::new(c + DVec3::new(u(), u(), u()) * (0.0004 * D), D, RHO);
                 s.velocity = DVec3::new(u(), u(), u()) * 0.1;
                 s.orientation = glam::DQuat::from_xyzw(u(), u(), u(), u()).normalize();
-                s.material = ((i + j + k) % 2) as u16;
+                s.material = if mixed { ((i + j + k) % 2) as u16 } else { 0 };
                 p.push(s);
             }
         }
@@ -142,12 +144,21 @@ fn frictional_world(skin: f64) -> World {
     }
     let g_zr = 77e9; // an isotropic estimate for zirconia's (2 − ν)/G
     let mut fr = friction(0.5);
-    fr.tangential.insert(
-        0,
+    let zirconia = if mixed {
         Tangential::Mindlin {
             compliance: (2.0 - 0.3) / g_zr,
-        },
-    );
+        }
+    } else {
+        use contact_table::{stick::ComplianceTable, Grid, Interp};
+        let grid = Grid::CubeMap {
+            cells: 8,
+            interp: Interp::Cubic,
+        };
+        let zr = Material::builtin("zirconia").unwrap();
+        let stick = ComplianceTable::generate(&zr, grid, aniso_elastic::Quadrature::DEFAULT);
+        Tangential::Anisotropic(std::sync::Arc::new(stick.unwrap()))
+    };
+    fr.tangential.insert(0, zirconia);
     let params = Params {
         dt: 2e-7,
         gamma_n: 1.0,
@@ -162,7 +173,17 @@ fn frictional_world(skin: f64) -> World {
 
 #[test]
 fn frictional_trajectories_ignore_threads_lists_and_restarts() {
+    trajectories_ignore_threads_lists_and_restarts(true);
+}
+
+#[test]
+fn one_material_frictional_trajectories_ignore_threads_lists_and_restarts() {
+    trajectories_ignore_threads_lists_and_restarts(false);
+}
+
+fn trajectories_ignore_threads_lists_and_restarts(mixed: bool) {
     let steps = 250;
+    let frictional_world = |skin| frictional_world(skin, mixed);
     let run = |threads: usize, skin: f64, restart_at: Option<u64>| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

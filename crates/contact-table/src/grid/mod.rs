@@ -135,6 +135,29 @@ impl Grid {
     }
 }
 
+impl Grid {
+    /// Interpolates `N` fields stored node by node (`values[node][component]`, in [`Grid::nodes`]
+    /// order) at the unit direction `n`: the cell and weights found once for all components,
+    /// each component with the operations of [`Grid::interpolate`], so the same bits.
+    #[inline(always)]
+    pub fn interpolate_fields<const N: usize>(&self, values: &[[f64; N]], n: DVec3) -> [f64; N] {
+        match *self {
+            Grid::LatLong { n_alpha, n_beta } => std::array::from_fn(|k| {
+                let column: Vec<f64> = values.iter().map(|v| v[k]).collect();
+                latlong(&column, n_alpha, n_beta, n)
+            }),
+            Grid::CubeMap {
+                cells,
+                interp: Interp::Cubic,
+            } => cube_cubic_fields(values, cells, n),
+            Grid::CubeMap {
+                cells,
+                interp: Interp::Bilinear,
+            } => cube_bilinear_fields(values, cells, n),
+        }
+    }
+}
+
 /// (pierced axis k, u axis, v axis) of the three faces, cyclic.
 const FACE_AXES: [(usize, usize, usize); 3] = [(0, 1, 2), (1, 2, 0), (2, 0, 1)];
 
@@ -245,4 +268,95 @@ fn cube_cubic(values: &[f64], cells: usize, n: DVec3) -> f64 {
         acc += wyr * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
     }
     acc
+}
+
+/// [`cube_bilinear`] for `N` fields at once (the same operations per field).
+#[inline(always)]
+fn cube_bilinear_fields<const N: usize>(values: &[[f64; N]], cells: usize, n: DVec3) -> [f64; N] {
+    let side = cells + 1 + 2 * GHOST;
+    let (face, x, y) = face_coords(n, cells);
+    let i = (x as i32 as usize).min(cells + GHOST - 1);
+    let j = (y as i32 as usize).min(cells + GHOST - 1);
+    let (tx, ty) = (x - i as f64, y - j as f64);
+    let base = face * side * side + j * side + i;
+    let v = &values[base..base + side + 2];
+    std::array::from_fn(|k| {
+        let (v00, v10, v01, v11) = (v[0][k], v[1][k], v[side][k], v[side + 1][k]);
+        (1.0 - ty) * ((1.0 - tx) * v00 + tx * v10) + ty * ((1.0 - tx) * v01 + tx * v11)
+    })
+}
+
+/// [`cube_cubic`] for `N` fields at once (the same operations per field).
+#[inline(always)]
+fn cube_cubic_fields<const N: usize>(values: &[[f64; N]], cells: usize, n: DVec3) -> [f64; N] {
+    let side = cells + 1 + 2 * GHOST;
+    let (face, x, y) = face_coords(n, cells);
+    let i = (x as i32 as usize).max(GHOST).min(GHOST + cells - 1);
+    let j = (y as i32 as usize).max(GHOST).min(GHOST + cells - 1);
+    let wx = lagrange4(x - i as f64);
+    let wy = lagrange4(y - j as f64);
+    let base = face * side * side + (j - 1) * side + (i - 1);
+    let block = &values[base..base + 3 * side + 4];
+    let mut acc = [0.0; N];
+    for (r, wyr) in wy.iter().enumerate() {
+        let row: &[[f64; N]; 4] = block[r * side..r * side + 4].try_into().unwrap();
+        for (k, a) in acc.iter_mut().enumerate() {
+            *a += wyr
+                * (wx[0] * row[0][k] + wx[1] * row[1][k] + wx[2] * row[2][k] + wx[3] * row[3][k]);
+        }
+    }
+    acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Several fields interpolated together give each field's single interpolation to the bit,
+    /// on every grid, at directions on every face, edge and corner.
+    #[test]
+    fn fields_together_equal_each_field_alone() {
+        let grids = [
+            Grid::LatLong {
+                n_alpha: 12,
+                n_beta: 7,
+            },
+            Grid::CubeMap {
+                cells: 6,
+                interp: Interp::Cubic,
+            },
+            Grid::CubeMap {
+                cells: 5,
+                interp: Interp::Bilinear,
+            },
+        ];
+        for g in grids {
+            let nodes = g.nodes();
+            let fields: Vec<[f64; 3]> = nodes
+                .iter()
+                .map(|n| {
+                    [
+                        n.x * n.x + 0.3 * n.y,
+                        (n.z * n.y).sin(),
+                        1.0 + n.x * n.y * n.z,
+                    ]
+                })
+                .collect();
+            let column = |k: usize| -> Vec<f64> { fields.iter().map(|v| v[k]).collect() };
+            let dirs = [
+                DVec3::new(0.3, -0.5, 0.8),
+                DVec3::new(1.0, 1.0, 1.0),
+                DVec3::new(-1.0, 1.0, 0.0),
+                DVec3::new(0.0, 0.0, -1.0),
+                DVec3::new(0.9, 0.1, -0.2),
+            ];
+            for d in dirs.map(DVec3::normalize) {
+                let together = g.interpolate_fields(&fields, d);
+                for (k, v) in together.iter().enumerate() {
+                    let alone = g.interpolate(&column(k), d);
+                    assert_eq!(v.to_bits(), alone.to_bits(), "{g:?} at {d}, field {k}");
+                }
+            }
+        }
+    }
 }

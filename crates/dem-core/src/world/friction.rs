@@ -67,17 +67,20 @@ pub enum Tangential {
 }
 
 impl Tangential {
-    /// The body's tangential compliance along the global normal `n`, in the global frame, as a
-    /// 3 × 3 matrix whose tangential block is what adds between bodies (1/Pa): Mindlin's
-    /// (2 − ν)/(4G) times the identity, or Rᵀ C(R n) R for a crystal (R global → crystal).
-    fn global_compliance(&self, crystal_from_global: &DMat3, n: DVec3) -> DMat3 {
+    /// The tangential block of the body's compliance along the global normal `n`, on the
+    /// orthonormal tangent basis (t1, t2) of the plane: [c(t1, t1), c(t1, t2), c(t2, t2)] (1/Pa),
+    /// what adds between bodies. Mindlin's (2 − ν)/(4G) on the diagonal, or, for a crystal,
+    /// (R t_a)·C(R n)(R t_b) (R global → crystal).
+    #[inline(always)]
+    fn plane_compliance(&self, crystal_from_global: &DMat3, n: DVec3, t: [DVec3; 2]) -> [f64; 3] {
         match self {
-            Tangential::Mindlin { compliance } => {
-                DMat3::from_diagonal(DVec3::splat(0.25 * compliance))
-            }
+            Tangential::Mindlin { compliance } => [0.25 * compliance, 0.0, 0.25 * compliance],
             Tangential::Anisotropic(table) => {
-                let c = table.lookup(*crystal_from_global * n).crystal;
-                crystal_from_global.transpose() * c * *crystal_from_global
+                let r = crystal_from_global;
+                let c = table.lookup(*r * n).crystal;
+                let (u1, u2) = (*r * t[0], *r * t[1]);
+                let (c1, c2) = (c * u1, c * u2);
+                [u1.dot(c1), u1.dot(c2), u2.dot(c2)]
             }
         }
     }
@@ -122,47 +125,64 @@ impl Friction {
 }
 
 /// A contact's no-slip tangential stiffness: Mindlin's scalar (N/m), or a tensor on the contact
-/// plane, given with its inverse on the plane (N/m and m/N, 3 × 3 matrices that map the plane to
-/// itself and the normal to zero).
+/// plane, held on an orthonormal tangent basis (t1, t2) as the 2 × 2 stiffness 2a E_t (N/m) and
+/// its inverse (m/N).
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Stiffness {
     Scalar(f64),
-    Tensor { k: DMat3, k_inv: DMat3 },
+    Tensor {
+        t: [DVec3; 2],
+        k: [[f64; 2]; 2],
+        k_inv: [[f64; 2]; 2],
+    },
 }
 
 impl Stiffness {
-    /// K_t = 2a E_t for the summed global compliance `c` of two bodies at normal `n`, contact
-    /// radius `a`: E_t the inverse of c's block on the plane.
-    fn from_compliance(c: DMat3, n: DVec3, a: f64) -> Self {
-        let (t1, t2) = n.any_orthonormal_pair();
-        let m = [
-            [t1.dot(c * t1), t1.dot(c * t2)],
-            [t2.dot(c * t1), t2.dot(c * t2)],
-        ];
-        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-        let e = [
-            [m[1][1] / det, -m[0][1] / det],
-            [-m[1][0] / det, m[0][0] / det],
-        ];
-        // Σ_ab x_a y_b t_a t_bᵀ as a matrix.
-        let outer = |u: DVec3, w: DVec3| DMat3::from_cols(u * w.x, u * w.y, u * w.z);
-        let basis = [t1, t2];
-        let (mut k, mut k_inv) = (DMat3::ZERO, DMat3::ZERO);
-        for a_ in 0..2 {
-            for b_ in 0..2 {
-                let o = outer(basis[a_], basis[b_]);
-                k += o * (2.0 * a * e[a_][b_]);
-                k_inv += o * (m[a_][b_] / (2.0 * a));
-            }
+    /// K_t = 2a E_t for the summed tangential compliance block `c` = [c11, c12, c22] of two
+    /// bodies on the basis `t` (1/Pa), contact radius `a`: E_t the inverse of the block.
+    #[inline(always)]
+    pub(crate) fn from_compliance(c: [f64; 3], t: [DVec3; 2], a: f64) -> Self {
+        let [c11, c12, c22] = c;
+        let det = c11 * c22 - c12 * c12;
+        let s = 2.0 * a / det;
+        let h = 1.0 / (2.0 * a);
+        Stiffness::Tensor {
+            t,
+            k: [[c22 * s, -c12 * s], [-c12 * s, c11 * s]],
+            k_inv: [[c11 * h, c12 * h], [c12 * h, c22 * h]],
         }
-        Stiffness::Tensor { k, k_inv }
     }
+
+    /// The stiffness applied to a displacement `x` in the plane (N).
+    #[inline(always)]
+    pub(crate) fn apply(&self, x: DVec3) -> DVec3 {
+        match *self {
+            Stiffness::Scalar(k) => x * k,
+            Stiffness::Tensor { t, k, .. } => on_basis(t, k, x),
+        }
+    }
+
+    /// The inverse applied to a force `f` in the plane (m).
+    #[inline(always)]
+    pub(crate) fn apply_inverse(&self, f: DVec3) -> DVec3 {
+        match *self {
+            Stiffness::Scalar(k) => f / k,
+            Stiffness::Tensor { t, k_inv, .. } => on_basis(t, k_inv, f),
+        }
+    }
+}
+
+/// The 2 × 2 matrix `m` on the basis `t` applied to `x` (its part out of the plane ignored).
+#[inline(always)]
+fn on_basis(t: [DVec3; 2], m: [[f64; 2]; 2], x: DVec3) -> DVec3 {
+    let (x1, x2) = (t[0].dot(x), t[1].dot(x));
+    t[0] * (m[0][0] * x1 + m[0][1] * x2) + t[1] * (m[1][0] * x1 + m[1][1] * x2)
 }
 
 /// One contact's tangential force on body 2 and its new history (module documentation): `n` the
 /// unit normal from body 1 to body 2, `v` the contact point's relative velocity, `k_t` the
 /// stiffness, `gamma_t` (N s/m), `cap` = μ F_n (N), `dt` (s), `xi` the committed history (m).
-#[inline]
+#[inline(always)]
 pub(crate) fn tangential_force(
     n: DVec3,
     v: DVec3,
@@ -179,25 +199,19 @@ pub(crate) fn tangential_force(
         x *= before / after;
     }
     x += vt * dt;
-    let spring = match k_t {
-        Stiffness::Scalar(k) => x * k,
-        Stiffness::Tensor { k, .. } => k * x,
-    };
-    let mut f = -spring - vt * gamma_t;
+    let mut f = -k_t.apply(x) - vt * gamma_t;
     let magnitude = f.length();
     if magnitude > cap {
         f *= cap / magnitude;
-        x = match k_t {
-            Stiffness::Scalar(k) => -(f + vt * gamma_t) / k,
-            Stiffness::Tensor { k_inv, .. } => -(k_inv * (f + vt * gamma_t)),
-        };
+        x = -k_t.apply_inverse(f + vt * gamma_t);
     }
     (f, x)
 }
 
 /// The stiffness of a contact between bodies of laws `t1` (crystal-from-global rotation `r1`)
 /// and `t2` (None: a rigid wall) at normal `n`, overlap `delta`, composite radius `r_eff`.
-fn contact_stiffness(
+#[inline(always)]
+pub(crate) fn contact_stiffness(
     t1: &Tangential,
     r1: &DMat3,
     t2: Option<(&Tangential, &DMat3)>,
@@ -213,11 +227,14 @@ fn contact_stiffness(
             Some((Tangential::Mindlin { compliance: c2 }, _)),
         ) => Stiffness::Scalar(8.0 * a / (c1 + c2)),
         _ => {
-            let mut c = t1.global_compliance(r1, n);
+            let (t1_, t2_) = n.any_orthonormal_pair();
+            let t = [t1_, t2_];
+            let mut c = t1.plane_compliance(r1, n, t);
             if let Some((t2, r2)) = t2 {
-                c += t2.global_compliance(r2, n);
+                let c2 = t2.plane_compliance(r2, n, t);
+                c = std::array::from_fn(|q| c[q] + c2[q]);
             }
-            Stiffness::from_compliance(c, n, a)
+            Stiffness::from_compliance(c, t, a)
         }
     }
 }
@@ -318,101 +335,6 @@ impl World {
                 DVec3::from_array(e.displacement);
         }
     }
-
-    /// The friction pass (module documentation), after pass 2: the tangential forces of every
-    /// touching pair and wall contact into [`World::force`], their torques into
-    /// [`World::torque`], and the new histories.
-    pub(super) fn friction_pass(&mut self) {
-        let Some(fr) = self.params.friction.as_ref() else {
-            return;
-        };
-        let (mu, gamma_t, dt) = (fr.mu, fr.gamma_t, self.params.dt);
-        let n = self.particles.len();
-        let npairs = self.list.pairs();
-        let stride = self.walls.len().max(1);
-        let mut h = std::mem::take(&mut self.friction_histories);
-        let mut tangential = std::mem::take(&mut self.tangential);
-        let mut torque = std::mem::take(&mut self.torque);
-        h.pair.resize(npairs, DVec3::ZERO);
-        h.pair_next.clear();
-        h.pair_next.resize(npairs, DVec3::ZERO);
-        h.wall.resize(n * stride, DVec3::ZERO);
-        h.wall_next.clear();
-        h.wall_next.resize(n * stride, DVec3::ZERO);
-        tangential.clear();
-        tangential.resize(n, DVec3::ZERO);
-        torque.clear();
-        torque.resize(n, DVec3::ZERO);
-        let p = &self.particles;
-        let spin = |i: usize| p.angular_velocity[i] * p.radius[i];
-        self.for_each_contact(|k, nrm, delta, f_n| {
-            let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let r_eff = ri * rj / (ri + rj);
-            let rot = &self.crystal_from_global;
-            let (ti, tj) = (
-                &fr.tangential[p.material[i] as usize],
-                &fr.tangential[p.material[j] as usize],
-            );
-            let k_t = contact_stiffness(ti, &rot[i], Some((tj, &rot[j])), nrm, delta, r_eff);
-            let v = p.velocity[j] - p.velocity[i] - (spin(i) + spin(j)).cross(nrm);
-            let (f, x) = tangential_force(nrm, v, k_t, gamma_t, mu * f_n, dt, h.pair[k]);
-            h.pair_next[k] = x;
-            tangential[j] += f;
-            tangential[i] -= f;
-            let arm = -nrm.cross(f);
-            torque[i] += arm * (ri - 0.5 * delta);
-            torque[j] += arm * (rj - 0.5 * delta);
-        });
-        for &i in &self.near_wall {
-            let i = i as usize;
-            for (wi, w) in self.walls.iter().enumerate() {
-                let delta = p.radius[i] - (p.position[i] - self.wall_point[wi]).dot(w.normal);
-                if delta <= 0.0 {
-                    continue;
-                }
-                // The wall's normal force on the particle, as pass 2 found it.
-                let f_n = -self.wall_buf[i * stride + wi].dot(w.normal);
-                let nrm = -w.normal;
-                let wall = w
-                    .material
-                    .map(|(m, _)| (&fr.tangential[m as usize], &self.wall_rt[wi]));
-                let ti = &fr.tangential[p.material[i] as usize];
-                let k_t = contact_stiffness(
-                    ti,
-                    &self.crystal_from_global[i],
-                    wall,
-                    nrm,
-                    delta,
-                    p.radius[i],
-                );
-                let v = self.wall_velocity[wi] - p.velocity[i] - spin(i).cross(nrm);
-                let slot = i * stride + wi;
-                let (f, x) = tangential_force(nrm, v, k_t, gamma_t, mu * f_n, dt, h.wall[slot]);
-                h.wall_next[slot] = x;
-                tangential[i] -= f;
-                torque[i] += -nrm.cross(f) * p.radius[i];
-            }
-        }
-        for (f, t) in self.force.iter_mut().zip(&tangential) {
-            *f += *t;
-        }
-        self.friction_histories = h;
-        self.tangential = tangential;
-        self.torque = torque;
-    }
-
-    /// Each free sphere's spin from its torque: ω ← ω + Δt T / I, I = 2/5 m r² (eq 55b).
-    pub(super) fn spin_up(&mut self) {
-        let dt = self.params.dt;
-        let p = &mut self.particles;
-        for (i, t) in self.torque.iter().enumerate() {
-            if !p.fixed[i] {
-                let inertia = p.inertia(i);
-                p.angular_velocity[i] += *t * (dt / inertia);
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -450,45 +372,36 @@ mod tests {
     fn tensor_stiffness_inverts_the_tangential_compliance_on_the_plane() {
         let n = DVec3::new(0.3, -0.5, 0.8).normalize();
         let a = 1e-5;
-        let iso = Stiffness::from_compliance(DMat3::from_diagonal(DVec3::splat(2e-12)), n, a);
-        let Stiffness::Tensor { k, k_inv } = iso else {
-            panic!()
-        };
         let (t1, t2) = n.any_orthonormal_pair();
+        let basis = [t1, t2];
+        let iso = Stiffness::from_compliance([2e-12, 0.0, 2e-12], basis, a);
         let scalar = 2.0 * a / 2e-12;
         for t in [t1, t2, (t1 - 2.0 * t2).normalize()] {
-            assert!(((k * t) - t * scalar).length() < 1e-9 * scalar);
-            assert!(((k_inv * (k * t)) - t).length() < 1e-14);
+            assert!((iso.apply(t) - t * scalar).length() < 1e-9 * scalar);
+            assert!((iso.apply_inverse(iso.apply(t)) - t).length() < 1e-14);
         }
-        assert!((k * n).length() < 1e-9 * scalar && (k_inv * n).length() < 1e-9 / scalar);
-        // An anisotropic, symmetric positive definite compliance.
+        assert!(
+            iso.apply(n).length() < 1e-9 * scalar && iso.apply_inverse(n).length() < 1e-9 / scalar
+        );
+        // An anisotropic, symmetric positive definite compliance, its block on the plane.
         let c = DMat3::from_cols(
             DVec3::new(3e-12, 0.4e-12, -0.2e-12),
             DVec3::new(0.4e-12, 2e-12, 0.1e-12),
             DVec3::new(-0.2e-12, 0.1e-12, 4e-12),
         );
-        let Stiffness::Tensor { k, k_inv } = Stiffness::from_compliance(c, n, a) else {
-            panic!()
-        };
+        let block = [t1.dot(c * t1), t1.dot(c * t2), t2.dot(c * t2)];
+        let k = Stiffness::from_compliance(block, basis, a);
         // u = (C_tt/2a) f for f in the plane: K maps it back to f.
         for f in [t1, t2, t1 + 3.0 * t2] {
             let u = c * f;
             let u_plane = u - n * u.dot(n);
-            assert!(((k * u_plane) * (1.0 / (2.0 * a)) - f).length() < 1e-12 * f.length());
-            assert!(((k_inv * f) * (2.0 * a) - u_plane).length() < 1e-12 * u_plane.length());
+            assert!((k.apply(u_plane) * (1.0 / (2.0 * a)) - f).length() < 1e-12 * f.length());
+            assert!((k.apply_inverse(f) * (2.0 * a) - u_plane).length() < 1e-12 * u_plane.length());
         }
         let v = t1 * 0.3 + t2 * 0.1;
-        let (f, x) = tangential_force(
-            n,
-            v,
-            Stiffness::Tensor { k, k_inv },
-            2.0,
-            1e-3,
-            1e-6,
-            t2 * 1e-7,
-        );
+        let (f, x) = tangential_force(n, v, k, 2.0, 1e-3, 1e-6, t2 * 1e-7);
         assert!((f.length() - 1e-3).abs() < 1e-15);
-        let back = -(k * x) - (v - n * v.dot(n)) * 2.0;
+        let back = -k.apply(x) - (v - n * v.dot(n)) * 2.0;
         assert!((back - f).length() < 1e-12 * f.length(), "{back} vs {f}");
     }
 }

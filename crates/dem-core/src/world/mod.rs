@@ -86,10 +86,11 @@ pub struct World {
     fallback: ReuseFallback,
     /// The friction pass's pair and wall histories ([`Params::friction`]; empty without it).
     friction_histories: self::friction::Histories,
-    /// Each particle's tangential force and torque at the last force computation (N, N m; empty
-    /// without friction).
-    tangential: Vec<DVec3>,
+    /// Each particle's torque at the last force computation (N m; empty without friction), and
+    /// pass 1's torque sums and spills (the layout of `own_buf` and `spill_buf`).
     torque: Vec<DVec3>,
+    torque_own_buf: Vec<Sum4>,
+    torque_spill_buf: Vec<Sum4>,
     /// Per chunk of `PAIR_CHUNK` pairs, which of them had a set cache entry (touched) at the
     /// last force computation (bit l for pair k0 + l); with one material and the cache only.
     touch_buf: Vec<u64>,
@@ -170,8 +171,9 @@ impl World {
             cache_buf: vec![],
             fallback: ReuseFallback::default(),
             friction_histories: Default::default(),
-            tangential: vec![],
             torque: vec![],
+            torque_own_buf: vec![],
+            torque_spill_buf: vec![],
             touch_buf: vec![],
             wall_buf: vec![],
             near_wall: vec![],
@@ -347,13 +349,6 @@ impl World {
         walls
             .zip(&self.near_wall_point)
             .any(|k| moved(k).abs() > margin)
-    }
-
-    /// The rotation matrices anew from the orientations (after the integrator turned them),
-    /// with what they make stale.
-    fn refresh_orientations(&mut self) {
-        self.crystal_from_global = rotations_of(&self.particles.orientation);
-        self.changes.orientations = true;
     }
 }
 

@@ -88,11 +88,15 @@ impl World {
             exec,
         );
         if self.params.turning() {
-            if self.params.friction.is_some() {
-                self.spin_up();
-            }
-            integrator::integrate_orientations(&mut self.particles, dt);
-            self.refresh_orientations();
+            let torque = self.params.friction.is_some().then_some(&self.torque[..]);
+            integrator::rotate(
+                &mut self.particles,
+                torque,
+                &mut self.crystal_from_global,
+                dt,
+                exec,
+            );
+            self.changes.orientations = true;
         }
         self.time += dt;
         self.step += 1;

@@ -11,6 +11,7 @@ use contact_table::ModulusTable;
 use glam::{DMat3, DVec3};
 
 use super::segments::Sink;
+use super::tangent::{PairContact, TangentInput, TangentOut};
 use super::PAIR_CHUNK;
 use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, Touching};
 use crate::reuse::ModulusCache;
@@ -113,15 +114,18 @@ fast_or_portable! {
         ks: std::ops::Range<usize>,
         sink: &mut Sink,
         cache: Option<(&mut [ModulusCache], &mut [u64])>,
+        tangent: Option<(&TangentInput, &mut TangentOut)>,
     ) -> Tally {
         let mut cache = cache;
+        let mut tangent = tangent;
         let mut positive = Tally::default();
         for (q, k0) in ks.clone().step_by(PAIR_CHUNK).enumerate() {
             let len = PAIR_CHUNK.min(ks.end - k0);
             let part = cache
                 .as_mut()
                 .map(|(cc, masks)| (&mut cc[k0 - ks.start..k0 - ks.start + len], &mut masks[q]));
-            positive.add(shared_material_chunk(c, b, k0..k0 + len, sink, part));
+            let t = tangent.as_mut().map(|(input, out)| (*input, &mut **out));
+            positive.add(shared_material_chunk(c, b, k0..k0 + len, sink, part, t));
         }
         positive
     }
@@ -131,8 +135,9 @@ fast_or_portable! {
 /// contacts among the candidates ([`touching`](crate::neighbours::touching), which also gives their separations), their
 /// normals and overlaps, for a table both crystal-frame normals looked up together
 /// ([`ModulusTable::lookup_many`]), then eq 40 (the two bodies' compliances add) and eq 58 with
-/// damping (eq 59), added to both particles' sums in the pairs' order. Pairs not in contact add
-/// nothing. Returns its [`Tally`].
+/// damping (eq 59), added to both particles' sums in the pairs' order; with friction
+/// (`tangent`) each contact's tangential force too, and its torques ([`super::tangent`]). Pairs not
+/// in contact add nothing. Returns its [`Tally`].
 #[inline(always)]
 fn shared_material_chunk(
     c: &ChunkInput,
@@ -140,12 +145,16 @@ fn shared_material_chunk(
     ks: std::ops::Range<usize>,
     sink: &mut Sink,
     cache: Option<(&mut [ModulusCache], &mut u64)>,
+    tangent: Option<(&TangentInput, &mut TangentOut)>,
 ) -> Tally {
     // One specialised loop per case, chosen once per chunk.
+    let t = tangent;
     match (c.modulus, cache) {
-        (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT>(c, b, ks, sink, None, e),
-        (SharedModulus::Table(_), None) => chunk_with::<TABLE>(c, b, ks, sink, None, 0.0),
-        (SharedModulus::Table(_), Some(cc)) => chunk_with::<CACHED>(c, b, ks, sink, Some(cc), 0.0),
+        (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT>(c, b, ks, sink, None, t, e),
+        (SharedModulus::Table(_), None) => chunk_with::<TABLE>(c, b, ks, sink, None, t, 0.0),
+        (SharedModulus::Table(_), Some(cc)) => {
+            chunk_with::<CACHED>(c, b, ks, sink, Some(cc), t, 0.0)
+        }
     }
 }
 
@@ -162,8 +171,10 @@ fn chunk_with<const MODE: u8>(
     ks: std::ops::Range<usize>,
     sink: &mut Sink,
     cache: Option<(&mut [ModulusCache], &mut u64)>,
+    tangent: Option<(&TangentInput, &mut TangentOut)>,
     e_body: f64,
 ) -> Tally {
+    let k_first = ks.start;
     let (rad, vel, rot) = (c.radius, c.velocity, c.crystal_from_global);
     let n = c.position.len();
     assert!(rad.len() == n && vel.len() == n && rot.len() == n);
@@ -327,7 +338,7 @@ fn chunk_with<const MODE: u8>(
         b.composite[r].copy_from_slice(&fe);
     }
     let mut positive = 0;
-    for q in 0..m {
+    let normal_force = |b: &Batch, q: usize| {
         // SAFETY: as above.
         unsafe {
             let l = at(&f.slot, q) as usize;
@@ -335,8 +346,43 @@ fn chunk_with<const MODE: u8>(
             let nrm = normal(b, q);
             let delta_dot = -(at(vel, j) - at(vel, i)).dot(nrm);
             let fn_ = (at(&b.composite, q) + c.gamma * delta_dot).max(0.0);
-            positive += (fn_ > 0.0) as usize;
-            sink.add(i, j, nrm * fn_, fn_);
+            (l, i, j, nrm, fn_)
+        }
+    };
+    match tangent {
+        None => {
+            for q in 0..m {
+                let (_, i, j, nrm, fn_) = normal_force(b, q);
+                positive += (fn_ > 0.0) as usize;
+                // SAFETY: (i, j) is a pair of the chunk, one of the segment's.
+                unsafe { sink.add(i, j, nrm * fn_, fn_) };
+            }
+        }
+        Some((t, out)) => {
+            // Every pair of the chunk writes its new history: zero unless it touches.
+            let first = k_first - out.k0;
+            out.next[first..first + owners.len()].fill(DVec3::ZERO);
+            for q in 0..m {
+                let (l, i, j, nrm, fn_) = normal_force(b, q);
+                positive += (fn_ > 0.0) as usize;
+                let contact = PairContact {
+                    k: k_first + l,
+                    i,
+                    j,
+                    n: nrm,
+                    delta: b.overlap[q],
+                    r_eff: b.r_eff[q],
+                    f_n: fn_,
+                };
+                let (ft, x, ti, tj) = t.pair_force(contact, rad, vel, rot);
+                out.next[first + l] = x;
+                // SAFETY: as above.
+                unsafe {
+                    sink.add(i, j, nrm * fn_ + ft, fn_);
+                    out.torque
+                        .add_each(i, j, [ti.x, ti.y, ti.z, 0.0], [tj.x, tj.y, tj.z, 0.0]);
+                }
+            }
         }
     }
     Tally {

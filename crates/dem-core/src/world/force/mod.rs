@@ -22,21 +22,28 @@
 //!   across list rebuilds ([`super::rebuild`]) and saved in checkpoints ([`super::checkpoint`]),
 //!   so neither rebuilds nor restarts change a modulus.
 //!
-//! Frictionless spheres feel no torque (footnote 6): the kernel computes forces only.
+//! - With friction, each contact's tangential force joins its normal force in the same sums, and
+//!   its torques go to torque sums of the same layout ([`tangent`]); the new tangential
+//!   histories are written by pair and by particle, so they do not depend on the threads either.
+//!
+//! Frictionless spheres feel no torque (footnote 6): without friction the kernel computes forces
+//! only, by the frictionless code path.
 
 mod batch;
 mod pair;
 mod pass2;
 mod segments;
+mod tangent;
 
 use glam::DVec3;
 
 pub(super) use self::batch::Batch;
 use self::batch::{shared_material_block, AtomicTally, ChunkInput, SharedModulus, Tally};
 use self::pair::PairLaw;
-use self::pass2::{pass2_block, Pass2Input};
+use self::pass2::{pass2_block, Pass2Input, Pass2Tangent, Pass2TangentOut};
 pub(super) use self::segments::Segments;
 use self::segments::Sink;
+use self::tangent::{PairContact, TangentInput, TangentOut};
 use super::fallback::ReuseCounts;
 use super::material::MaterialModel;
 use super::{Changes, World};
@@ -160,6 +167,39 @@ impl World {
             self.own_buf = vec![[0.0; 4]; n];
             self.spill_buf = vec![[0.0; 4]; seg.spill0[seg.count()]];
         }
+        // With friction: the histories' buffers (the committed ones carried over by the list's
+        // rebuilds and restores, the new ones written whole by the passes) and the torque sums.
+        let friction = self.params.friction.as_ref();
+        let h = &mut self.friction_histories;
+        if friction.is_some() {
+            h.pair.resize(npairs, DVec3::ZERO);
+            h.pair_next.resize(npairs, DVec3::ZERO);
+            h.wall.resize(n * stride, DVec3::ZERO);
+            h.wall_next.resize(n * stride, DVec3::ZERO);
+            self.torque.resize(n, DVec3::ZERO);
+            if self.torque_own_buf.len() != n
+                || self.torque_spill_buf.len() != seg.spill0[seg.count()]
+            {
+                self.torque_own_buf = vec![[0.0; 4]; n];
+                self.torque_spill_buf = vec![[0.0; 4]; seg.spill0[seg.count()]];
+            }
+        }
+        let tangent = friction.map(|fr| TangentInput {
+            angular_velocity: &p.angular_velocity,
+            material: &p.material,
+            laws: &fr.tangential,
+            mu: fr.mu,
+            gamma_t: fr.gamma_t,
+            dt: self.params.dt,
+            pair: &h.pair,
+            wall: &h.wall,
+        });
+        let (next_out, wall_next_out) =
+            (Shared::new(&mut h.pair_next), Shared::new(&mut h.wall_next));
+        let (torque_own, torque_spill) = (
+            Shared::new(&mut self.torque_own_buf),
+            Shared::new(&mut self.torque_spill_buf),
+        );
         let (own_out, spill_out) = (
             Shared::new(&mut self.own_buf),
             Shared::new(&mut self.spill_buf),
@@ -210,6 +250,19 @@ impl World {
                     p1,
                 }
             };
+            // SAFETY: as above (the torque sums have the layout of the force sums).
+            let mut tangent_out = tangent.as_ref().map(|_| unsafe {
+                TangentOut {
+                    next: next_out.part(ks.clone()),
+                    k0: ks.start,
+                    torque: Sink {
+                        own: torque_own.part(p0..p1),
+                        spill: torque_spill.part(seg.spill0[s]..seg.spill0[s + 1]),
+                        p0,
+                        p1,
+                    },
+                }
+            });
             let count = if shared.is_some() {
                 // SAFETY: as above.
                 let cache = use_cache.then(|| unsafe {
@@ -220,23 +273,55 @@ impl World {
                 });
                 // SAFETY: as above (one scratch per segment).
                 let batch = unsafe { &mut batches.part(s..s + 1)[0] };
-                shared_material_block(&ctx, batch, ks, &mut sink, cache)
+                let t = tangent.as_ref().zip(tangent_out.as_mut());
+                shared_material_block(&ctx, batch, ks, &mut sink, cache, t)
             } else {
                 // SAFETY: as above.
                 let mut cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
                 let mut count = Tally::default();
+                if let Some(out) = tangent_out.as_mut() {
+                    out.next.fill(DVec3::ZERO);
+                }
                 for k in ks.clone() {
                     let entry = cache.as_mut().map(|c| &mut c[k - ks.start]);
-                    if let Some((f, mag, refreshed)) = law.force(k, entry) {
+                    if let Some(pf) = law.force(k, entry) {
                         count.add(Tally {
-                            positive: (mag > 0.0) as usize,
+                            positive: (pf.f_n > 0.0) as usize,
                             contacts: 1,
-                            refreshed: refreshed as usize,
+                            refreshed: pf.refreshed as usize,
                         });
+                        let (i, j) = (list.owner[k] as usize, list.partner[k] as usize);
+                        let mut f = pf.n * pf.f_n;
+                        if let (Some(t), Some(out)) = (tangent.as_ref(), tangent_out.as_mut()) {
+                            let contact = PairContact {
+                                k,
+                                i,
+                                j,
+                                n: pf.n,
+                                delta: pf.delta,
+                                r_eff: pf.r_eff,
+                                f_n: pf.f_n,
+                            };
+                            let (ft, x, ti, tj) = t.pair_force(
+                                contact,
+                                &p.radius,
+                                &p.velocity,
+                                &self.crystal_from_global,
+                            );
+                            out.next[k - ks.start] = x;
+                            f += ft;
+                            // SAFETY: k is one of segment s's pairs.
+                            unsafe {
+                                out.torque.add_each(
+                                    i,
+                                    j,
+                                    [ti.x, ti.y, ti.z, 0.0],
+                                    [tj.x, tj.y, tj.z, 0.0],
+                                )
+                            };
+                        }
                         // SAFETY: k is one of segment s's pairs.
-                        unsafe {
-                            sink.add(list.owner[k] as usize, list.partner[k] as usize, f, mag)
-                        };
+                        unsafe { sink.add(i, j, f, pf.f_n) };
                     }
                 }
                 count
@@ -269,7 +354,13 @@ impl World {
             frac,
             stride,
             excess: &excess,
+            tangent: tangent.as_ref().map(|input| Pass2Tangent {
+                input,
+                own: &torque_own,
+                spill: &torque_spill,
+            }),
         };
+        let torque_out = Shared::new(&mut self.torque);
         let (force_out, csum_out, walls_out) = (
             Shared::new(&mut self.force),
             Shared::new(&mut self.contact_force_sum),
@@ -286,7 +377,14 @@ impl World {
                     walls_out.part(r.start * stride..r.end * stride),
                 )
             };
-            pass2_block(&input, r, force, csum, on_walls);
+            // SAFETY: as above.
+            let t = input.tangent.map(|_| unsafe {
+                Pass2TangentOut {
+                    torque: torque_out.part(r.clone()),
+                    wall_next: wall_next_out.part(r.start * stride..r.end * stride),
+                }
+            });
+            pass2_block(&input, r, force, csum, on_walls, t);
         });
         self.overlap_excess = excess.into_inner();
         let tally = tally.into_inner();
@@ -300,7 +398,6 @@ impl World {
                 .map(|&i| self.wall_buf[i as usize * stride + wi])
                 .fold(DVec3::ZERO, |a, b| a + b);
         }
-        self.friction_pass();
         ReuseCounts {
             reused: use_cache,
             refill,
@@ -315,35 +412,6 @@ impl World {
         (0..self.particles.len())
             .map(|i| -self.wall_buf[i * stride + wall])
             .collect()
-    }
-
-    /// Every touching pair's unit normal (from owner to partner), overlap (m) and normal force
-    /// magnitude (N) at the current state, by increasing pair index: `each(k, n, δ, F_n)`. The
-    /// law one pair at a time with fresh lookups, which is what pass 1 computes whenever this
-    /// is needed (friction integrates rotations, so the modulus reuse is off).
-    pub(super) fn for_each_contact(&self, mut each: impl FnMut(usize, DVec3, f64, f64)) {
-        let excess = std::sync::atomic::AtomicBool::new(false);
-        let image = MinimumImage::of(&self.bx);
-        let law = PairLaw {
-            p: &self.particles,
-            crystal_from_global: &self.crystal_from_global,
-            list: &self.list,
-            mats: &self.materials,
-            image,
-            gamma: self.params.gamma_n,
-            frac: self.params.max_overlap_fraction,
-            refresh2: 0.0,
-            excess: &excess,
-        };
-        let p = &self.particles;
-        for k in 0..self.list.pairs() {
-            if let Some((_, f_n, _)) = law.force(k, None) {
-                let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
-                let d = image.delta(p.position[i], p.position[j]);
-                let dist = d.length();
-                each(k, d * (1.0 / dist), p.radius[i] + p.radius[j] - dist, f_n);
-            }
-        }
     }
 
     /// Normal force magnitude of each candidate pair at the last force computation (N),
@@ -366,7 +434,7 @@ impl World {
         let forces: Vec<f64> = (0..self.list.pairs())
             .map(|k| {
                 let mut entry = self.cache_buf.get(k).copied();
-                law.force(k, entry.as_mut()).map_or(0.0, |(_, mag, _)| mag)
+                law.force(k, entry.as_mut()).map_or(0.0, |pf| pf.f_n)
             })
             .collect();
         forces.into_iter().enumerate().map(|(k, f)| {

@@ -29,16 +29,24 @@ pub(super) struct PairLaw<'a> {
     pub(super) excess: &'a std::sync::atomic::AtomicBool,
 }
 
+/// A touching pair's normal force as [`PairLaw::force`] finds it.
+pub(super) struct PairForce {
+    /// Unit normal from the owner i to the partner j.
+    pub(super) n: DVec3,
+    /// Overlap and composite radius (m).
+    pub(super) delta: f64,
+    pub(super) r_eff: f64,
+    /// The normal force's magnitude (N): n f_n on j, −n f_n on i.
+    pub(super) f_n: f64,
+    /// Whether the pair's cache entry was refreshed.
+    pub(super) refreshed: bool,
+}
+
 impl PairLaw<'_> {
-    /// Pair k's force on its partner j (N; −f on its owner i), the force's magnitude and whether
-    /// its cache entry was refreshed, or None when the pair does not touch (its cache entry, if
-    /// any, is then zeroed: an entry lives only while its pair touches). Eq 40 for the composite
+    /// Pair k's normal force, or None when the pair does not touch (its cache entry, if any, is
+    /// then zeroed: an entry lives only while its pair touches). Eq 40 for the composite
     /// modulus, eq 58 with damping (eq 59).
-    pub(super) fn force(
-        &self,
-        k: usize,
-        cache: Option<&mut ModulusCache>,
-    ) -> Option<(DVec3, f64, bool)> {
+    pub(super) fn force(&self, k: usize, cache: Option<&mut ModulusCache>) -> Option<PairForce> {
         let (p, mats) = (self.p, self.mats);
         let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
         let d = self.image.delta(p.position[i], p.position[j]);
@@ -83,7 +91,13 @@ impl PairLaw<'_> {
         let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
         let (fe, _) = sphere_force(e, r_eff, delta);
         let delta_dot = -(p.velocity[j] - p.velocity[i]).dot(nrm);
-        let f = (fe + self.gamma * delta_dot).max(0.0);
-        Some((nrm * f, f, refreshed))
+        let f_n = (fe + self.gamma * delta_dot).max(0.0);
+        Some(PairForce {
+            n: nrm,
+            delta,
+            r_eff,
+            f_n,
+            refreshed,
+        })
     }
 }

@@ -7,6 +7,7 @@ use contact_table::law::sphere_force;
 use glam::{DMat3, DVec3};
 
 use super::segments::Segments;
+use super::tangent::TangentInput;
 use super::Sum4;
 use crate::particles::Particles;
 use crate::team::{fast_or_portable, Shared};
@@ -38,16 +39,36 @@ pub(super) struct Pass2Input<'a> {
     pub(super) frac: f64,
     pub(super) stride: usize,
     pub(super) excess: &'a std::sync::atomic::AtomicBool,
+    /// With friction: the tangential law, and pass 1's torque sums and spills (the layout of
+    /// `own` and `spill`, read and left zeroed the same way).
+    pub(super) tangent: Option<Pass2Tangent<'a>>,
+}
+
+/// Pass 2's friction inputs ([`Pass2Input::tangent`]).
+#[derive(Clone, Copy)]
+pub(super) struct Pass2Tangent<'a> {
+    pub(super) input: &'a TangentInput<'a>,
+    pub(super) own: &'a Shared<'a, Sum4>,
+    pub(super) spill: &'a Shared<'a, Sum4>,
+}
+
+/// Pass 2's friction outputs for a block of particles: their torques (N m) and their wall
+/// contacts' new tangential histories (`stride` per particle; zero where not touching).
+pub(super) struct Pass2TangentOut<'a> {
+    pub(super) torque: &'a mut [DVec3],
+    pub(super) wall_next: &'a mut [DVec3],
 }
 
 fast_or_portable! {
-    /// Pass 2 for the particles `r`: their forces, force sums and wall reactions.
+    /// Pass 2 for the particles `r`: their forces, force sums and wall reactions; with friction
+    /// their torques and wall histories.
     pub(super) fn pass2_block(
         c: &Pass2Input,
         r: std::ops::Range<usize>,
         force: &mut [DVec3],
         csum: &mut [f64],
         on_walls: &mut [DVec3],
+        tangent_out: Option<Pass2TangentOut>,
     ) {
         let Pass2Input {
             p,
@@ -67,7 +88,13 @@ fast_or_portable! {
             frac,
             stride,
             excess,
+            tangent,
         } = *c;
+        let mut tangent_out = tangent_out;
+        if let Some(t) = tangent_out.as_mut() {
+            assert!(t.torque.len() == r.len() && t.wall_next.len() == r.len() * stride);
+            t.wall_next.fill(DVec3::ZERO);
+        }
         let n = p.len();
         assert!(r.end <= n && segments.first.last() == Some(&n));
         assert!(force.len() == r.len() && csum.len() == r.len());
@@ -81,6 +108,7 @@ fast_or_portable! {
         // sums, each entry left zeroed; then walls and gravity, particle by particle.
         const SUMS: usize = 128;
         let mut sums = [[0.0f64; 4]; SUMS];
+        let mut torques = [[0.0f64; 4]; SUMS];
         let add_and_clear = |run: &mut [Sum4], src: &mut [Sum4]| {
             for (d, v) in run.iter_mut().zip(src) {
                 for (a, b) in d.iter_mut().zip(*v) {
@@ -89,11 +117,9 @@ fast_or_portable! {
                 *v = [0.0; 4];
             }
         };
-        let mut s0 = r.start;
-        while s0 < r.end {
-            let t = seg.first.partition_point(|&f| f <= s0) - 1;
-            let s1 = r.end.min(seg.first[t + 1]).min(s0 + SUMS);
-            let run = &mut sums[..s1 - s0];
+        // The sums of the particles s0..s1 of segment t: the spills that reach them, in segment
+        // order, then their own sums.
+        let gather = |run: &mut [Sum4], own: &Shared<Sum4>, spill: &Shared<Sum4>, t: usize, s0: usize, s1: usize| {
             run.fill([0.0; 4]);
             for &sg in &seg.reach[seg.reach0[t]..seg.reach0[t + 1]] {
                 let (start, base) = (seg.first[sg + 1], seg.spill0[sg]);
@@ -108,10 +134,22 @@ fast_or_portable! {
             }
             // SAFETY: as above.
             add_and_clear(run, unsafe { own.part(s0..s1) });
+        };
+        let mut s0 = r.start;
+        while s0 < r.end {
+            let t = seg.first.partition_point(|&f| f <= s0) - 1;
+            let s1 = r.end.min(seg.first[t + 1]).min(s0 + SUMS);
+            let run = &mut sums[..s1 - s0];
+            gather(run, own, spill, t, s0, s1);
+            if let Some(tg) = tangent {
+                gather(&mut torques[..s1 - s0], tg.own, tg.spill, t, s0, s1);
+            }
             for (q, i) in (s0..s1).enumerate() {
                 let o = i - r.start;
                 let [fx, fy, fz, mut sum] = run[q];
                 let mut f = DVec3::new(fx, fy, fz);
+                let [tx, ty, tz, _] = torques[q];
+                let mut torque = DVec3::new(tx, ty, tz);
                 if near.get(next) == Some(&(i as u32)) {
                     next += 1;
                     let on_walls = &mut on_walls[o * stride..(o + 1) * stride];
@@ -143,9 +181,27 @@ fast_or_portable! {
                         // Eq 59 on the velocity relative to the wall.
                         let delta_dot = (p.velocity[i] - v_wall).dot(nrm);
                         let fw = (fe + gamma * delta_dot).max(0.0);
-                        f += w.normal * fw;
+                        let mut on_particle = w.normal * fw;
+                        if let (Some(tg), Some(out)) = (tangent, tangent_out.as_mut()) {
+                            let law = tg.input.laws;
+                            let wall = w.material.map(|(m, _)| (&law[m as usize], &wall_rt[wi]));
+                            let (ft, x, tq) = tg.input.wall_force(
+                                i,
+                                i * stride + wi,
+                                w.normal,
+                                wall,
+                                delta,
+                                fw,
+                                v_wall,
+                                (p.radius[i], p.velocity[i], &crystal_from_global[i]),
+                            );
+                            on_particle += ft;
+                            torque += tq;
+                            out.wall_next[o * stride + wi] = x;
+                        }
+                        f += on_particle;
                         sum += fw;
-                        on_walls[wi] = -w.normal * fw;
+                        on_walls[wi] = -on_particle;
                     }
                     if worst > frac * p.radius[i] {
                         excess.store(true, std::sync::atomic::Ordering::Relaxed);
@@ -153,6 +209,9 @@ fast_or_portable! {
                 }
                 force[o] = f + g * p.mass[i];
                 csum[o] = sum;
+                if let Some(out) = tangent_out.as_mut() {
+                    out.torque[o] = torque;
+                }
             }
             s0 = s1;
         }

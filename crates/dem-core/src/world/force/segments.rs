@@ -33,8 +33,17 @@ impl Sink<'_> {
     /// (i, j) is a pair of the segment's range of the world's list.
     #[inline(always)]
     pub(super) unsafe fn add(&mut self, i: usize, j: usize, f: DVec3, mag: f64) {
-        let on_j = [f.x, f.y, f.z, mag];
-        let on_i = [-f.x, -f.y, -f.z, mag];
+        // SAFETY: the caller's.
+        unsafe { self.add_each(i, j, [-f.x, -f.y, -f.z, mag], [f.x, f.y, f.z, mag]) }
+    }
+
+    /// Adds `on_i` to i's sum and `on_j` to j's, as [`Sink::add`] (which adds a pair's force to
+    /// both); also the sink of pairs' torques, whose two parts are not opposite.
+    ///
+    /// # Safety
+    /// (i, j) is a pair of the segment's range of the world's list.
+    #[inline(always)]
+    pub(super) unsafe fn add_each(&mut self, i: usize, j: usize, on_i: Sum4, on_j: Sum4) {
         debug_assert!(i >= self.p0 && i < self.p1 && j > i);
         // SAFETY: the caller's pair; `Segments::of` sizes the spill to the segment's largest
         // partner.
