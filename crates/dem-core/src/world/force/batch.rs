@@ -11,11 +11,12 @@ use contact_table::ModulusTable;
 use glam::{DMat3, DVec3};
 
 use super::segments::Sink;
-use super::tangent::{PairContact, TangentInput, TangentOut};
+use super::tangent::{tangential_four, Lanes, Lanes3, StiffnessLanes, TangentInput, TangentOut};
 use super::PAIR_CHUNK;
 use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, Touching};
 use crate::reuse::ModulusCache;
 use crate::team::fast_or_portable;
+use crate::world::friction::{contact_stiffness, Stiffness, Tangential};
 
 /// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
 /// zeroing per chunk). Slot q < m describes the q-th contact of the chunk. The contacts' numbers
@@ -45,6 +46,40 @@ pub(in crate::world) struct Batch {
     at: [DVec3; PAIR_CHUNK],
     nq: [[i16; 3]; PAIR_CHUNK],
     gradient: [DVec3; 2 * PAIR_CHUNK],
+    /// With friction: each contact's tangential inputs and results ([`Tangents`]).
+    tangent: Tangents,
+}
+
+/// The friction's part of [`Batch`]: per contact slot q, the normal force (N), the contact
+/// point's relative velocity (m/s), the committed history (m), a tensor stiffness's basis,
+/// matrix and inverse, then the tangential force (N) and new history (m), component by
+/// component, for the four-contact law ([`tangential_four`]).
+struct Tangents {
+    f_n: [f64; PAIR_CHUNK],
+    v: [[f64; PAIR_CHUNK]; 3],
+    xi: [[f64; PAIR_CHUNK]; 3],
+    basis: [[[f64; PAIR_CHUNK]; 3]; 2],
+    k: [[[f64; PAIR_CHUNK]; 2]; 2],
+    k_inv: [[[f64; PAIR_CHUNK]; 2]; 2],
+    f: [[f64; PAIR_CHUNK]; 3],
+    x: [[f64; PAIR_CHUNK]; 3],
+}
+
+impl Default for Tangents {
+    fn default() -> Self {
+        let v3 = [[0.0; PAIR_CHUNK]; 3];
+        let m2 = [[[0.0; PAIR_CHUNK]; 2]; 2];
+        Self {
+            f_n: [0.0; PAIR_CHUNK],
+            v: v3,
+            xi: v3,
+            basis: [v3; 2],
+            k: m2,
+            k_inv: m2,
+            f: v3,
+            x: v3,
+        }
+    }
 }
 
 impl Default for Batch {
@@ -64,6 +99,7 @@ impl Default for Batch {
             at: [DVec3::ZERO; PAIR_CHUNK],
             nq: [[0; 3]; PAIR_CHUNK],
             gradient: [DVec3::ZERO; 2 * PAIR_CHUNK],
+            tangent: Tangents::default(),
         }
     }
 }
@@ -362,23 +398,113 @@ fn chunk_with<const MODE: u8>(
             // Every pair of the chunk writes its new history: zero unless it touches.
             let first = k_first - out.k0;
             out.next[first..first + owners.len()].fill(DVec3::ZERO);
+            // One material: one tangential law for the chunk.
+            let law =
+                (m > 0).then(|| &t.laws[t.material[owners[f.slot[0] as usize] as usize] as usize]);
+            let tensor = matches!(law, Some(Tangential::Anisotropic(_)));
+            // Each contact's normal force, relative velocity, history and (for a tensor)
+            // stiffness.
             for q in 0..m {
                 let (l, i, j, nrm, fn_) = normal_force(b, q);
                 positive += (fn_ > 0.0) as usize;
-                let contact = PairContact {
-                    k: k_first + l,
-                    i,
-                    j,
-                    n: nrm,
-                    delta: b.overlap[q],
-                    r_eff: b.r_eff[q],
-                    f_n: fn_,
+                let tg = &mut b.tangent;
+                tg.f_n[q] = fn_;
+                let (wi, wj) = (t.angular_velocity[i], t.angular_velocity[j]);
+                let v = vel[j] - vel[i] - (wi * rad[i] + wj * rad[j]).cross(nrm);
+                let xi = t.pair[k_first + l];
+                for c in 0..3 {
+                    (tg.v[c][q], tg.xi[c][q]) = (v.to_array()[c], xi.to_array()[c]);
+                }
+                if tensor {
+                    let (li, lj) = (law.expect("a law"), law.expect("a law"));
+                    let k_t = contact_stiffness(
+                        li,
+                        &rot[i],
+                        Some((lj, &rot[j])),
+                        nrm,
+                        b.overlap[q],
+                        b.r_eff[q],
+                    );
+                    let Stiffness::Tensor { t: basis, k, k_inv } = k_t else {
+                        unreachable!("a crystal's stiffness is a tensor")
+                    };
+                    for a in 0..2 {
+                        for c in 0..3 {
+                            tg.basis[a][c][q] = basis[a].to_array()[c];
+                        }
+                        for e in 0..2 {
+                            (tg.k[a][e][q], tg.k_inv[a][e][q]) = (k[a][e], k_inv[a][e]);
+                        }
+                    }
+                }
+            }
+            // The padding lanes: zero velocity, history and normal force (so zero force).
+            let tg = &mut b.tangent;
+            for q in m..m4 {
+                tg.f_n[q] = 0.0;
+                for c in 0..3 {
+                    (tg.v[c][q], tg.xi[c][q]) = (0.0, 0.0);
+                }
+                for a in 0..2 {
+                    for e in 0..2 {
+                        (tg.k[a][e][q], tg.k_inv[a][e][q]) = (1.0, 1.0);
+                    }
+                }
+            }
+            // The law four contacts at a time.
+            let compliance = match law {
+                Some(Tangential::Mindlin { compliance }) => *compliance,
+                _ => 0.0,
+            };
+            for g in (0..m4).step_by(4) {
+                let r = g..g + 4;
+                let four =
+                    |a: &[f64; PAIR_CHUNK]| -> Lanes { a[r.clone()].try_into().expect("four") };
+                let three = |a: &[[f64; PAIR_CHUNK]; 3]| -> Lanes3 { a.each_ref().map(four) };
+                let k_t = if tensor {
+                    StiffnessLanes::Tensor {
+                        t: tg.basis.each_ref().map(three),
+                        k: tg.k.each_ref().map(|row| row.each_ref().map(four)),
+                        k_inv: tg.k_inv.each_ref().map(|row| row.each_ref().map(four)),
+                    }
+                } else {
+                    // Mindlin's 8 G* a, as `contact_stiffness` computes it.
+                    let (re, delta) = (four(&b.r_eff), four(&b.overlap));
+                    let c2 = compliance + compliance;
+                    StiffnessLanes::Scalar(std::array::from_fn(|l| {
+                        8.0 * (re[l] * delta[l]).sqrt() / c2
+                    }))
                 };
-                let (ft, x, ti, tj) = t.pair_force(contact, rad, vel, rot);
-                out.next[first + l] = x;
-                // SAFETY: as above.
+                let fn4 = four(&tg.f_n);
+                let cap: Lanes = std::array::from_fn(|l| t.mu * fn4[l]);
+                let (ft, x) = tangential_four(
+                    &three(&b.normal),
+                    &three(&tg.v),
+                    &three(&tg.xi),
+                    &k_t,
+                    t.gamma_t,
+                    cap,
+                    t.dt,
+                );
+                for c in 0..3 {
+                    tg.f[c][r.clone()].copy_from_slice(&ft[c]);
+                    tg.x[c][r.clone()].copy_from_slice(&x[c]);
+                }
+            }
+            // Into the sums, in the pairs' order: the pair's force and torques.
+            for q in 0..m {
+                let l = f.slot[q] as usize;
+                let (i, j) = (owners[l] as usize, partners[l] as usize);
+                let nrm = normal(b, q);
+                let tg = &b.tangent;
+                let ft = DVec3::new(tg.f[0][q], tg.f[1][q], tg.f[2][q]);
+                out.next[first + l] = DVec3::new(tg.x[0][q], tg.x[1][q], tg.x[2][q]);
+                let arm = -nrm.cross(ft);
+                let delta = b.overlap[q];
+                let (ti, tj) = (arm * (rad[i] - 0.5 * delta), arm * (rad[j] - 0.5 * delta));
+                // SAFETY: (i, j) is a pair of the chunk, one of the segment's.
                 unsafe {
-                    sink.add(i, j, nrm * fn_ + ft, fn_);
+                    sink.add(i, j, nrm * tg.f_n[q] + ft, tg.f_n[q]);
                     out.torque
                         .add_each(i, j, [ti.x, ti.y, ti.z, 0.0], [tj.x, tj.y, tj.z, 0.0]);
                 }

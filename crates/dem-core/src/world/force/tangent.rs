@@ -109,3 +109,198 @@ impl TangentInput<'_> {
         (-f, x, -n.cross(f) * radius)
     }
 }
+
+/// Four lanes of numbers, one contact per lane.
+pub(super) type Lanes = [f64; 4];
+/// Four lanes of vectors (component, lane).
+pub(super) type Lanes3 = [Lanes; 3];
+
+/// Four contacts' stiffnesses: Mindlin's scalars, or tensors on tangent bases (the fields of
+/// [`crate::world::friction::Stiffness`], lane by lane).
+#[derive(Clone, Copy)]
+#[allow(clippy::large_enum_variant)] // built and used in registers, never stored
+pub(super) enum StiffnessLanes {
+    Scalar(Lanes),
+    Tensor {
+        t: [Lanes3; 2],
+        k: [[Lanes; 2]; 2],
+        k_inv: [[Lanes; 2]; 2],
+    },
+}
+
+#[inline(always)]
+fn lanes(f: impl FnMut(usize) -> f64) -> Lanes {
+    std::array::from_fn(f)
+}
+
+#[inline(always)]
+fn dot(a: &Lanes3, b: &Lanes3) -> Lanes {
+    lanes(|l| (a[0][l] * b[0][l]) + (a[1][l] * b[1][l]) + (a[2][l] * b[2][l]))
+}
+
+/// A 2 × 2 matrix on the basis `t` applied to `x`, lane by lane (`friction::on_basis`).
+#[inline(always)]
+fn on_basis(t: &[Lanes3; 2], m: &[[Lanes; 2]; 2], x: &Lanes3) -> Lanes3 {
+    let (x1, x2) = (dot(&t[0], x), dot(&t[1], x));
+    std::array::from_fn(|c| {
+        lanes(|l| {
+            t[0][c][l] * (m[0][0][l] * x1[l] + m[0][1][l] * x2[l])
+                + t[1][c][l] * (m[1][0][l] * x1[l] + m[1][1][l] * x2[l])
+        })
+    })
+}
+
+/// `friction::tangential_force` for four contacts at once, with the same operations lane by
+/// lane (so the same bits as one contact at a time): normals `n`, relative velocities `v`,
+/// committed histories `xi`, stiffnesses `k_t`, caps μ F_n. Returns the forces on body 2 and
+/// the new histories. Lanes of zero normal, velocity and history give zero.
+#[inline(always)]
+pub(super) fn tangential_four(
+    n: &Lanes3,
+    v: &Lanes3,
+    xi: &Lanes3,
+    k_t: &StiffnessLanes,
+    gamma_t: f64,
+    cap: Lanes,
+    dt: f64,
+) -> (Lanes3, Lanes3) {
+    let vn = dot(v, n);
+    let vt: Lanes3 = std::array::from_fn(|c| lanes(|l| v[c][l] - n[c][l] * vn[l]));
+    let xn = dot(xi, n);
+    let mut x: Lanes3 = std::array::from_fn(|c| lanes(|l| xi[c][l] - n[c][l] * xn[l]));
+    let before = dot(xi, xi).map(f64::sqrt);
+    let after = dot(&x, &x).map(f64::sqrt);
+    let scale = lanes(|l| before[l] / after[l]);
+    for c in &mut x {
+        *c = lanes(|l| {
+            if after[l] > 0.0 {
+                c[l] * scale[l]
+            } else {
+                c[l]
+            }
+        });
+    }
+    for (c, w) in x.iter_mut().zip(&vt) {
+        *c = lanes(|l| c[l] + w[l] * dt);
+    }
+    let spring = match k_t {
+        StiffnessLanes::Scalar(k) => x.map(|c| lanes(|l| c[l] * k[l])),
+        StiffnessLanes::Tensor { t, k, .. } => on_basis(t, k, &x),
+    };
+    let mut f: Lanes3 = std::array::from_fn(|c| lanes(|l| -spring[c][l] - vt[c][l] * gamma_t));
+    let magnitude = dot(&f, &f).map(f64::sqrt);
+    let capped = lanes(|l| (magnitude[l] > cap[l]) as u8 as f64);
+    if capped.iter().any(|&c| c != 0.0) {
+        let ratio = lanes(|l| cap[l] / magnitude[l]);
+        for c in &mut f {
+            *c = lanes(|l| {
+                if capped[l] != 0.0 {
+                    c[l] * ratio[l]
+                } else {
+                    c[l]
+                }
+            });
+        }
+        let loaded: Lanes3 = std::array::from_fn(|c| lanes(|l| f[c][l] + vt[c][l] * gamma_t));
+        let back = match k_t {
+            StiffnessLanes::Scalar(k) => loaded.map(|c| lanes(|l| c[l] / k[l])),
+            StiffnessLanes::Tensor { t, k_inv, .. } => on_basis(t, k_inv, &loaded),
+        };
+        for (c, b) in x.iter_mut().zip(&back) {
+            *c = lanes(|l| if capped[l] != 0.0 { -b[l] } else { c[l] });
+        }
+    }
+    (f, x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::friction::{tangential_force, Stiffness};
+
+    /// Four contacts at once give each contact's scalar law to the bit: sticking, sliding
+    /// (capped), a history out of the plane, a zero lane; scalar and tensor stiffnesses.
+    #[test]
+    fn four_lanes_equal_four_single_contacts() {
+        let mut rng = crate::test_support::uniform(0x2545_f491_4f6c_dd1d);
+        let mut u = move || rng() - 0.5;
+        let normals = [
+            DVec3::new(u(), u(), u()).normalize(),
+            DVec3::new(u(), u(), u()).normalize(),
+            DVec3::Z,
+            DVec3::ZERO,
+        ];
+        let v = [0, 1, 2, 3].map(|l| {
+            if l == 3 {
+                DVec3::ZERO
+            } else {
+                DVec3::new(u(), u(), u())
+            }
+        });
+        let xi = [0, 1, 2, 3].map(|l| {
+            if l == 3 {
+                DVec3::ZERO
+            } else {
+                DVec3::new(u(), u(), u()) * 1e-6
+            }
+        });
+        let cap = [1e9, 0.3, 2.0, 0.0];
+        let (gamma, dt) = (3.0, 1e-6);
+        let single: [Stiffness; 4] = std::array::from_fn(|l| {
+            if l % 2 == 0 {
+                Stiffness::Scalar(2e6 * (1.0 + l as f64))
+            } else {
+                let (t1, t2) = normals[l].any_orthonormal_pair();
+                Stiffness::from_compliance([3e-12, 0.4e-12, 2e-12], [t1, t2], 1e-5)
+            }
+        });
+        let to3 = |a: [DVec3; 4]| -> Lanes3 {
+            std::array::from_fn(|c| std::array::from_fn(|l| a[l].to_array()[c]))
+        };
+        // The scalar lanes as tensors would not be the same law; check each kind on its own.
+        for kind in 0..2 {
+            let stiff: [Stiffness; 4] = std::array::from_fn(|l| single[(l / 2) * 2 + kind]);
+            let lanes_k = match kind {
+                0 => StiffnessLanes::Scalar(std::array::from_fn(|l| match stiff[l] {
+                    Stiffness::Scalar(k) => k,
+                    _ => unreachable!(),
+                })),
+                _ => {
+                    let parts = stiff.map(|s| match s {
+                        Stiffness::Tensor { t, k, k_inv } => (t, k, k_inv),
+                        _ => unreachable!(),
+                    });
+                    StiffnessLanes::Tensor {
+                        t: std::array::from_fn(|a| to3(parts.map(|p| p.0[a]))),
+                        k: std::array::from_fn(|a| {
+                            std::array::from_fn(|b| parts.map(|p| p.1[a][b]))
+                        }),
+                        k_inv: std::array::from_fn(|a| {
+                            std::array::from_fn(|b| parts.map(|p| p.2[a][b]))
+                        }),
+                    }
+                }
+            };
+            let (f4, x4) =
+                tangential_four(&to3(normals), &to3(v), &to3(xi), &lanes_k, gamma, cap, dt);
+            let mut capped = 0;
+            for l in 0..4 {
+                let (f, x) = tangential_force(normals[l], v[l], stiff[l], gamma, cap[l], dt, xi[l]);
+                capped += (f.length() >= cap[l] * (1.0 - 1e-12) && l < 3) as usize;
+                for c in 0..3 {
+                    assert_eq!(
+                        f4[c][l].to_bits(),
+                        f.to_array()[c].to_bits(),
+                        "kind {kind} f"
+                    );
+                    assert_eq!(
+                        x4[c][l].to_bits(),
+                        x.to_array()[c].to_bits(),
+                        "kind {kind} x"
+                    );
+                }
+            }
+            assert!(capped >= 1, "some lane slides");
+        }
+    }
+}
