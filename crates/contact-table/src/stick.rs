@@ -18,19 +18,37 @@ use glam::{DMat3, DQuat, DVec3};
 #[cfg(feature = "generate")]
 use rayon::prelude::*;
 
-use crate::grid::Grid;
+use crate::grid::{CubicCells, Grid};
 use crate::law::crystal_from_global;
 use crate::table::MaterialStamp;
 use crate::TableError;
 
 /// C(n) of one material at the nodes of a grid, the six components of each node together (Voigt
-/// order 11, 22, 33, 23, 13, 12; 1/Pa), so that a lookup reads one stencil.
+/// order 11, 22, 33, 23, 13, 12; 1/Pa), so that a lookup reads one stencil. On the cubic cube
+/// map (the default grid) each component is looked up through its per-cell polynomials
+/// ([`CubicCells`], as the modulus tables are), built once here from the node values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ComplianceTable {
     material: MaterialStamp,
     quadrature: Quadrature,
     grid: Grid,
     values: Vec<[f64; 6]>,
+    cubic: Option<Box<[CubicCells; 6]>>,
+}
+
+/// The per-cell polynomials of each component, on the cubic cube map.
+#[cfg(feature = "generate")]
+fn cubic_cells(grid: Grid, values: &[[f64; 6]]) -> Option<Box<[CubicCells; 6]>> {
+    match grid {
+        Grid::CubeMap {
+            cells,
+            interp: crate::grid::Interp::Cubic,
+        } => Some(Box::new(std::array::from_fn(|k| {
+            let column: Vec<f64> = values.iter().map(|v| v[k]).collect();
+            CubicCells::new(&column, cells)
+        }))),
+        _ => None,
+    }
 }
 
 impl ComplianceTable {
@@ -49,7 +67,7 @@ impl ComplianceTable {
             .with_min_len(64)
             .map(|&n| half_space.contact_compliance(n, quadrature))
             .collect::<Result<Vec<ContactCompliance>, _>>()?;
-        let values = tensors
+        let values: Vec<[f64; 6]> = tensors
             .iter()
             .map(|c| {
                 std::array::from_fn(|k| {
@@ -62,6 +80,7 @@ impl ComplianceTable {
             material: MaterialStamp::of(material),
             quadrature,
             grid,
+            cubic: cubic_cells(grid, &values),
             values,
         })
     }
@@ -81,10 +100,44 @@ impl ComplianceTable {
 
     /// C at the unit direction `n` of the crystal frame (crystal components, 1/Pa).
     pub fn lookup(&self, n: DVec3) -> ContactCompliance {
-        let [c11, c22, c33, c23, c13, c12] = self.grid.interpolate_fields(&self.values, n);
         ContactCompliance {
-            crystal: DMat3::from_cols_array(&[c11, c12, c13, c12, c22, c23, c13, c23, c33]),
+            crystal: from_voigt(self.lookup_voigt(n)),
             normal: n,
+        }
+    }
+
+    /// C's six components at the unit direction `n` of the crystal frame (Voigt order 11, 22, 33,
+    /// 23, 13, 12; 1/Pa), what [`ComplianceTable::lookup`] holds.
+    #[inline]
+    pub fn lookup_voigt(&self, n: DVec3) -> [f64; 6] {
+        match &self.cubic {
+            Some(cells) => std::array::from_fn(|k| cells[k].eval(n)),
+            None => self.grid.interpolate_fields(&self.values, n),
+        }
+    }
+
+    /// [`ComplianceTable::lookup_voigt`] for many directions (`out[k]` at `n[k]`; equal
+    /// lengths; `scratch` as long), with the same results to the bit: on the cubic cube map each
+    /// component through [`CubicCells::eval_many`], four directions per register.
+    pub fn lookup_many_voigt(&self, n: &[DVec3], out: &mut [[f64; 6]], scratch: &mut [f64]) {
+        assert!(
+            n.len() == out.len() && n.len() == scratch.len(),
+            "one output per direction"
+        );
+        match &self.cubic {
+            Some(cells) => {
+                for (k, c) in cells.iter().enumerate() {
+                    c.eval_many(n, scratch);
+                    for (o, v) in out.iter_mut().zip(&*scratch) {
+                        o[k] = *v;
+                    }
+                }
+            }
+            None => {
+                for (o, &d) in out.iter_mut().zip(n) {
+                    *o = self.grid.interpolate_fields(&self.values, d);
+                }
+            }
         }
     }
 
@@ -102,8 +155,19 @@ impl ComplianceTable {
         Ok(self.lookup(basis.n).in_basis(&basis))
     }
 
-    /// Memory of the stored node values (bytes).
+    /// Memory of the stored node values and cell polynomials (bytes).
     pub fn memory_bytes(&self) -> usize {
-        6 * self.grid.len() * std::mem::size_of::<f64>()
+        let cells = self
+            .cubic
+            .as_ref()
+            .map_or(0, |c| c.iter().map(|c| c.memory_bytes()).sum());
+        6 * self.grid.len() * std::mem::size_of::<f64>() + cells
     }
+}
+
+/// The symmetric tensor of Voigt components (11, 22, 33, 23, 13, 12).
+#[inline]
+pub fn from_voigt(v: [f64; 6]) -> DMat3 {
+    let [c11, c22, c33, c23, c13, c12] = v;
+    DMat3::from_cols_array(&[c11, c12, c13, c12, c22, c23, c13, c23, c33])
 }

@@ -103,3 +103,46 @@ fn composite_from_orientations_matches_direct() {
     eprintln!("zirconia pairs: table composite vs direct {worst:.1e}");
     assert!(worst < 1e-5, "{worst:e}");
 }
+
+/// Batched lookups equal single ones to the bit; both (the per-cell polynomials of the default
+/// grid) agree with the node interpolant of the same grid to the polynomials' f32 rounding
+/// (≤ 1e-6 of C's largest entry), far below the interpolation error they carry.
+#[test]
+fn batched_lookups_equal_single_ones_and_the_node_interpolant() {
+    let material = Material::builtin("quartz").unwrap();
+    let table = default_grid_table(&material);
+    let dirs: Vec<DVec3> = directions(203);
+    let mut out = vec![[0.0; 6]; dirs.len()];
+    let mut scratch = vec![0.0; dirs.len()];
+    table.lookup_many_voigt(&dirs, &mut out, &mut scratch);
+    let grid = table.grid();
+    let nodes = grid.nodes();
+    let node_values: Vec<[f64; 6]> = nodes
+        .iter()
+        .map(|&n| {
+            let c = table.lookup(n).crystal;
+            [
+                c.x_axis.x, c.y_axis.y, c.z_axis.z, c.z_axis.y, c.z_axis.x, c.y_axis.x,
+            ]
+        })
+        .collect();
+    let mut worst = 0.0_f64;
+    for (k, &n) in dirs.iter().enumerate() {
+        let single = table.lookup_voigt(n);
+        assert!(
+            single
+                .iter()
+                .zip(&out[k])
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "direction {k}"
+        );
+        // The node form of the same grid, from the table's values at its nodes.
+        let node_form = grid.interpolate_fields(&node_values, n);
+        let scale = single.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        for (a, b) in single.iter().zip(&node_form) {
+            worst = worst.max((a - b).abs() / scale);
+        }
+    }
+    eprintln!("cell polynomials vs node interpolant: {worst:.1e}");
+    assert!(worst < 1e-6, "{worst:e}");
+}

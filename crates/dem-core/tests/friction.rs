@@ -110,8 +110,14 @@ fn a_sphere_slides_above_tan_theta_7mu_over_2() {
 /// A jittered cubic lattice of 216 spheres, periodic in x and y, falling onto a floor with random
 /// velocities and spins, friction μ = 0.5: half zirconia from its table with an isotropic
 /// tangential estimate and half steel (`mixed`, the several-material path of the force kernel),
-/// or all zirconia with the crystal's tangential tensor (the one-material, batched path).
+/// or all zirconia with the crystal's tangential tensor (the one-material, batched path); `split`
+/// gives half the zirconia spheres a second, identical material (the several-material path on
+/// the one-material physics).
 fn frictional_world(skin: f64, mixed: bool) -> World {
+    frictional_world_split(skin, mixed, false)
+}
+
+fn frictional_world_split(skin: f64, mixed: bool, split: bool) -> World {
     use contact_table::random::XorShift64;
     use contact_table::{Law, Material, TableStore};
     let table = TableStore::new()
@@ -134,7 +140,11 @@ fn frictional_world(skin: f64, mixed: bool) -> World {
                 let mut s = Sphere::new(c + DVec3::new(u(), u(), u()) * (0.0004 * D), D, RHO);
                 s.velocity = DVec3::new(u(), u(), u()) * 0.1;
                 s.orientation = glam::DQuat::from_xyzw(u(), u(), u(), u()).normalize();
-                s.material = if mixed { ((i + j + k) % 2) as u16 } else { 0 };
+                s.material = if mixed || split {
+                    ((i + j + k) % 2) as u16
+                } else {
+                    0
+                };
                 p.push(s);
             }
         }
@@ -158,7 +168,10 @@ fn frictional_world(skin: f64, mixed: bool) -> World {
         let stick = ComplianceTable::generate(&zr, grid, aniso_elastic::Quadrature::DEFAULT);
         Tangential::Anisotropic(std::sync::Arc::new(stick.unwrap()))
     };
-    fr.tangential.insert(0, zirconia);
+    fr.tangential.insert(0, zirconia.clone());
+    if split {
+        fr.tangential[1] = zirconia;
+    }
     let params = Params {
         dt: 2e-7,
         gamma_n: 1.0,
@@ -167,7 +180,12 @@ fn frictional_world(skin: f64, mixed: bool) -> World {
         friction: Some(fr),
         ..Params::default()
     };
-    let mats = vec![MaterialModel::Table(std::sync::Arc::new(table)), steel()];
+    let table = MaterialModel::Table(std::sync::Arc::new(table));
+    let mats = if split {
+        vec![table.clone(), table]
+    } else {
+        vec![table, steel()]
+    };
     World::new(p, mats, vec![Wall::floor(0.0)], bx, params).unwrap()
 }
 
@@ -179,6 +197,26 @@ fn frictional_trajectories_ignore_threads_lists_and_restarts() {
 #[test]
 fn one_material_frictional_trajectories_ignore_threads_lists_and_restarts() {
     trajectories_ignore_threads_lists_and_restarts(false);
+}
+
+/// The one-material pass (four contacts at a time, batched lookups) and the several-material pass
+/// (one pair at a time) compute the same frictional law with the same operations: the same
+/// trajectory to the bit.
+#[test]
+fn batched_and_pair_at_a_time_frictional_laws_agree_to_the_bit() {
+    let run = |split: bool| {
+        let mut w = frictional_world_split(1e-5, false, split);
+        w.run(200).unwrap();
+        let p = w.checkpoint().particles;
+        (
+            (p.position, p.velocity),
+            (p.orientation, p.angular_velocity),
+            w.torque().to_vec(),
+        )
+    };
+    let (one, split) = (run(false), run(true));
+    assert!(one.2.iter().any(|t| t.length() > 0.0), "friction acted");
+    assert!(one == split, "the two passes differ");
 }
 
 fn trajectories_ignore_threads_lists_and_restarts(mixed: bool) {

@@ -77,13 +77,21 @@ impl Tangential {
             Tangential::Mindlin { compliance } => [0.25 * compliance, 0.0, 0.25 * compliance],
             Tangential::Anisotropic(table) => {
                 let r = crystal_from_global;
-                let c = table.lookup(*r * n).crystal;
-                let (u1, u2) = (*r * t[0], *r * t[1]);
-                let (c1, c2) = (c * u1, c * u2);
-                [u1.dot(c1), u1.dot(c2), u2.dot(c2)]
+                crystal_plane_block(table.lookup_voigt(*r * n), r, t)
             }
         }
     }
+}
+
+/// The tangential block on the global basis `t` of a crystal's compliance with crystal-frame
+/// Voigt components `voigt` (`ComplianceTable::lookup_voigt`), R = `crystal_from_global`:
+/// [(R t_a)·C(R t_b)] for (a, b) = (1, 1), (1, 2), (2, 2).
+#[inline(always)]
+pub(crate) fn crystal_plane_block(voigt: [f64; 6], r: &DMat3, t: [DVec3; 2]) -> [f64; 3] {
+    let c = contact_table::stick::from_voigt(voigt);
+    let (u1, u2) = (*r * t[0], *r * t[1]);
+    let (c1, c2) = (c * u1, c * u2);
+    [u1.dot(c1), u1.dot(c2), u2.dot(c2)]
 }
 
 impl Friction {

@@ -16,7 +16,7 @@ use super::PAIR_CHUNK;
 use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, Touching};
 use crate::reuse::ModulusCache;
 use crate::team::fast_or_portable;
-use crate::world::friction::{contact_stiffness, Stiffness, Tangential};
+use crate::world::friction::{crystal_plane_block, Stiffness, Tangential};
 
 /// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
 /// zeroing per chunk). Slot q < m describes the q-th contact of the chunk. The contacts' numbers
@@ -63,6 +63,9 @@ struct Tangents {
     k_inv: [[[f64; PAIR_CHUNK]; 2]; 2],
     f: [[f64; PAIR_CHUNK]; 3],
     x: [[f64; PAIR_CHUNK]; 3],
+    /// Both bodies' stick compliances (Voigt, crystal frame; body 1 at 2q, body 2 at 2q + 1).
+    voigt: [[f64; 6]; 2 * PAIR_CHUNK],
+    scratch: [f64; 2 * PAIR_CHUNK],
 }
 
 impl Default for Tangents {
@@ -78,6 +81,8 @@ impl Default for Tangents {
             k_inv: m2,
             f: v3,
             x: v3,
+            voigt: [[0.0; 6]; 2 * PAIR_CHUNK],
+            scratch: [0.0; 2 * PAIR_CHUNK],
         }
     }
 }
@@ -415,18 +420,33 @@ fn chunk_with<const MODE: u8>(
                 for c in 0..3 {
                     (tg.v[c][q], tg.xi[c][q]) = (v.to_array()[c], xi.to_array()[c]);
                 }
-                if tensor {
-                    let (li, lj) = (law.expect("a law"), law.expect("a law"));
-                    let k_t = contact_stiffness(
-                        li,
-                        &rot[i],
-                        Some((lj, &rot[j])),
-                        nrm,
-                        b.overlap[q],
-                        b.r_eff[q],
-                    );
-                    let Stiffness::Tensor { t: basis, k, k_inv } = k_t else {
-                        unreachable!("a crystal's stiffness is a tensor")
+                // Both bodies' crystal-frame normals, looked up together below.
+                b.dir[2 * q] = rot[i] * nrm;
+                b.dir[2 * q + 1] = rot[j] * nrm;
+            }
+            if let Some(Tangential::Anisotropic(table)) = law {
+                // Both bodies' stick compliances, then each contact's tensor stiffness (the
+                // operations of `contact_stiffness`).
+                let tg = &mut b.tangent;
+                table.lookup_many_voigt(
+                    &b.dir[..2 * m],
+                    &mut tg.voigt[..2 * m],
+                    &mut tg.scratch[..2 * m],
+                );
+                for q in 0..m {
+                    let l = f.slot[q] as usize;
+                    let (i, j) = (owners[l] as usize, partners[l] as usize);
+                    let nrm = DVec3::new(b.normal[0][q], b.normal[1][q], b.normal[2][q]);
+                    let a = (b.r_eff[q] * b.overlap[q]).sqrt();
+                    let (t1, t2) = nrm.any_orthonormal_pair();
+                    let basis = [t1, t2];
+                    let c = crystal_plane_block(tg.voigt[2 * q], &rot[i], basis);
+                    let c2 = crystal_plane_block(tg.voigt[2 * q + 1], &rot[j], basis);
+                    let sum = std::array::from_fn(|e| c[e] + c2[e]);
+                    let Stiffness::Tensor { t: basis, k, k_inv } =
+                        Stiffness::from_compliance(sum, basis, a)
+                    else {
+                        unreachable!("from_compliance gives a tensor")
                     };
                     for a in 0..2 {
                         for c in 0..3 {
