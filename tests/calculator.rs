@@ -368,3 +368,46 @@ fn json_errors_name_the_field() {
     );
     assert!(out[6]["e_star_pa"].as_f64().unwrap() > 1e11, "{}", out[6]);
 }
+
+/// `"tangential": true` from a JSON line and `--tangential` from flags: Mindlin's closed form for
+/// isotropic glass (E = 70 GPa, ν = 0.22) on a rigid flat, E_t = 4G/(2 − ν) I with
+/// G = E/(2(1 + ν)) (K_t = 2a E_t = 8Ga/(2 − ν)), to 1e-10, κ = 0 to 1e-12; and a wrong type is
+/// an error for that line naming the key.
+#[test]
+fn tangential_moduli_from_lines_and_flags() {
+    let glass = data("isotropic-glass.toml");
+    let input = format!(
+        "{{\"material\":\"{glass}\",\"normal\":[1,2,3],\"gap_x\":[0,0,1],\"tangential\":true}}\n\
+         {{\"material\":\"{glass}\",\"normal\":[1,2,3],\"tangential\":\"yes\"}}\n"
+    );
+    let (out, ok) = run_batch(&input);
+    assert!(!ok);
+    let (flags, flags_ok) = run_flags(&[
+        "--material",
+        &glass,
+        "--normal",
+        "1,2,3",
+        "--gap-x",
+        "0,0,1",
+        "--tangential",
+    ]);
+    assert!(flags_ok, "{flags}");
+    let g = 70e9 / (2.0 * 1.22);
+    let e_t = 4.0 * g / (2.0 - 0.22);
+    for v in [&out[0], &flags] {
+        let m = &v["tangential_modulus_pa"];
+        for (i, j, expect) in [(0, 0, e_t), (0, 1, 0.0), (1, 0, 0.0), (1, 1, e_t)] {
+            let got = m[i][j].as_f64().unwrap_or_else(|| panic!("{v}"));
+            assert!(
+                (got - expect).abs() < 1e-10 * e_t,
+                "[{i}][{j}] {got} against {expect}"
+            );
+        }
+        assert!(v["coupling"].as_f64().unwrap().abs() < 1e-12, "{v}");
+    }
+    let message = out[1]["error"].as_str().unwrap();
+    assert!(
+        message.contains("line 2") && message.contains("tangential: expected true or false"),
+        "{message}"
+    );
+}

@@ -43,6 +43,9 @@ pub struct Args {
     /// Gap x axis in body 1's crystal frame, "x,y,z".
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     gap_x: Option<[f64; 3]>,
+    /// Add the stick moduli (tangential_modulus_pa, coupling; truncated law, needs the gap x axis).
+    #[arg(long)]
+    tangential: bool,
 }
 
 pub fn run(args: Args) -> Result<std::process::ExitCode> {
@@ -99,6 +102,7 @@ pub fn run(args: Args) -> Result<std::process::ExitCode> {
             delta: args.delta,
             gap_x: args.gap_x,
             table: None,
+            tangential: args.tangential,
         };
         let answer = answer(q, &mut tables).unwrap_or_else(|e| {
             failed += 1;

@@ -24,22 +24,29 @@
 //!   committed `tables/`) or a path to a table file, to answer truncated/ad hoc queries from the table instead of the direct computation;
 //!   body 2 may carry its own `table`, and otherwise uses the committed table of its material when
 //!   `table` is `true`. A bad or mismatched table gives that query an `error`. Each table file is
-//!   read once per run ([`Tables`]).
+//!   read once per run ([`Tables`]);
+//! - `tangential`: `true` adds the stick moduli of docs/tangential.md to a truncated-law answer
+//!   (default `false`). It needs the contact frame: `gap_x` (or `alpha`, `beta`) and, with two
+//!   bodies, `body2.gap_x`; it is an error with the ad hoc or exact law and with `table`.
 //!
 //! Output: `law`, `e_star_pa` (composite, eq 40; not for the exact law), `e_star_body1_pa`,
 //! `e_star_body2_pa` (if elastic), for the ad hoc law `young_n_pa`, `poisson_n` (body 1); with a
 //! gap and overlap `force_n`, `eccentricity`, `phi_rad` (major axis from x towards y, in
 //! [−π/2, π/2)), `a1_m`, `a2_m`, `p0_pa`, `stiffness_n_per_m`; for the exact law also `residual`
 //! (largest relative residual of eqs 32a–d) and `phi_determined`; `from_table: true` when body
-//! 1's modulus came from a table. A bad query is an error naming the field at fault; a number
-//! that is not finite is an error naming its field.
+//! 1's modulus came from a table; with `tangential`, `tangential_modulus_pa` (the tangential
+//! modulus tensor E_t = C_tt⁻¹ of eq T5, Pa, `[[xx, xy], [yx, yy]]` in the contact frame x =
+//! gap_x, y = x × n; the no-slip stiffness of a circular contact of radius a is K_t = 2a E_t) and
+//! `coupling` (κ of eq T6, dimensionless; 0 for isotropic bodies). Two bodies add compliances
+//! (eq 40's rule for the whole tensor); one body on a rigid flat has its own. A bad query is an
+//! error naming the field at fault; a number that is not finite is an error naming its field.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use aniso_elastic::modulus::polar_axes;
-use aniso_elastic::{Body, ContactBasis, HalfSpace, Material, Quadrature};
+use aniso_elastic::{Body, ContactBasis, HalfSpace, Material, Quadrature, StickModuli};
 use anyhow::{anyhow, bail, Context, Result};
 use contact_exact::{elliptic_hertz, exact_law, ContactBody, ExactSettings, Gap};
 use contact_table::{format as table_format, Law, ModulusTable, TableError, TableStore};
@@ -71,6 +78,8 @@ struct RawQuery {
     #[serde(default, deserialize_with = "present")]
     gap_x: Option<Value>,
     table: Option<Value>,
+    #[serde(default, deserialize_with = "present")]
+    tangential: Option<Value>,
 }
 
 #[derive(Deserialize)]
@@ -110,6 +119,8 @@ pub struct Query {
     pub delta: Option<f64>,
     pub gap_x: Option<[f64; 3]>,
     pub table: Option<Value>,
+    /// Add the stick moduli (`tangential_modulus_pa`, `coupling`) to a truncated-law answer.
+    pub tangential: bool,
 }
 
 struct Body2 {
@@ -157,6 +168,15 @@ fn optional_vec3(field: &str, v: &Option<Value>) -> Result<Option<[f64; 3]>> {
     Ok(Some(out))
 }
 
+/// A JSON `true`/`false` field (absent: false).
+fn optional_bool(field: &str, v: &Option<Value>) -> Result<bool> {
+    match v {
+        None => Ok(false),
+        Some(Value::Bool(b)) => Ok(*b),
+        Some(other) => bail!("{field}: expected true or false, got {other}"),
+    }
+}
+
 /// `field = value is not finite` for NaN and ±∞.
 fn finite(field: &str, x: Option<f64>) -> Result<()> {
     match x {
@@ -185,6 +205,7 @@ impl RawQuery {
             n: optional_number("n", &self.n)?,
             delta: optional_number("delta", &self.delta)?,
             gap_x: optional_vec3("gap_x", &self.gap_x)?,
+            tangential: optional_bool("tangential", &self.tangential)?,
             material: self.material,
             law: self.law,
             body2: self.body2,
@@ -507,6 +528,9 @@ pub fn answer(q: Query, tables: &mut Tables) -> Result<Value> {
     {
         bail!("tables hold the truncated and ad hoc moduli; the exact law is always computed directly");
     }
+    if q.tangential {
+        check_tangential(&q.law, &side1, side2.as_ref())?;
+    }
     if q.law == "exact" {
         let (gap, delta) = match (gap, q.delta) {
             (Some(g), Some(d)) => (g, d),
@@ -576,7 +600,64 @@ pub fn answer(q: Query, tables: &mut Tables) -> Result<Value> {
     if let (Some(gap), Some(delta)) = (gap, q.delta) {
         contact_fields(&mut out, &elliptic_hertz(e_star, gap, delta)?);
     }
+    if q.tangential {
+        let stick = stick_moduli(&side1, side2.as_ref())?;
+        out.insert(
+            "tangential_modulus_pa".into(),
+            json!(stick.tangential_modulus()),
+        );
+        out.insert("coupling".into(), json!(stick.coupling()));
+    }
     Ok(Value::Object(out))
+}
+
+/// Errors, naming `tangential`, unless the query can have the stick moduli: the truncated law
+/// (whose Ẽ* is their normal component, eq 37 = 1/C_nn of eq T5), computed directly (there are no
+/// stick-compliance table files), and the contact frame's x axis in each elastic body's crystal
+/// frame (`gap_x`, or body 1's `alpha`/`beta`; `body2.gap_x`).
+fn check_tangential(law: &str, side1: &Side, side2: Option<&Side>) -> Result<()> {
+    if matches!(law, "adhoc" | "exact") {
+        bail!(
+            "tangential: the stick moduli go with the truncated law (law = \"truncated\"), not \
+             law = {law:?}"
+        );
+    }
+    if side1.table.is_some() || side2.is_some_and(|s| s.table.is_some()) {
+        bail!(
+            "tangential: the stick moduli are always computed directly (there are no \
+             stick-compliance table files); drop `table`"
+        );
+    }
+    if side1.basis.is_none() {
+        bail!(
+            "tangential: the moduli are given in the contact frame (x = gap_x, y = x × n): give \
+             `gap_x` (or `alpha` and `beta`, whose x is e_α)"
+        );
+    }
+    if side2.is_some_and(|s| s.basis.is_none()) {
+        bail!(
+            "tangential: two bodies need body2.gap_x, body 1's gap x axis in body 2's crystal \
+             frame"
+        );
+    }
+    Ok(())
+}
+
+/// The stick moduli of the contact in its frame (x = gap_x, y = x × n, n from body 1 to body 2):
+/// each body's compliance C of eq T5 in that frame (body 2's from its own crystal components of
+/// the same physical axes), added for two bodies (eq 40's rule for the whole tensor,
+/// [`StickModuli::composite`]); one body on a rigid flat is its own. Checked by
+/// [`check_tangential`] first.
+fn stick_moduli(side1: &Side, side2: Option<&Side>) -> Result<StickModuli> {
+    let one = |side: &Side, field: &str| -> Result<StickModuli> {
+        let basis = side
+            .basis
+            .ok_or_else(|| anyhow!("tangential: {field} is needed"))?;
+        Ok(Body::new(&side.material.stiffness).stick_moduli(&basis, Quadrature::DEFAULT)?)
+    };
+    let m1 = one(side1, "gap_x")?;
+    let m2 = side2.map(|s| one(s, "body2.gap_x")).transpose()?;
+    Ok(m1.composite(m2.as_ref()))
 }
 
 fn contact_fields(out: &mut Map<String, Value>, c: &contact_exact::EllipticContact) {
@@ -604,6 +685,8 @@ mod tests {
             r#"{"material": "zirconia", "normal": [0, 0, 0]}"#,
             r#"{"material": "zirconia", "normal": [0, 0, 1], "law": "sideways"}"#,
             r#"{"material": "zirconia", "alpha": "nan", "beta": 1.0}"#,
+            r#"{"material": "iron", "alpha": 0.3, "beta": 0.4, "tangential": true, "body2": {"material": "quartz", "normal": [1, 0, 0], "gap_x": [0, 1, 0]}}"#,
+            r#"{"material": "iron", "alpha": 0.3, "beta": 0.4, "tangential": "yes"}"#,
         ];
         let mut tables = Tables::new();
         let mut errors = 0;
@@ -621,7 +704,7 @@ mod tests {
                 (a, b) => panic!("{line}: {a:?} against {b:?}"),
             }
         }
-        assert_eq!(errors, 3);
+        assert_eq!(errors, 4);
         let unknown = answer_value(json!({"material": "zirconia", "colour": 1}), &mut tables);
         let message = format!("{:#}", unknown.unwrap_err());
         assert!(
