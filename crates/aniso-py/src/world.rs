@@ -1,5 +1,6 @@
 //! `aniso_dem.World`: dem-core's engine ([`dem_core::World`]) built from numpy arrays (positions,
-//! radii, densities, orientations, velocities, material types), with plane walls, stepped with
+//! radii, densities, orientations, velocities, material types), with plane walls and optional
+//! friction (the scene files' `[contact] friction`, `gamma_t`, `tangential`), stepped with
 //! the GIL released (optionally calling back into Python every N steps, to record or to stop),
 //! and read back as numpy arrays; a world built from a scene file of the scene runner
 //! ([`scenarios::scene::build`]), and [`run_scene`], the runner itself with its output files.
@@ -25,7 +26,7 @@ use crate::material::Material;
 use crate::table::Table;
 use crate::{detached, value_error, SimulationError};
 
-/// A DEM world of frictionless spheres.
+/// A DEM world of spheres, frictionless or with tangential friction.
 #[pyclass(module = "aniso_dem")]
 pub struct World {
     inner: dem_core::World,
@@ -46,14 +47,24 @@ fn config_error(e: DemError) -> PyErr {
 
 /// The material models of a `materials` list: a `Material` (its isotropic closed form or its
 /// truncated-law table, as the scene runner makes them), a `Table`, or a number (an isotropic
-/// per-body modulus Ẽ* = E/(1 − ν²), Pa).
-fn models(materials: &Bound<'_, PyAny>) -> PyResult<Vec<MaterialModel>> {
+/// per-body modulus Ẽ* = E/(1 − ν²), Pa); beside each, its `Material` if it was one (friction's
+/// tangential law needs the whole stiffness).
+#[allow(clippy::type_complexity)]
+fn models(
+    materials: &Bound<'_, PyAny>,
+) -> PyResult<(Vec<MaterialModel>, Vec<Option<aniso_elastic::Material>>)> {
     let mut out = vec![];
+    let mut elastic = vec![];
     for (k, item) in materials.try_iter()?.enumerate() {
         let item = item?;
         let model = if let Ok(m) = item.cast::<Material>() {
-            scenarios::material_model(&m.get().inner)
-                .map_err(|e| PyValueError::new_err(format!("materials[{k}]: {e:#}")))?
+            let m = &m.get().inner;
+            out.push(
+                scenarios::material_model(m)
+                    .map_err(|e| PyValueError::new_err(format!("materials[{k}]: {e:#}")))?,
+            );
+            elastic.push(Some(m.clone()));
+            continue;
         } else if let Ok(t) = item.cast::<Table>() {
             MaterialModel::Table(t.get().inner.clone())
         } else if let Ok(e_star) = item.extract::<f64>() {
@@ -70,8 +81,53 @@ fn models(materials: &Bound<'_, PyAny>) -> PyResult<Vec<MaterialModel>> {
             )));
         };
         out.push(model);
+        elastic.push(None);
     }
-    Ok(out)
+    Ok((out, elastic))
+}
+
+/// dem-core's friction from the World's keywords, as a scene file's `[contact] friction`,
+/// `gamma_t` and `tangential` give it ([`scenarios::scene::build::friction_of`]): `None`
+/// without `friction` (then `gamma_t` must be 0 and `tangential` absent). Each material must be
+/// a `Material`: Mindlin's compliance (2 − ν)/G and the stick-compliance table (docs/tangential.md,
+/// eq T5) need its stiffness, not only Ẽ*. Errors name the keyword and its value.
+fn friction(
+    mu: Option<f64>,
+    gamma_t: f64,
+    tangential: Option<&str>,
+    elastic: &[Option<aniso_elastic::Material>],
+) -> PyResult<Option<dem_core::Friction>> {
+    use scenarios::scene::build::friction_of;
+    use scenarios::scene::format::TangentialSpec;
+    if mu.is_none() {
+        if let Some(t) = tangential {
+            return Err(PyValueError::new_err(format!(
+                "tangential = {t:?} is given without friction = μ"
+            )));
+        }
+        return friction_of(None, gamma_t, TangentialSpec::default(), &[], "").map_err(value_error);
+    }
+    let spec: TangentialSpec = match tangential {
+        None => TangentialSpec::default(),
+        Some(t) => t
+            .parse()
+            .map_err(|e| PyValueError::new_err(format!("tangential = {t:?}: {e}")))?,
+    };
+    // The numbers first, so that a bad μ or γ_t is named whatever the materials are.
+    friction_of(mu, gamma_t, spec, &[], "").map_err(value_error)?;
+    let materials = elastic
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            m.clone().ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "materials[{k}]: friction needs a Material (its stiffness gives the \
+                     tangential law); a Table or a modulus in Pa gives only Ẽ*"
+                ))
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    friction_of(mu, gamma_t, spec, &materials, "").map_err(value_error)
 }
 
 /// An (N,) array argument as a vector, checked to have `n` entries.
@@ -105,7 +161,8 @@ impl World {
         velocities = None, types = None, fixed = None, periodic = (false, false, false),
         dt = 1e-6, gravity = [0.0, 0.0, -9.81], gamma_n = 0.0, skin = 1e-4,
         max_overlap_fraction = 0.2, modulus_refresh_angle = DEFAULT_REFRESH_ANGLE,
-        rotations = false, allow_unstable_dt = false
+        rotations = false, allow_unstable_dt = false, friction = None, gamma_t = 0.0,
+        tangential = None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
@@ -129,6 +186,9 @@ impl World {
         modulus_refresh_angle: f64,
         rotations: bool,
         allow_unstable_dt: bool,
+        friction: Option<f64>,
+        gamma_t: f64,
+        tangential: Option<String>,
     ) -> PyResult<Self> {
         let x = rows::<3>(&positions, "positions")?;
         let n = x.len();
@@ -160,7 +220,7 @@ impl World {
                 )));
             }
         }
-        let models = models(materials)?;
+        let (models, elastic) = models(materials)?;
         let mut p = Particles::default();
         for i in 0..n {
             let t = types[i];
@@ -201,6 +261,10 @@ impl World {
             hi: vec3(box_hi),
             periodic: [periodic.0, periodic.1, periodic.2],
         };
+        let tangential = tangential.as_deref();
+        let friction = detached(py, || {
+            self::friction(friction, gamma_t, tangential, &elastic)
+        })?;
         let params = Params {
             dt,
             gravity: vec3(gravity),
@@ -211,8 +275,7 @@ impl World {
             max_overlap_fraction,
             modulus_refresh_angle,
             modulus_reuse_fallback: true,
-            // Friction from Python is not exposed yet (scene files have it: `run_scene`).
-            friction: None,
+            friction,
         };
         let m = models.clone();
         let inner = detached(py, || {
@@ -392,6 +455,19 @@ impl World {
     fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let f = self.inner.force();
         array2::<3>(py, f.iter().map(|v| v.to_array()).collect())
+    }
+
+    /// Torque on each sphere at the last force computation (N, 3), N m: friction's (zero
+    /// without friction).
+    #[getter]
+    fn torques<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let t = self.inner.torque();
+        let rows = if t.is_empty() {
+            vec![[0.0; 3]; self.inner.particles().len()]
+        } else {
+            t.iter().map(|v| v.to_array()).collect()
+        };
+        array2::<3>(py, rows)
     }
 
     /// Force each wall received at the last force computation (W, 3), N.

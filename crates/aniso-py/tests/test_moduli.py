@@ -114,6 +114,8 @@ QUERIES = [
     {"material": "zirconia", "normal": [0.2, -0.4, 0.9], "m": 5e5, "n": 5e5, "delta": 2e-7, "table": True},
     {"material": "copper", "normal": [1, 2, 2], "law": "adhoc", "table": True,
      "body2": {"material": "iron", "normal": [0, 1, 0]}},
+    {"material": "zirconia", "alpha": 0.3, "beta": 0.4, "tangential": True,
+     "body2": {"material": "quartz", "normal": [0.2, 0.1, 0.9], "gap_x": [1, 0, 0]}},
 ]
 
 
@@ -136,7 +138,25 @@ BAD_QUERIES = [
     {"material": "zirconia", "normal": [0, 0, 1], "body2": 3},
     {"material": "zirconia", "normal": [0, 0, 1], "table": "no/such/table.bin"},
     {"material": "zirconia", "alpha": "nan", "beta": 1.0},
+    {"material": "zirconia", "alpha": 0.3, "beta": 0.4, "tangential": "yes"},
+    {"material": "zirconia", "alpha": 0.3, "beta": 0.4, "tangential": True, "law": "adhoc"},
 ]
+
+
+def test_tangential_isotropic_is_mindlin():
+    """contact(tangential=True) for isotropic bodies is Mindlin's no-slip law (1949): E_t = 4G* I,
+    K_t = 2a E_t = 8G*a, with 1/G* = (2 - nu1)/G1 + (2 - nu2)/G2 (a rigid flat adds nothing) and
+    G = E/(2(1 + nu)); to 1e-10 relative, and coupling 0 to 1e-12."""
+    g = 200e9 / (2 * 1.3)  # steel: E = 200 GPa, nu = 0.3
+    one = ad.contact(material="steel", normal=[1, 2, 3], gap_x=[0, 0, 1], tangential=True)
+    two = ad.contact(material="steel", alpha=0.2, beta=1.0, tangential=True,
+                     body2={"material": "steel", "normal": [0, 1, 0], "gap_x": [1, 0, 0]})
+    for answer, g_star in [(one, g / 1.7), (two, 1 / (2 * 1.7 / g))]:
+        e_t = np.array(answer["tangential_modulus_pa"])
+        assert e_t.shape == (2, 2)
+        np.testing.assert_allclose(e_t, 4 * g_star * np.eye(2), rtol=0, atol=1e-10 * 4 * g_star)
+        assert abs(answer["coupling"]) < 1e-12
+    assert "tangential_modulus_pa" not in ad.contact(material="steel", normal=[0, 0, 1])
 
 
 @pytest.mark.parametrize("query", BAD_QUERIES)

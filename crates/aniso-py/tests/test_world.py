@@ -170,3 +170,74 @@ def test_engine_errors_are_python_exceptions():
         ad.World.from_scene(SETTLE).add_wall([0, 0, 0], [0, 0, 1])
     with pytest.raises(ValueError, match="no/such/scene.toml"):
         ad.World.from_scene("no/such/scene.toml")
+
+
+G = 9.81
+
+
+def sphere_on_a_floor(material, rho, v0, r=0.005, **kw):
+    """One sphere at rest on a rigid floor at its Hertz overlap (eq 20 with R = r against a rigid
+    flat: m g = 4/3 E* r^(1/2) delta^(3/2)), launched along x at v0 without spin."""
+    m = rho * 4 / 3 * np.pi * r**3
+    e_star = material.e_star([[0, 0, -1]])[0]
+    delta = (m * G / (4 / 3 * e_star * np.sqrt(r))) ** (2 / 3)
+    w = ad.World(
+        [[0, 0, r - delta]], [r], [rho], [material], velocities=[[v0, 0, 0]],
+        box_lo=[-0.1, -0.1, -0.1], box_hi=[1.0, 0.1, 0.1], gravity=[0, 0, -G], dt=1e-6, **kw,
+    )
+    w.add_wall([0, 0, 0], [0, 0, 1])
+    return w
+
+
+@pytest.mark.parametrize("name, rho, tangential", [
+    ("steel", 7850.0, None), ("zirconia", 5680.0, "anisotropic"), ("zirconia", 5680.0, "mindlin"),
+])
+def test_a_sphere_launched_sliding_rolls_at_five_sevenths_of_its_speed(name, rho, tangential):
+    """Coulomb friction on a sphere sliding without spin (Routh): while it slides, v = v0 - mu g t,
+    omega r = 5/2 mu g t (I = 2/5 m r^2) and the torque about y is mu m g r; it rolls from
+    t* = 2 v0/(7 mu g) on at v = 5/7 v0 = omega r (the angular momentum about the contact point,
+    m v r + I omega, is kept), whatever the tangential stiffness and damping. gamma_t damps the
+    stick oscillation the spring starts at t* (slip velocity about 5e-4 of v undamped)."""
+    mu, v0, r = 0.3, 0.5, 0.005
+    kw = {} if tangential is None else {"tangential": tangential}
+    w = sphere_on_a_floor(ad.Material(name), rho, v0, r=r, friction=mu, gamma_n=1.0, gamma_t=50.0, **kw)
+    m = w.masses[0]
+    t_roll = 2 * v0 / (7 * mu * G)  # 48.5 ms
+    w.run(round(0.5 * t_roll / w.dt))
+    t, v, om = w.time, w.velocities[0], w.angular_velocities[0]
+    print(f"{name} {tangential}: sliding v {v[0] / (v0 - mu * G * t) - 1:.1e}, omega r "
+          f"{om[1] * r / (2.5 * mu * G * t) - 1:.1e}, torque {w.torques[0][1] / (mu * m * G * r) - 1:.1e}")
+    # Measured: 3e-13 (steel), 4e-7 (zirconia, whose normal force carries the table's
+    # interpolation error in the rest overlap computed here).
+    assert v[0] == pytest.approx(v0 - mu * G * t, rel=1e-5)
+    assert om[1] * r == pytest.approx(2.5 * mu * G * t, rel=1e-5)
+    assert w.torques[0] == pytest.approx([0, mu * m * G * r, 0], rel=1e-5, abs=1e-9 * mu * m * G * r)
+    w.run(round(t_roll / w.dt))
+    v, om = w.velocities[0], w.angular_velocities[0]
+    print(f"  rolling v {v[0] / (5 / 7 * v0) - 1:.1e}, omega r - v {om[1] * r / v[0] - 1:.1e}")
+    # Measured: 3e-13 or better.
+    assert v[0] == pytest.approx(5 / 7 * v0, rel=1e-10)
+    assert om[1] * r == pytest.approx(v[0], rel=1e-10)
+    assert abs(v[1]) < 1e-9 * v0 and abs(om[0]) * r < 1e-9 * v0 and abs(om[2]) * r < 1e-9 * v0
+
+
+def test_friction_arguments_are_checked_and_named():
+    steel = ad.Material("steel")
+    one = dict(box_lo=[-1] * 3, box_hi=[1] * 3)
+    w = ad.World([[0, 0, 0]], [0.005], [7850], [steel], **one)
+    assert np.array_equal(w.torques, np.zeros((1, 3))), "no friction: no torque"
+    cases = [
+        (dict(friction=-0.5), r"^friction = -0.5 must be a finite, non-negative coefficient"),
+        (dict(friction=float("nan")), r"^friction = NaN must be"),
+        (dict(gamma_t=2.0), r"^gamma_t = 2 is given without friction"),
+        (dict(friction=0.3, gamma_t=-1.0), r"^gamma_t = -1 N s/m must be finite and non-negative"),
+        (dict(friction=0.3, tangential="mindlyn"), r'^tangential = "mindlyn": .*"anisotropic" or "mindlin"'),
+        (dict(tangential="mindlin"), r'^tangential = "mindlin" is given without friction'),
+    ]
+    for kw, message in cases:
+        with pytest.raises(ValueError, match=message):
+            ad.World([[0, 0, 0]], [0.005], [7850], [steel], **kw, **one)
+    with pytest.raises(ValueError, match=r"^materials\[1\]: friction needs a Material"):
+        ad.World([[0, 0, 0]], [0.005], [7850], [steel, 200e9], friction=0.3, **one)
+    with pytest.raises(ValueError, match=r"^materials\[0\]: friction needs a Material"):
+        ad.World([[0, 0, 0]], [0.005], [7850], [steel.table()], friction=0.3, **one)

@@ -80,8 +80,9 @@ def composite_moduli(
 
 def contact(**query: Any) -> Dict[str, Any]:
     """One query of the contact calculator (cargo xtask contact): the keyword arguments are
-    its fields (material, normal or alpha and beta, law, m, n, delta, gap_x, body2, table),
-    the dict holds its output fields (e_star_pa, e_star_body1_pa, force_n, ...). A bad query
+    its fields (material, normal or alpha and beta, law, m, n, delta, gap_x, body2, table,
+    tangential), the dict holds its output fields (e_star_pa, e_star_body1_pa, force_n,
+    tangential_modulus_pa, coupling, ...). A bad query
     raises ValueError with the calculator's message."""
 
 def builtin_materials() -> List[str]:
@@ -103,7 +104,8 @@ def run_scene(
     SimulationError; Ctrl-C checkpoints and raises KeyboardInterrupt."""
 
 class World:
-    """A DEM world of frictionless, elastically anisotropic spheres (dem-core)."""
+    """A DEM world of elastically anisotropic spheres, frictionless or with Coulomb friction
+    (dem-core)."""
 
     def __init__(
         self,
@@ -127,10 +129,16 @@ class World:
         modulus_refresh_angle: float = 1e-4,
         rotations: bool = False,
         allow_unstable_dt: bool = False,
+        friction: Optional[float] = None,
+        gamma_t: float = 0.0,
+        tangential: Optional[str] = None,
     ) -> None:
         """Spheres at positions (N, 3) m with radii (N,) m and densities (N,) kg/m³, of
         materials[types[i]]: a Material, a Table, or an isotropic per-body modulus (Pa).
-        Raises ValueError for a scene the engine refuses (overlaps, box, unstable dt)."""
+        friction=mu (with gamma_t, N s/m, and tangential="anisotropic" (default) or "mindlin")
+        turns on tangential friction as a scene file's [contact] does; it needs every material
+        as a Material. Raises ValueError for a scene the engine refuses (overlaps, box,
+        unstable dt) or a bad argument, naming it."""
     @staticmethod
     def from_scene(path: _Path) -> "World":
         """The world of a scene file of the scene runner (docs/scenes.md)."""
@@ -169,6 +177,9 @@ class World:
     @property
     def forces(self) -> _F64:
         """Net force on each sphere (N, 3), gravity included."""
+    @property
+    def torques(self) -> _F64:
+        """Torque on each sphere (N, 3), N m: friction's (zeros without friction)."""
     @property
     def wall_forces(self) -> _F64: ...
     @property

@@ -91,35 +91,43 @@ fn vec3(v: [f64; 3], key: &str) -> Result<DVec3> {
     Ok(v)
 }
 
-/// The friction of `[contact]` (None without `friction`), with a tangential law per material
-/// (`materials` by model index): the crystal's stick-compliance table, generated here on the
-/// modulus tables' default grid, or Mindlin's with Voigt–Reuss–Hill constants; isotropic
-/// materials always take Mindlin's, which is then exact.
+/// The friction of `[contact]` (None without `friction`): [`friction_of`] with its keys.
 fn friction(c: &ContactSpec, materials: &[Material]) -> Result<Option<Friction>> {
+    friction_of(c.friction, c.gamma_t, c.tangential, materials, "[contact] ")
+}
+
+/// The friction of Coulomb's coefficient `mu` (None: frictionless, and then `gamma_t` must be 0),
+/// the tangential damping `gamma_t` (N s/m) and the tangential law, with one law per material
+/// (`materials` by model index): the crystal's stick-compliance table (docs/tangential.md, eq
+/// T5), generated here on the modulus tables' default grid, or Mindlin's with Voigt–Reuss–Hill
+/// constants, compliance (2 − ν)/G; isotropic materials always take Mindlin's, which is then
+/// exact. As scene files (`[contact] friction`, `gamma_t`, `tangential`) and the Python package's
+/// `World` give them; errors name the key as `{prefix}friction`, `{prefix}gamma_t` with its value.
+pub fn friction_of(
+    mu: Option<f64>,
+    gamma_t: f64,
+    tangential: TangentialSpec,
+    materials: &[Material],
+    prefix: &str,
+) -> Result<Option<Friction>> {
     use aniso_elastic::symmetry::Symmetry;
     use aniso_elastic::tangential::{hill_moduli, poisson_from_bulk_shear};
-    let Some(mu) = c.friction else {
-        if c.gamma_t != 0.0 {
-            bail!(
-                "[contact] gamma_t = {} is given without friction = μ",
-                c.gamma_t
-            );
+    let Some(mu) = mu else {
+        if gamma_t != 0.0 {
+            bail!("{prefix}gamma_t = {gamma_t} is given without friction = μ");
         }
         return Ok(None);
     };
     if !(mu.is_finite() && mu >= 0.0) {
-        bail!("[contact] friction = {mu} must be a finite, non-negative coefficient μ");
+        bail!("{prefix}friction = {mu} must be a finite, non-negative coefficient μ");
     }
-    if !(c.gamma_t.is_finite() && c.gamma_t >= 0.0) {
-        bail!(
-            "[contact] gamma_t = {} N s/m must be finite and non-negative",
-            c.gamma_t
-        );
+    if !(gamma_t.is_finite() && gamma_t >= 0.0) {
+        bail!("{prefix}gamma_t = {gamma_t} N s/m must be finite and non-negative");
     }
     let tangential = materials
         .iter()
         .map(|m| {
-            if c.tangential == TangentialSpec::Anisotropic && m.symmetry != Symmetry::Isotropic {
+            if tangential == TangentialSpec::Anisotropic && m.symmetry != Symmetry::Isotropic {
                 let table = ComplianceTable::generate(
                     m,
                     Law::Truncated.default_grid(),
@@ -137,7 +145,7 @@ fn friction(c: &ContactSpec, materials: &[Material]) -> Result<Option<Friction>>
         .collect::<Result<Vec<_>>>()?;
     Ok(Some(Friction {
         mu,
-        gamma_t: c.gamma_t,
+        gamma_t,
         tangential,
     }))
 }

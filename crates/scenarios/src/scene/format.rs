@@ -192,6 +192,21 @@ pub enum TangentialSpec {
     Mindlin,
 }
 
+impl std::str::FromStr for TangentialSpec {
+    type Err = String;
+
+    /// `"anisotropic"` or `"mindlin"`, as in a scene file.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "anisotropic" => Ok(Self::Anisotropic),
+            "mindlin" => Ok(Self::Mindlin),
+            other => Err(format!(
+                "{other:?} is not a tangential law: expected \"anisotropic\" or \"mindlin\""
+            )),
+        }
+    }
+}
+
 fn default_overlap() -> f64 {
     dem_core::Params::default().max_overlap_fraction
 }
