@@ -29,10 +29,21 @@ pub struct Args {
     /// The benchmark's inputs (pack10k.data.gz, gen_loose.py).
     #[arg(long, default_value = "../shared/bench")]
     bench_dir: PathBuf,
-    /// The LAMMPS input of the same model (frictionless Hertz `pair_style granular`, Hertz floor,
-    /// gravity, Δt = 1 µs; the default path is the benchmark's input outside the repository).
-    #[arg(long, default_value = "../shared/bench/in.bench")]
-    input: PathBuf,
+    /// The LAMMPS input of the same model: by default the benchmark's frictionless Hertz
+    /// `pair_style granular`, Hertz floor, gravity, Δt = 1 µs (../shared/bench/in.bench,
+    /// outside the repository), or with --friction its frictional variant
+    /// (crates/contact-ffi/lammps/bench/in.bench-friction: `tangential mindlin`, history).
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Coulomb friction μ in both engines: LAMMPS's `tangential mindlin NULL 1.0 μ` (history,
+    /// γ_t = γ_n) against `bench-dem --friction μ` (the same model for the isotropic law; for
+    /// the anisotropic one each of --tangential).
+    #[arg(long)]
+    friction: Option<f64>,
+    /// With --friction, the tangential stiffnesses of the anisotropic runs, comma-separated:
+    /// anisotropic (the crystal's tensor) and/or mindlin (Voigt–Reuss–Hill scalar).
+    #[arg(long, default_value = "anisotropic,mindlin", value_delimiter = ',')]
+    tangential: Vec<String>,
     /// Timed steps of every run (after 200 warm-up steps in both engines).
     #[arg(long, default_value_t = 2000)]
     steps: u64,
@@ -105,10 +116,20 @@ fn lammps_rate(log: &str) -> Result<f64> {
     Ok(t.atoms as f64 * t.steps as f64 / t.seconds / 1e6)
 }
 
-/// One configuration: LAMMPS on some ranks, or ours on (threads, law, refresh angle).
+/// One configuration: LAMMPS on some ranks, or ours on (threads, law, refresh angle, tangential
+/// stiffness with --friction).
 enum Run {
     Lammps(usize),
-    Ours(usize, String, f64),
+    Ours(usize, String, f64, String),
+}
+
+/// The LAMMPS input: --input, or the benchmark's, frictionless or frictional.
+fn lammps_input(a: &Args) -> PathBuf {
+    match (&a.input, a.friction) {
+        (Some(p), _) => p.clone(),
+        (None, None) => PathBuf::from("../shared/bench/in.bench"),
+        (None, Some(_)) => PathBuf::from("crates/contact-ffi/lammps/bench/in.bench-friction"),
+    }
 }
 
 fn run_lammps(a: &Args, data: &Path, ranks: usize) -> Result<f64> {
@@ -121,9 +142,12 @@ fn run_lammps(a: &Args, data: &Path, ranks: usize) -> Result<f64> {
         c.args(["--allow-run-as-root", "-np", &ranks.to_string(), &a.lmp]);
         c
     };
+    if let Some(mu) = a.friction {
+        cmd.args(["-var", "mu", &mu.to_string()]);
+    }
     let status = cmd
         .arg("-in")
-        .arg(&a.input)
+        .arg(lammps_input(a))
         .args(["-var", "data"])
         .arg(data)
         .args(["-var", "nsteps", &a.steps.to_string(), "-log"])
@@ -140,10 +164,21 @@ fn run_lammps(a: &Args, data: &Path, ranks: usize) -> Result<f64> {
     lammps_rate(&std::fs::read_to_string(&log)?)
 }
 
-fn run_ours(a: &Args, data: &Path, threads: usize, law: &str, refresh: f64) -> Result<f64> {
+fn run_ours(
+    a: &Args,
+    data: &Path,
+    (threads, law, refresh, tangential): (usize, &str, f64, &str),
+) -> Result<f64> {
     let exe = std::env::current_exe()?;
-    let out = Command::new(exe)
-        .arg("bench-dem")
+    let mut cmd = Command::new(exe);
+    cmd.arg("bench-dem");
+    if let Some(mu) = a.friction {
+        cmd.args(["--friction", &mu.to_string()]);
+        if law == "anisotropic" {
+            cmd.args(["--tangential", tangential]);
+        }
+    }
+    let out = cmd
         .arg("--data")
         .arg(data)
         .args([
@@ -176,7 +211,16 @@ pub fn run(mut a: Args) -> Result<std::process::ExitCode> {
         a.data = Some(crate::scenes::prepare(scene, a.size, &a.bench_dir, &dir)?);
     }
     let data = a.data.clone().context("give --data or --scene")?;
-    for f in [&data, &a.input] {
+    if a.tangential
+        .iter()
+        .any(|t| t != "anisotropic" && t != "mindlin")
+    {
+        bail!(
+            "--tangential takes anisotropic and/or mindlin, not {:?}",
+            a.tangential
+        );
+    }
+    for f in [&data, &lammps_input(&a)] {
         if !f.is_file() {
             bail!("{} is not a file", f.display());
         }
@@ -190,12 +234,31 @@ pub fn run(mut a: Args) -> Result<std::process::ExitCode> {
     if !a.mpirun.is_empty() {
         configs.push(("LAMMPS, 2 ranks".into(), Run::Lammps(2)));
     }
+    // With friction, the anisotropic law once per tangential stiffness.
+    let tangentials = |law: &str| -> Vec<String> {
+        match (a.friction, law) {
+            (Some(_), "anisotropic") => a.tangential.clone(),
+            _ => vec![String::new()],
+        }
+    };
     for law in &a.laws {
-        for &t in &a.threads {
-            configs.push((
-                format!("ours {law}, {t} thread{}", plural(t)),
-                Run::Ours(t, law.clone(), dem_core::DEFAULT_REFRESH_ANGLE),
-            ));
+        for tangential in tangentials(law) {
+            for &t in &a.threads {
+                let what = if tangential.is_empty() {
+                    law.clone()
+                } else {
+                    format!("{law} ({tangential} tangential)")
+                };
+                configs.push((
+                    format!("ours {what}, {t} thread{}", plural(t)),
+                    Run::Ours(
+                        t,
+                        law.clone(),
+                        dem_core::DEFAULT_REFRESH_ANGLE,
+                        tangential.clone(),
+                    ),
+                ));
+            }
         }
     }
     if let Some(angle) = a.refresh_angle {
@@ -205,7 +268,7 @@ pub fn run(mut a: Args) -> Result<std::process::ExitCode> {
                     "ours anisotropic, refresh {angle:e} rad, {t} thread{}",
                     plural(t)
                 ),
-                Run::Ours(t, "anisotropic".into(), angle),
+                Run::Ours(t, "anisotropic".into(), angle, a.tangential[0].clone()),
             ));
         }
     }
@@ -214,7 +277,7 @@ pub fn run(mut a: Args) -> Result<std::process::ExitCode> {
         for (k, (label, run)) in configs.iter().enumerate() {
             let r = match run {
                 Run::Lammps(ranks) => run_lammps(&a, &data, *ranks),
-                Run::Ours(t, law, angle) => run_ours(&a, &data, *t, law, *angle),
+                Run::Ours(t, law, angle, tg) => run_ours(&a, &data, (*t, law, *angle, tg)),
             }
             .with_context(|| format!("repetition {}: {label}", rep + 1))?;
             eprintln!("rep {} {label}: {r:.2}", rep + 1);
@@ -222,8 +285,10 @@ pub fn run(mut a: Args) -> Result<std::process::ExitCode> {
         }
     }
     println!(
-        "Million particle-steps per second, {} steps, {} ({} interleaved repetitions):\n",
+        "Million particle-steps per second, {} steps, {}{} ({} interleaved repetitions):\n",
         a.steps,
+        a.friction
+            .map_or(String::new(), |mu| format!("friction μ = {mu}, ")),
         data.display(),
         a.reps
     );

@@ -211,8 +211,20 @@ pub struct BenchArgs {
     /// (docs/dem.md, Friction). Absent: frictionless.
     #[arg(long)]
     friction: Option<f64>,
+    /// With --friction and the anisotropic law: the crystal's tangential tensor (anisotropic)
+    /// or Mindlin's scalar with zirconia's Voigt–Reuss–Hill G and ν (mindlin).
+    #[arg(long, value_enum, default_value = "anisotropic", requires = "friction")]
+    tangential: TangentialArg,
     #[arg(long)]
     json: bool,
+}
+
+/// The tangential stiffness of `bench-dem --friction` with the anisotropic law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TangentialArg {
+    Anisotropic,
+    Mindlin,
 }
 
 fn peak_rss_bytes() -> Option<u64> {
@@ -267,7 +279,14 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
     let friction = match a.friction {
         None => None,
         Some(mu) => {
-            let tangential = if orient {
+            let tangential = if orient && a.tangential == TangentialArg::Mindlin {
+                let zr = Material::builtin("zirconia").expect("built-in");
+                let (bulk, shear) = aniso_elastic::tangential::hill_moduli(&zr.stiffness);
+                let nu = aniso_elastic::tangential::poisson_from_bulk_shear(bulk, shear);
+                dem_core::Tangential::Mindlin {
+                    compliance: (2.0 - nu) / shear,
+                }
+            } else if orient {
                 let zr = Material::builtin("zirconia").expect("built-in");
                 let table = contact_table::stick::ComplianceTable::generate(
                     &zr,
@@ -371,6 +390,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
             "modulus_refresh_angle_rad": a.refresh_angle,
             "modulus_reuse_fallback": a.reuse_fallback,
             "friction": a.friction,
+            "tangential": a.friction.map(|_| a.tangential),
             "spatial_sort": a.spatial_sort,
             "mean_contact_pairs": pairs as f64 / samples as f64,
             "particle_steps_per_s": n as f64 * a.steps as f64 / wall,
