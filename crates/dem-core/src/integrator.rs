@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use crate::neighbours::{MinimumImage, SimBox};
 use crate::particles::Particles;
-use crate::team::{block_range, fast_cpu, Exec, Shared};
+use crate::team::{block_range, fast_cpu, fast_or_portable, Exec, Shared};
 
 /// What a translation step reports to the checks after it, gathered in the same pass.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -285,19 +285,23 @@ pub fn integrate_orientations(p: &mut Particles, dt: f64) {
 }
 
 /// The rotation step of every free sphere, its blocks run by `exec`: with `torque`, the spin
-/// first (ω ← ω + Δt T / I, I = 2/5 m r², eq 55b), then the orientation by eq 53
-/// ([`orientation_step`]); and each sphere's crystal-from-global rotation Rᵀ renewed in
-/// `crystal_from_global` (fixed spheres' too, unchanged). The operations of
-/// [`integrate_orientations`] per sphere, so the same bits.
+/// first (ω ← ω + Δt T / I, I = 2/5 m r², eq 55b); with `crystal_from_global`, then the
+/// orientation by eq 53 ([`orientation_step`]) and each sphere's crystal-from-global rotation Rᵀ
+/// renewed in it (fixed spheres' too, unchanged). The operations of [`integrate_orientations`]
+/// per sphere, so the same bits.
 pub(crate) fn rotate(
     p: &mut Particles,
     torque: Option<&[DVec3]>,
-    crystal_from_global: &mut [glam::DMat3],
+    crystal_from_global: Option<&mut [glam::DMat3]>,
     dt: f64,
     exec: Exec,
 ) {
     let n = p.len();
-    assert!(crystal_from_global.len() == n && torque.is_none_or(|t| t.len() == n));
+    assert!(crystal_from_global.as_ref().is_none_or(|r| r.len() == n));
+    assert!(torque.is_none_or(|t| t.len() == n));
+    let orient = crystal_from_global.is_some();
+    let mut unused = [];
+    let crystal_from_global = crystal_from_global.unwrap_or(&mut unused);
     let (mass, radius, fixed) = (&p.mass, &p.radius, &p.fixed);
     let (omega, orientation, rot) = (
         Shared::new(&mut p.angular_velocity),
@@ -312,20 +316,56 @@ pub(crate) fn rotate(
             (
                 omega.part(r.clone()),
                 orientation.part(r.clone()),
-                rot.part(r.clone()),
+                orient.then(|| rot.part(r.clone())),
             )
         };
-        for (o, i) in r.enumerate() {
-            if !fixed[i] {
-                if let Some(t) = torque {
-                    let inertia = 0.4 * mass[i] * radius[i] * radius[i];
-                    w[o] += t[i] * (dt / inertia);
-                }
-                q[o] = orientation_step(q[o], w[o], dt);
-            }
-            rt[o] = glam::DMat3::from_quat(q[o]).transpose();
-        }
+        let torque = torque.map(|t| &t[r.clone()]);
+        let loads = (&mass[r.clone()], &radius[r.clone()], &fixed[r.clone()]);
+        rotate_block(loads, torque, (w, q, rt), dt);
     });
+}
+
+/// Inputs of one block of [`rotate`]: mass, radius and whether fixed, per sphere.
+type RotateLoads<'a> = (&'a [f64], &'a [f64], &'a [bool]);
+/// Outputs of one block of [`rotate`]: angular velocity, orientation and Rᵀ (if orientations
+/// are integrated), per sphere.
+type RotateState<'a> = (
+    &'a mut [DVec3],
+    &'a mut [DQuat],
+    Option<&'a mut [glam::DMat3]>,
+);
+
+fast_or_portable! {
+    /// One block of [`rotate`] (compiled for AVX2 + FMA where the CPU has them; the same IEEE
+    /// operations either way, so the same bits).
+    fn rotate_block(
+        loads: RotateLoads,
+        torque: Option<&[DVec3]>,
+        state: RotateState,
+        dt: f64,
+    ) {
+        let (mass, radius, fixed) = loads;
+        let (w, q, rt) = state;
+        let n = mass.len();
+        assert!(radius.len() == n && fixed.len() == n && torque.is_none_or(|t| t.len() == n));
+        assert!(w.len() == n && q.len() == n && rt.as_ref().is_none_or(|r| r.len() == n));
+        if let Some(t) = torque {
+            for i in 0..n {
+                if !fixed[i] {
+                    let inertia = 0.4 * mass[i] * radius[i] * radius[i];
+                    w[i] += t[i] * (dt / inertia);
+                }
+            }
+        }
+        if let Some(rt) = rt {
+            for i in 0..n {
+                if !fixed[i] {
+                    q[i] = orientation_step(q[i], w[i], dt);
+                }
+                rt[i] = glam::DMat3::from_quat(q[i]).transpose();
+            }
+        }
+    }
 }
 
 #[cfg(test)]

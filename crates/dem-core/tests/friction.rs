@@ -443,3 +443,39 @@ fn the_rebound_spin_follows_the_tangential_tensor_of_the_orientation() {
     eprintln!("the two orientations' spins differ by {apart:e}");
     assert!(apart > 0.02, "{spins:?}");
 }
+
+/// Isotropic spheres' orientations enter no force: with friction alone they spin but keep their
+/// orientations; with `rotations` set their orientations turn too (by eq 53, about the spin), and
+/// every position, velocity and spin is the same to the bit either way.
+#[test]
+fn isotropic_frictional_spheres_turn_only_when_asked() {
+    let run = |rotations: bool| {
+        let mut p = Particles::default();
+        let mut s = Sphere::new(DVec3::new(0.0, 0.0, 0.5 * D - 1e-7), D, RHO);
+        s.velocity = DVec3::new(0.5, 0.0, 0.0);
+        p.push(s);
+        let params = Params {
+            dt: 1e-6,
+            gamma_n: 50.0,
+            skin: 1e-4,
+            rotations,
+            friction: Some(friction(0.3)),
+            ..Params::default()
+        };
+        let mut w =
+            World::new(p, vec![steel()], vec![Wall::floor(0.0)], open_box(), params).unwrap();
+        w.run(2000).unwrap();
+        let p = w.particles();
+        (
+            (p.position[0], p.velocity[0], p.angular_velocity[0]),
+            p.orientation[0],
+        )
+    };
+    let (kept, turned) = (run(false), run(true));
+    assert!(kept.0 == turned.0, "the motion differs");
+    assert!(kept.0 .2.y > 1.0, "it spins: {}", kept.0 .2);
+    assert_eq!(kept.1, glam::DQuat::IDENTITY);
+    // Turned about y, the spin's axis, by about ∫ω dt > 0.
+    let (axis, angle) = turned.1.to_axis_angle();
+    assert!(angle > 1e-3 && axis.y > 0.999, "{axis} {angle}");
+}

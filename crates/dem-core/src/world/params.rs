@@ -19,12 +19,13 @@ pub struct Params {
     pub gamma_n: f64,
     /// Verlet skin (m).
     pub skin: f64,
-    /// Integrate orientations: each free sphere turns at its constant angular velocity (eqs
-    /// 52–53). Nothing in the engine exerts a torque yet (frictionless spheres feel none,
-    /// footnote 6), so the angular velocities never change: this only spins spheres set spinning.
-    /// Torques come with tangential (friction) forces, which the engine does not have yet. With
-    /// it set, the modulus reuse is off ([`Params::reuse_refresh2`]) and the walls' moduli are
-    /// looked up again every step.
+    /// Integrate orientations: each free sphere turns with its angular velocity (eqs 52–53).
+    /// Without friction nothing exerts a torque (frictionless spheres feel none, footnote 6),
+    /// so the angular velocities never change: this only spins spheres set spinning. With
+    /// friction the orientations are integrated anyway wherever they enter a force (a material
+    /// of a table, or the crystal's tangential tensor); this also turns isotropic spheres. With
+    /// orientations integrated, the modulus reuse is off ([`Params::reuse_refresh2`]) and the
+    /// walls' moduli are looked up again every step.
     pub rotations: bool,
     /// Run even if the step exceeds the stability estimate.
     pub allow_unstable_dt: bool,
@@ -55,8 +56,8 @@ pub struct Params {
     pub modulus_reuse_fallback: bool,
     /// Tangential friction with history, Mindlin's stiffness and Coulomb's cap, and the torques
     /// and spins it brings (`friction` module); None: frictionless spheres, whose code path and
-    /// results do not change with this field. With friction the orientations are integrated, as
-    /// with [`Params::rotations`].
+    /// results do not change with this field. With friction the spins are integrated, and the
+    /// orientations where they enter a force ([`Params::rotations`]).
     pub friction: Option<Friction>,
 }
 

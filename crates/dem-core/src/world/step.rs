@@ -56,6 +56,22 @@ impl World {
         0.2 * damped_limit(omega, self.params.gamma_n, m_min)
     }
 
+    /// Whether friction turns crystals whose orientation enters a force: some material's normal
+    /// law is a table or its tangential law the crystal's tensor. (Isotropic spheres' orientations
+    /// enter nothing: with friction alone they keep them, as LAMMPS's spheres have none, and
+    /// [`crate::Params::rotations`] integrates them all the same.)
+    fn crystals_turn(&self) -> bool {
+        use super::friction::Tangential;
+        use super::material::MaterialModel;
+        let Some(fr) = &self.params.friction else {
+            return false;
+        };
+        self.materials
+            .iter()
+            .any(|m| matches!(m, MaterialModel::Table(_)))
+            || (fr.tangential.iter()).any(|t| matches!(t, Tangential::Anisotropic(_)))
+    }
+
     /// Errors if the step exceeds [`World::stable_time_step`], naming both.
     pub fn check_time_step(&self) -> Result<(), DemError> {
         let limit = self.stable_time_step();
@@ -88,15 +104,12 @@ impl World {
             exec,
         );
         if self.params.turning() {
+            // Spins from the torques with friction; orientations where they matter.
             let torque = self.params.friction.is_some().then_some(&self.torque[..]);
-            integrator::rotate(
-                &mut self.particles,
-                torque,
-                &mut self.crystal_from_global,
-                dt,
-                exec,
-            );
-            self.changes.orientations = true;
+            let orient = self.params.rotations || self.crystals_turn();
+            let rot = orient.then_some(&mut self.crystal_from_global[..]);
+            integrator::rotate(&mut self.particles, torque, rot, dt, exec);
+            self.changes.orientations |= orient;
         }
         self.time += dt;
         self.step += 1;
