@@ -23,6 +23,7 @@
 //! ```
 
 pub mod chain;
+pub mod compression;
 pub mod orientation;
 pub mod pyramid;
 pub mod record;

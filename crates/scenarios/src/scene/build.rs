@@ -96,8 +96,6 @@ fn vec3(v: [f64; 3], key: &str) -> Result<DVec3> {
 /// modulus tables' default grid, or Mindlin's with Voigt–Reuss–Hill constants; isotropic
 /// materials always take Mindlin's, which is then exact.
 fn friction(c: &ContactSpec, materials: &[Material]) -> Result<Option<Friction>> {
-    use aniso_elastic::symmetry::Symmetry;
-    use aniso_elastic::tangential::{hill_moduli, poisson_from_bulk_shear};
     let Some(mu) = c.friction else {
         if c.gamma_t != 0.0 {
             bail!(
@@ -116,30 +114,45 @@ fn friction(c: &ContactSpec, materials: &[Material]) -> Result<Option<Friction>>
             c.gamma_t
         );
     }
+    let anisotropic = c.tangential == TangentialSpec::Anisotropic;
     let tangential = materials
         .iter()
-        .map(|m| {
-            if c.tangential == TangentialSpec::Anisotropic && m.symmetry != Symmetry::Isotropic {
-                let table = ComplianceTable::generate(
-                    m,
-                    Law::Truncated.default_grid(),
-                    aniso_elastic::Quadrature::DEFAULT,
-                )
-                .with_context(|| format!("the stick-compliance table of {}", m.name))?;
-                return Ok(Tangential::Anisotropic(Arc::new(table)));
-            }
-            let (bulk, shear) = hill_moduli(&m.stiffness);
-            let nu = poisson_from_bulk_shear(bulk, shear);
-            Ok(Tangential::Mindlin {
-                compliance: (2.0 - nu) / shear,
-            })
-        })
+        .map(|m| tangential_law(m, anisotropic))
         .collect::<Result<Vec<_>>>()?;
     Ok(Some(Friction {
         mu,
         gamma_t: c.gamma_t,
         tangential,
     }))
+}
+
+/// A material's no-slip tangential law: with `anisotropic`, the crystal's stick-compliance table
+/// (generated here on the modulus tables' default grid); otherwise, and always for an isotropic
+/// material (for which it is exact), Mindlin's with the Voigt–Reuss–Hill constants
+/// ([`vrh_constants`]).
+pub fn tangential_law(m: &Material, anisotropic: bool) -> Result<Tangential> {
+    use aniso_elastic::symmetry::Symmetry;
+    if anisotropic && m.symmetry != Symmetry::Isotropic {
+        let table = ComplianceTable::generate(
+            m,
+            Law::Truncated.default_grid(),
+            aniso_elastic::Quadrature::DEFAULT,
+        )
+        .with_context(|| format!("the stick-compliance table of {}", m.name))?;
+        return Ok(Tangential::Anisotropic(Arc::new(table)));
+    }
+    let (shear, nu) = vrh_constants(m);
+    Ok(Tangential::Mindlin {
+        compliance: (2.0 - nu) / shear,
+    })
+}
+
+/// A crystal's Voigt–Reuss–Hill shear modulus G (Pa) and Poisson's ratio ν (Hill 1952, from
+/// `aniso_elastic::tangential::hill_moduli`); an isotropic material's own G and ν.
+pub fn vrh_constants(m: &Material) -> (f64, f64) {
+    use aniso_elastic::tangential::{hill_moduli, poisson_from_bulk_shear};
+    let (bulk, shear) = hill_moduli(&m.stiffness);
+    (shear, poisson_from_bulk_shear(bulk, shear))
 }
 
 /// Builds the scene of `scene`, whose relative paths are relative to `dir`.
