@@ -22,6 +22,7 @@
 //!    ([`contacts::Snapshot`]), then loading resumes.
 
 pub mod contacts;
+pub mod figures;
 pub mod stats;
 
 use std::sync::Arc;
