@@ -15,11 +15,14 @@
 //! ρ g H ≈ 0.4 kPa, is below a thousandth of the lowest level):
 //!
 //! 1. random insertion without overlaps at packing fraction φ₀ (`scene::generate`);
-//! 2. compaction: the top wall moves down at `approach_speed` until its stress reaches
-//!    `jam_stress`, then stops until the kinetic energy has decayed (`settle`);
-//! 3. loading: the top wall moves down at the constant strain rate γ̇ = v/H; each time the wall
-//!    stress passes a level it stops for `hold_steps` steps, and the state is recorded
-//!    ([`contacts::Snapshot`]), then loading resumes.
+//! 2. compaction: the top wall moves down fast (`approach_rate` times the initial height) until
+//!    the packing fraction by the wall's height reaches `switch_packing_fraction`;
+//! 3. jamming: the wall moves at `jamming_rate` times the height until its stress reaches
+//!    `jam_stress`, where the height is the strain's reference H_ref;
+//! 4. loading: the wall moves at the constant speed γ̇ H_ref (`strain_rate` γ̇); each time the
+//!    wall stress passes a level the wall stops for at least `hold_steps` steps and until the
+//!    kinetic energy is below `hold_kinetic` times the elastic energy (at most `max_hold_steps`),
+//!    the state is recorded ([`contacts::Snapshot`]), and loading resumes.
 
 pub mod contacts;
 pub mod figures;
@@ -133,8 +136,8 @@ pub struct CompressionConfig {
     pub mu: f64,
     pub gamma_n: f64,
     pub gamma_t: f64,
-    /// Speed of the top wall during the compaction (m/s).
-    pub approach_speed: f64,
+    /// Strain rate of the compaction, the top wall's speed over the initial height (1/s).
+    pub approach_rate: f64,
     /// Packing fraction (by the wall's height) at which the approach gives way to the loading.
     pub switch_packing_fraction: f64,
     /// Wall stress during the loading that marks the reference height of the strain (Pa).
@@ -172,7 +175,7 @@ impl Default for CompressionConfig {
             mu: 0.5,
             gamma_n: 0.5,
             gamma_t: 0.5,
-            approach_speed: 2.0,
+            approach_rate: 80.0,
             switch_packing_fraction: 0.5,
             jam_stress: 1e5,
             strain_rate: 10.0,
@@ -205,7 +208,7 @@ impl CompressionConfig {
         }
         positive("diameter (m)", self.diameter)?;
         positive("density (kg/m³)", self.density)?;
-        positive("approach speed (m/s)", self.approach_speed)?;
+        positive("approach strain rate (1/s)", self.approach_rate)?;
         positive("jam stress (Pa)", self.jam_stress)?;
         positive("strain rate (1/s)", self.strain_rate)?;
         positive("jamming strain rate (1/s)", self.jamming_rate)?;
@@ -397,7 +400,7 @@ pub fn build_world(cfg: &CompressionConfig, laws: &Laws, model: Model) -> Result
     let walls = vec![
         Wall::floor(0.0),
         Wall::plane(DVec3::new(0.0, 0.0, h), -DVec3::Z)
-            .with_motion(WallMotion::Velocity(-DVec3::Z * cfg.approach_speed)),
+            .with_motion(WallMotion::Velocity(-DVec3::Z * (cfg.approach_rate * h))),
     ];
     let bx = SimBox {
         lo: DVec3::ZERO,
