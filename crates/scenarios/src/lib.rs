@@ -1,8 +1,10 @@
 //! # scenarios
 //!
 //! The paper's DEM applications (§6.2–6.3): [`pyramid`], the static force distribution in a
-//! square-based pyramid of zirconia spheres, [`chain`], the tunable granular chain, and
-//! [`orientation`], how the crystal orientations
+//! square-based pyramid of zirconia spheres, [`chain`], the tunable granular chain,
+//! [`compression`], the uniaxial compression of a randomly oriented frictional quartz assembly
+//! with anisotropic and with isotropic (Voigt–Reuss–Hill) contact laws (the paper's second
+//! avenue, §7), and [`orientation`], how the crystal orientations
 //! of the scenes are found from the contact-modulus map. Outputs: SVG figures (drawn with
 //! `svg-plot` by the binaries), CSV and JSON.
 //!

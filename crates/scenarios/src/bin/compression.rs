@@ -33,6 +33,9 @@ struct Args {
     /// Wall stresses at which the state is recorded (MPa), increasing, comma-separated.
     #[arg(long, default_value = "1,3,10,30")]
     levels_mpa: String,
+    /// The cell's side along x and y (periodic), in mean diameters.
+    #[arg(long, default_value_t = 12.0)]
+    width: f64,
     /// Strain rate of the loading (1/s).
     #[arg(long, default_value_t = 10.0)]
     strain_rate: f64,
@@ -43,8 +46,9 @@ struct Args {
     /// Threads of the engine's pool.
     #[arg(long, default_value_t = 1)]
     threads: usize,
-    /// A small study for tests: 300 spheres, 2 seeds, levels 1 and 3 MPa, strain rate 20/s
-    /// (explicit --particles, --seeds, --levels-mpa and --strain-rate are overridden).
+    /// A small study for tests: 300 spheres in a cell 6 diameters wide, 2 seeds, levels 1 and
+    /// 3 MPa, strain rate 20/s (explicit --particles, --width, --seeds, --levels-mpa and
+    /// --strain-rate are overridden).
     #[arg(long)]
     quick: bool,
 }
@@ -81,10 +85,16 @@ fn levels(text: &str) -> Result<Vec<f64>> {
 }
 
 fn run(a: Args) -> Result<()> {
-    let (particles, seeds, levels_text, strain_rate) = if a.quick {
-        (300, 2, "1,3".to_string(), 20.0)
+    let (particles, width, seeds, levels_text, strain_rate) = if a.quick {
+        (300, 6.0, 2, "1,3".to_string(), 20.0)
     } else {
-        (a.particles, a.seeds, a.levels_mpa.clone(), a.strain_rate)
+        (
+            a.particles,
+            a.width,
+            a.seeds,
+            a.levels_mpa.clone(),
+            a.strain_rate,
+        )
     };
     if seeds == 0 {
         bail!("--seeds 0: give at least one seed");
@@ -99,6 +109,7 @@ fn run(a: Args) -> Result<()> {
     })?;
     let base = CompressionConfig {
         particles,
+        width_in_diameters: width,
         density,
         strain_rate,
         levels: levels(&levels_text)?,
@@ -152,9 +163,15 @@ fn run(a: Args) -> Result<()> {
             let started = std::time::Instant::now();
             let last = std::cell::Cell::new(0u64);
             let out = compression::run(&cfg, &laws, model, &|stage, step| {
-                if step >= last.get() + 5000 {
+                let every = if terminal { 5_000 } else { 50_000 };
+                if step >= last.get() + every {
                     last.set(step);
-                    bar.set_message(format!("{label}: {stage:?}, step {step}"));
+                    let msg = format!("{label}: {stage:?}, step {step}");
+                    if terminal {
+                        bar.set_message(msg);
+                    } else {
+                        eprintln!("{msg}");
+                    }
                 }
             })?;
             bar.finish_and_clear();

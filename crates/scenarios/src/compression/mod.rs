@@ -348,7 +348,7 @@ pub fn assembly(cfg: &CompressionConfig) -> Result<Particles> {
 /// A point of the loading curve.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct CurvePoint {
-    /// Axial strain (H_ref − H)/H_ref from the settled state.
+    /// Axial strain (H_ref − H)/H_ref from the reference height (the jam stress).
     pub strain: f64,
     /// Stress on the top and the bottom wall (Pa, compression positive).
     pub stress_top_pa: f64,
@@ -363,8 +363,8 @@ pub struct RunOutput {
     /// The time step at the end (s; lowered as contacts stiffen) and the steps taken.
     pub dt_s: f64,
     pub steps: u64,
-    /// Height and packing fraction at the start of the loading (after the compaction and
-    /// settling), and the wall stress there (Pa).
+    /// Height and packing fraction where the wall stress first reached the jam stress (the
+    /// strain's reference), and that stress (Pa).
     pub reference_height_m: f64,
     pub reference_packing_fraction: f64,
     pub reference_stress_pa: f64,
@@ -464,7 +464,7 @@ pub fn height(world: &World) -> f64 {
     world.walls()[1].point_at(world.time()).z
 }
 
-/// One run (module documentation): the seed's assembly compacted, settled and loaded through
+/// One run (module documentation): the seed's assembly compacted, jammed and loaded through
 /// the levels with `model`'s laws; `progress(stage, steps)` is called after every few steps.
 pub fn run(
     cfg: &CompressionConfig,
@@ -563,7 +563,16 @@ pub fn run(
                 level,
             },
         )?);
-        if k + 1 < cfg.levels.len() {
+        if let Some(&next) = cfg.levels.get(k + 1) {
+            let now = wall_stresses(&world, area).1;
+            if now >= next {
+                bail!(
+                    "{} seed {}: the wall stress jumped past the level {next:e} Pa to {now:e} Pa \
+                     while loading to {level:e} Pa (lower the jamming or the loading strain rate)",
+                    model.key(),
+                    cfg.seed
+                );
+            }
             set_top(&mut world, speed)?;
         }
     }
