@@ -21,7 +21,10 @@ use std::sync::OnceLock;
 use serde_json::Value;
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("scenarios-compression-{name}-{}", std::process::id()));
+    let d = std::env::temp_dir().join(format!(
+        "scenarios-compression-{name}-{}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -69,19 +72,39 @@ fn the_quick_study_completes_with_every_field() {
             // The histogram and its overflow hold every contact.
             let h = &l["histogram"];
             let w = h["bin_width"].as_f64().unwrap();
-            let total: f64 = h["density"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() * w).sum::<f64>()
+            let total: f64 = h["density"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap() * w)
+                .sum::<f64>()
                 + h["overflow"].as_f64().unwrap();
             assert!((total - 1.0).abs() < 1e-9, "P(f) sums to {total}");
             // Each record is at or above its level, and below the next one.
-            let (level, top) = (l["level_pa"].as_f64().unwrap(), l["stress_top_pa"].as_f64().unwrap());
-            assert!(top > 0.5 * level && top < 3.0 * level, "σ_zz {top} Pa at the level {level} Pa");
+            let (level, top) = (
+                l["level_pa"].as_f64().unwrap(),
+                l["stress_top_pa"].as_f64().unwrap(),
+            );
+            assert!(
+                top > 0.5 * level && top < 3.0 * level,
+                "σ_zz {top} Pa at the level {level} Pa"
+            );
         }
         assert!(!r["curve"].as_array().unwrap().is_empty());
     }
     let comparison = s["comparison"].as_array().unwrap();
     assert_eq!(comparison.len(), 2);
     assert!(comparison[1]["observables"]["coordination"]["difference"]["std"].is_number());
-    for f in ["levels.csv", "pdf.csv", "curves.csv", "pdf.svg", "stress_strain.svg", "coordination.svg", "strong_fraction.svg", "force_cv.svg"] {
+    for f in [
+        "levels.csv",
+        "pdf.csv",
+        "curves.csv",
+        "pdf.svg",
+        "stress_strain.svg",
+        "coordination.svg",
+        "strong_fraction.svg",
+        "force_cv.svg",
+    ] {
         assert!(d.join(f).is_file(), "{f} missing");
     }
 }
@@ -94,8 +117,14 @@ fn love_weber_stress_matches_both_walls() {
             let g = |k: &str| l[k].as_f64().unwrap();
             let (top, bottom) = (g("stress_top_pa"), g("stress_bottom_pa"));
             let lw = l["love_weber_pa"][2].as_f64().unwrap();
-            let full = ((lw - top).abs()).max((lw - bottom).abs()).max((top - bottom).abs()) / top;
-            assert!(full < 0.01, "Love–Weber {lw} Pa, walls {top} and {bottom} Pa");
+            let full = ((lw - top).abs())
+                .max((lw - bottom).abs())
+                .max((top - bottom).abs())
+                / top;
+            assert!(
+                full < 0.01,
+                "Love–Weber {lw} Pa, walls {top} and {bottom} Pa"
+            );
             let normal_only = (g("love_weber_normal_zz_pa") - top).abs() / top;
             assert!(
                 normal_only > 10.0 * full,
@@ -126,7 +155,12 @@ fn an_isotropic_material_gives_the_same_runs_under_both_labels_and_quartz_does_n
     }
     let (_, q) = quartz();
     let qr = q["runs"].as_array().unwrap();
-    let level = |m: &str| qr.iter().find(|r| r["seed"] == 1 && r["model"] == m).unwrap()["levels"].clone();
+    let level = |m: &str| {
+        qr.iter()
+            .find(|r| r["seed"] == 1 && r["model"] == m)
+            .unwrap()["levels"]
+            .clone()
+    };
     assert_ne!(level("anisotropic"), level("vrh"));
     std::fs::remove_dir_all(&d).unwrap();
 }
@@ -135,11 +169,16 @@ fn an_isotropic_material_gives_the_same_runs_under_both_labels_and_quartz_does_n
 fn the_vrh_modulus_is_the_isotropic_body_modulus() {
     let steel = aniso_elastic::Material::builtin("steel").unwrap();
     let laws = scenarios::compression::Laws::new(&steel).unwrap();
-    let dem_core::MaterialModel::Isotropic { e_star } = scenarios::material_model(&steel).unwrap() else {
+    let dem_core::MaterialModel::Isotropic { e_star } = scenarios::material_model(&steel).unwrap()
+    else {
         panic!("steel is isotropic");
     };
     let rel = (laws.vrh_e_star - e_star).abs() / e_star;
-    assert!(rel < 1e-6, "VRH {} Pa, Green's function {e_star} Pa", laws.vrh_e_star);
+    assert!(
+        rel < 1e-6,
+        "VRH {} Pa, Green's function {e_star} Pa",
+        laws.vrh_e_star
+    );
     let given = 200e9 / (1.0 - 0.3f64.powi(2));
     assert!((laws.vrh_e_star - given).abs() < 1e-9 * given);
     assert!((laws.vrh_poisson - 0.3).abs() < 1e-12);
@@ -148,7 +187,10 @@ fn the_vrh_modulus_is_the_isotropic_body_modulus() {
 #[test]
 fn bad_arguments_are_refused_before_any_work() {
     let run = |args: &[&str]| {
-        let out = Command::new(env!("CARGO_BIN_EXE_compression")).args(args).output().unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_compression"))
+            .args(args)
+            .output()
+            .unwrap();
         assert!(!out.status.success(), "{args:?} succeeded");
         String::from_utf8_lossy(&out.stderr).into_owned()
     };
@@ -162,10 +204,14 @@ fn bad_arguments_are_refused_before_any_work() {
     assert!(e.contains("--seeds 0"), "{e}");
     let e = run(&["--out", &o, "--material", "unobtainium"]);
     assert!(e.contains("unobtainium"), "{e}");
-    assert!(!d.exists(), "the output directory was created for a refused run");
+    assert!(
+        !d.exists(),
+        "the output directory was created for a refused run"
+    );
     // An output path under a file cannot be created.
     std::fs::create_dir_all(d.parent().unwrap()).unwrap();
-    let file = std::env::temp_dir().join(format!("scenarios-compression-file-{}", std::process::id()));
+    let file =
+        std::env::temp_dir().join(format!("scenarios-compression-file-{}", std::process::id()));
     std::fs::write(&file, "").unwrap();
     let under = file.join("out");
     let e = run(&["--out", &under.to_string_lossy(), "--quick"]);

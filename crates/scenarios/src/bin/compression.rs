@@ -147,11 +147,7 @@ fn run(a: Args) -> Result<()> {
                 seed,
                 ..base.clone()
             };
-            let label = format!(
-                "[{}/{total}] seed {seed} {}",
-                runs.len() + 1,
-                model.key()
-            );
+            let label = format!("[{}/{total}] seed {seed} {}", runs.len() + 1, model.key());
             let bar = indicatif::ProgressBar::new_spinner();
             if terminal {
                 bar.set_style(

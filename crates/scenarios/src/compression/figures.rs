@@ -128,11 +128,20 @@ pub fn against_load(levels: &[LevelComparison], name: &str, title: &str, y_label
     };
     let cols: Vec<(Model, [Vec<f64>; 3])> = [Model::Anisotropic, Model::Vrh]
         .iter()
-        .map(|&m| (m, [pick(m, |s| s.mean), pick(m, |s| s.min), pick(m, |s| s.max)]))
+        .map(|&m| {
+            (
+                m,
+                [pick(m, |s| s.mean), pick(m, |s| s.min), pick(m, |s| s.max)],
+            )
+        })
         .collect();
     let mut series = vec![];
     for ((model, label), (_, c)) in LABEL.iter().zip(&cols) {
-        let xs = if *model == Model::Anisotropic { &xa } else { &x };
+        let xs = if *model == Model::Anisotropic {
+            &xa
+        } else {
+            &x
+        };
         series.push(Series::new(*label, xs, &c[0], Mark::LinePoints).colour(colour(*model)));
         for k in 1..3 {
             series.push(Series::new("", xs, &c[k], Mark::Dashed).colour(colour(*model)));

@@ -33,8 +33,7 @@ use std::sync::Arc;
 use aniso_elastic::Material;
 use anyhow::{bail, Context, Result};
 use dem_core::{
-    Friction, MaterialModel, Params, Particles, SimBox, Sphere, Tangential, Wall, WallMotion,
-    World,
+    Friction, MaterialModel, Params, Particles, SimBox, Sphere, Tangential, Wall, WallMotion, World,
 };
 use glam::DVec3;
 use serde::Serialize;
@@ -493,7 +492,10 @@ pub fn run(
     let fraction = |world: &World| volume_solid / (area * height(world));
     while fraction(&world) < cfg.switch_packing_fraction {
         if world.step() > cfg.max_steps {
-            return Err(fail("the compaction did not reach the switch fraction", &world));
+            return Err(fail(
+                "the compaction did not reach the switch fraction",
+                &world,
+            ));
         }
         world.run(CHUNK)?;
         keep_stable(&mut world, cfg.dt_safety)?;
@@ -532,7 +534,10 @@ pub fn run(
                 break;
             }
             if world.step() - start > cfg.max_steps {
-                return Err(fail(&format!("the level {level:e} Pa was not reached"), &world));
+                return Err(fail(
+                    &format!("the level {level:e} Pa was not reached"),
+                    &world,
+                ));
             }
             world.run(CHUNK)?;
             keep_stable(&mut world, cfg.dt_safety)?;

@@ -136,7 +136,12 @@ pub fn compare(runs: &[RunOutput]) -> Result<Vec<LevelComparison>> {
         };
         let observables = OBSERVABLES
             .iter()
-            .map(|(name, f)| (name.to_string(), Comparison::of(&take(&a, *f), &take(&v, *f))))
+            .map(|(name, f)| {
+                (
+                    name.to_string(),
+                    Comparison::of(&take(&a, *f), &take(&v, *f)),
+                )
+            })
             .collect();
         let pdf = |rs: &[&RunOutput]| -> Vec<Spread> {
             let bins = rs[0].levels[k].histogram.density.len();
