@@ -6,7 +6,7 @@
 //!   (the two walls with each other: the static balance of the column) within 1%, while the
 //!   sum without the tangential forces misses by more than ten times the full sum's mismatch
 //!   (so the check sees the friction forces it reconstructs);
-//! - with an isotropic material both models are the same law, and the two runs of each seed
+//! - with an isotropic material (quartz's VRH constants) both models are the same law, and the two runs of each seed
 //!   agree to the bit (the comparison adds no difference of its own), whereas with quartz they
 //!   differ;
 //! - the VRH Ẽ* per body, E/(1 − ν²), agrees with the truncated law's modulus of the isotropic
@@ -137,7 +137,16 @@ fn love_weber_stress_matches_both_walls() {
 #[test]
 fn an_isotropic_material_gives_the_same_runs_under_both_labels_and_quartz_does_not() {
     let d = dir("control");
-    let s = study(&d, &["--material", "steel"]);
+    // Isotropic quartz: quartz's density and its Voigt–Reuss–Hill E and ν (rounded).
+    std::fs::create_dir_all(&d).unwrap();
+    let toml = d.join("isotropic-quartz.toml");
+    std::fs::write(
+        &toml,
+        "name = \"isotropic-quartz\"\nsymmetry = \"isotropic\"\ndensity_kg_m3 = 2650\n\
+         [constants_gpa]\nE_gpa = 95.8\nnu = 0.076\n",
+    )
+    .unwrap();
+    let s = study(&d.join("out"), &["--material", &toml.to_string_lossy()]);
     let runs = s["runs"].as_array().unwrap();
     let strip = |r: &Value| {
         let mut r = r.clone();

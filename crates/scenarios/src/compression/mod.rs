@@ -380,6 +380,9 @@ pub enum Stage {
     Loading(usize),
 }
 
+/// The fraction of a level the held stress must keep for the record.
+const RECROSS: f64 = 0.8;
+
 /// Steps between checks of the wall stress (and of the time step's stability).
 const CHUNK: u64 = 20;
 
@@ -513,45 +516,54 @@ pub fn run(
     let start = world.step();
     let mut last_curve = 0;
     for (k, &level) in cfg.levels.iter().enumerate() {
+        // A level is recorded once the held stress stays above `RECROSS` of it; a crossing that
+        // the hold relaxes further (a transient of the jamming) resumes the loading.
         loop {
-            let (bottom, top) = wall_stresses(&world, area);
-            if reference.is_none() && top >= cfg.jam_stress {
-                reference = Some((height(&world), top));
-                speed = cfg.strain_rate * height(&world);
-                set_top(&mut world, speed)?;
-            }
-            if let Some((h_ref, _)) = reference {
-                if world.step() >= last_curve + 10 * CHUNK {
-                    last_curve = world.step();
-                    curve.push(CurvePoint {
-                        strain: 1.0 - height(&world) / h_ref,
-                        stress_top_pa: top,
-                        stress_bottom_pa: bottom,
-                    });
+            loop {
+                let (bottom, top) = wall_stresses(&world, area);
+                if reference.is_none() && top >= cfg.jam_stress {
+                    reference = Some((height(&world), top));
+                    speed = cfg.strain_rate * height(&world);
+                    set_top(&mut world, speed)?;
                 }
+                if let Some((h_ref, _)) = reference {
+                    if world.step() >= last_curve + 10 * CHUNK {
+                        last_curve = world.step();
+                        curve.push(CurvePoint {
+                            strain: 1.0 - height(&world) / h_ref,
+                            stress_top_pa: top,
+                            stress_bottom_pa: bottom,
+                        });
+                    }
+                }
+                if top >= level {
+                    break;
+                }
+                if world.step() - start > cfg.max_steps {
+                    return Err(fail(
+                        &format!("the level {level:e} Pa was not reached"),
+                        &world,
+                    ));
+                }
+                world.run(CHUNK)?;
+                keep_stable(&mut world, cfg.dt_safety)?;
+                progress(Stage::Loading(k), world.step());
             }
-            if top >= level {
+            set_top(&mut world, 0.0)?;
+            let mut held = 0;
+            while held < cfg.max_hold_steps
+                && (held < cfg.hold_steps
+                    || world.kinetic_energy() >= cfg.hold_kinetic * world.elastic_energy())
+            {
+                world.run(CHUNK)?;
+                held += CHUNK;
+                progress(Stage::Loading(k), world.step());
+            }
+            if wall_stresses(&world, area).1 >= RECROSS * level {
                 break;
             }
-            if world.step() - start > cfg.max_steps {
-                return Err(fail(
-                    &format!("the level {level:e} Pa was not reached"),
-                    &world,
-                ));
-            }
-            world.run(CHUNK)?;
-            keep_stable(&mut world, cfg.dt_safety)?;
-            progress(Stage::Loading(k), world.step());
-        }
-        set_top(&mut world, 0.0)?;
-        let mut held = 0;
-        while held < cfg.max_hold_steps
-            && (held < cfg.hold_steps
-                || world.kinetic_energy() >= cfg.hold_kinetic * world.elastic_energy())
-        {
-            world.run(CHUNK)?;
-            held += CHUNK;
-            progress(Stage::Loading(k), world.step());
+            // The reference is set: the level is above the jam stress.
+            set_top(&mut world, speed)?;
         }
         let h = height(&world);
         let h_ref = reference.map_or(h, |r| r.0);
