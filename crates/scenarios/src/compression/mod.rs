@@ -259,7 +259,7 @@ impl CompressionConfig {
             bail!("no stress level given");
         }
         for w in self.levels.windows(2) {
-            if !(w[1] > w[0]) {
+            if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
                 bail!(
                     "stress levels {:?} Pa must increase",
                     self.levels.iter().collect::<Vec<_>>()

@@ -77,8 +77,11 @@ impl Comparison {
     }
 }
 
+/// How an observable is read from a [`Snapshot`].
+pub type Observable = fn(&Snapshot) -> f64;
+
 /// The scalar observables of a [`Snapshot`] that are compared, by name.
-pub const OBSERVABLES: &[(&str, fn(&Snapshot) -> f64)] = &[
+pub const OBSERVABLES: &[(&str, Observable)] = &[
     ("stress_zz_pa", |s| s.stress_top_pa),
     ("strain", |s| s.strain),
     ("packing_fraction", |s| s.packing_fraction),
@@ -131,7 +134,7 @@ pub fn compare(runs: &[RunOutput]) -> Result<Vec<LevelComparison>> {
     }
     let mut out = vec![];
     for k in 0..levels {
-        let take = |rs: &[&RunOutput], f: fn(&Snapshot) -> f64| -> Vec<f64> {
+        let take = |rs: &[&RunOutput], f: Observable| -> Vec<f64> {
             rs.iter().map(|r| f(&r.levels[k])).collect()
         };
         let observables = OBSERVABLES
