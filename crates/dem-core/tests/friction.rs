@@ -479,3 +479,47 @@ fn isotropic_frictional_spheres_turn_only_when_asked() {
     let (axis, angle) = turned.1.to_axis_angle();
     assert!(angle > 1e-3 && axis.y > 0.999, "{axis} {angle}");
 }
+
+/// `World::pair_contacts` recomputes the forces the passes used: each particle's pair contacts,
+/// wall contacts and weight add up to its force, on both the one-material and the
+/// several-material path, to rounding (1e-12 of the particle's largest contact force).
+#[test]
+fn pair_contacts_add_up_to_the_forces() {
+    for mixed in [false, true] {
+        let mut w = frictional_world(1e-5, mixed);
+        w.run(150).unwrap();
+        let p = w.particles();
+        let n = p.len();
+        let mut sum: Vec<DVec3> = (0..n).map(|i| w.params().gravity * p.mass[i]).collect();
+        let mut scale = vec![0.0_f64; n];
+        let contacts = w.pair_contacts();
+        let mut tangential = 0;
+        for c in &contacts {
+            let f = c.normal * c.normal_force + c.tangential;
+            sum[c.j] += f;
+            sum[c.i] -= f;
+            scale[c.i] = scale[c.i].max(f.length());
+            scale[c.j] = scale[c.j].max(f.length());
+            tangential += (c.tangential.length() > 1e-3 * c.normal_force) as usize;
+        }
+        for wi in 0..w.walls().len() {
+            for (i, f) in w.wall_contact_forces(wi).iter().enumerate() {
+                sum[i] += *f;
+                scale[i] = scale[i].max(f.length());
+            }
+        }
+        assert!(
+            tangential > 50,
+            "{tangential} of {} contacts",
+            contacts.len()
+        );
+        for i in 0..n {
+            let diff = (sum[i] - w.force()[i]).length();
+            assert!(
+                diff <= 1e-12 * scale[i].max(p.mass[i] * 9.81),
+                "mixed {mixed}, particle {i}: {diff:e} N off {}",
+                w.force()[i]
+            );
+        }
+    }
+}

@@ -110,8 +110,6 @@ pub fn friction_of(
     materials: &[Material],
     prefix: &str,
 ) -> Result<Option<Friction>> {
-    use aniso_elastic::symmetry::Symmetry;
-    use aniso_elastic::tangential::{hill_moduli, poisson_from_bulk_shear};
     let Some(mu) = mu else {
         if gamma_t != 0.0 {
             bail!("{prefix}gamma_t = {gamma_t} is given without friction = μ");
@@ -124,30 +122,45 @@ pub fn friction_of(
     if !(gamma_t.is_finite() && gamma_t >= 0.0) {
         bail!("{prefix}gamma_t = {gamma_t} N s/m must be finite and non-negative");
     }
+    let anisotropic = tangential == TangentialSpec::Anisotropic;
     let tangential = materials
         .iter()
-        .map(|m| {
-            if tangential == TangentialSpec::Anisotropic && m.symmetry != Symmetry::Isotropic {
-                let table = ComplianceTable::generate(
-                    m,
-                    Law::Truncated.default_grid(),
-                    aniso_elastic::Quadrature::DEFAULT,
-                )
-                .with_context(|| format!("the stick-compliance table of {}", m.name))?;
-                return Ok(Tangential::Anisotropic(Arc::new(table)));
-            }
-            let (bulk, shear) = hill_moduli(&m.stiffness);
-            let nu = poisson_from_bulk_shear(bulk, shear);
-            Ok(Tangential::Mindlin {
-                compliance: (2.0 - nu) / shear,
-            })
-        })
+        .map(|m| tangential_law(m, anisotropic))
         .collect::<Result<Vec<_>>>()?;
     Ok(Some(Friction {
         mu,
         gamma_t,
         tangential,
     }))
+}
+
+/// A material's no-slip tangential law: with `anisotropic`, the crystal's stick-compliance table
+/// (generated here on the modulus tables' default grid); otherwise, and always for an isotropic
+/// material (for which it is exact), Mindlin's with the Voigt–Reuss–Hill constants
+/// ([`vrh_constants`]).
+pub fn tangential_law(m: &Material, anisotropic: bool) -> Result<Tangential> {
+    use aniso_elastic::symmetry::Symmetry;
+    if anisotropic && m.symmetry != Symmetry::Isotropic {
+        let table = ComplianceTable::generate(
+            m,
+            Law::Truncated.default_grid(),
+            aniso_elastic::Quadrature::DEFAULT,
+        )
+        .with_context(|| format!("the stick-compliance table of {}", m.name))?;
+        return Ok(Tangential::Anisotropic(Arc::new(table)));
+    }
+    let (shear, nu) = vrh_constants(m);
+    Ok(Tangential::Mindlin {
+        compliance: (2.0 - nu) / shear,
+    })
+}
+
+/// A crystal's Voigt–Reuss–Hill shear modulus G (Pa) and Poisson's ratio ν (Hill 1952, from
+/// `aniso_elastic::tangential::hill_moduli`); an isotropic material's own G and ν.
+pub fn vrh_constants(m: &Material) -> (f64, f64) {
+    use aniso_elastic::tangential::{hill_moduli, poisson_from_bulk_shear};
+    let (bulk, shear) = hill_moduli(&m.stiffness);
+    (shear, poisson_from_bulk_shear(bulk, shear))
 }
 
 /// Builds the scene of `scene`, whose relative paths are relative to `dir`.

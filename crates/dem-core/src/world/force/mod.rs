@@ -55,6 +55,23 @@ use crate::team::{block_range, Exec, Shared};
 /// at most 256, the range of the u8 slot index).
 const PAIR_CHUNK: usize = 64;
 
+/// One touching pair's contact at the last force computation ([`World::pair_contacts`]): the
+/// force on the partner `j` is `normal * normal_force + tangential` (N; its opposite on the owner
+/// `i < j`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairContactForce {
+    pub i: usize,
+    pub j: usize,
+    /// Unit normal from i to j (minimum image).
+    pub normal: DVec3,
+    /// Overlap (m).
+    pub overlap: f64,
+    /// The normal force's magnitude (N), with damping, never negative.
+    pub normal_force: f64,
+    /// The tangential force on j (N; zero without friction).
+    pub tangential: DVec3,
+}
+
 /// A particle's running sums: the force x, y, z (N), then Σ|F_ij| (N).
 pub(super) type Sum4 = [f64; 4];
 
@@ -412,6 +429,71 @@ impl World {
         (0..self.particles.len())
             .map(|i| -self.wall_buf[i * stride + wall])
             .collect()
+    }
+
+    /// Every touching pair's force at the last force computation, normal and tangential,
+    /// recomputed from the state as [`World::pair_forces`] does (the same operations as the force
+    /// passes, on copies of the pair's modulus entry and of the tangential history that
+    /// computation read, so the same values), by increasing pair index.
+    pub fn pair_contacts(&self) -> Vec<PairContactForce> {
+        let excess = std::sync::atomic::AtomicBool::new(false);
+        let law = PairLaw {
+            p: &self.particles,
+            crystal_from_global: &self.crystal_from_global,
+            list: &self.list,
+            mats: &self.materials,
+            image: MinimumImage::of(&self.bx),
+            gamma: self.params.gamma_n,
+            frac: self.params.max_overlap_fraction,
+            refresh2: self.params.reuse_refresh2(),
+            excess: &excess,
+        };
+        let p = &self.particles;
+        let h = &self.friction_histories;
+        let tangent = self.params.friction.as_ref().map(|fr| TangentInput {
+            angular_velocity: &p.angular_velocity,
+            material: &p.material,
+            laws: &fr.tangential,
+            mu: fr.mu,
+            gamma_t: fr.gamma_t,
+            dt: self.params.dt,
+            pair: &h.pair,
+            wall: &h.wall,
+        });
+        let mut out = vec![];
+        for k in 0..self.list.pairs() {
+            let mut entry = self.cache_buf.get(k).copied();
+            let Some(pf) = law.force(k, entry.as_mut()) else {
+                continue;
+            };
+            let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
+            let tangential =
+                tangent
+                    .as_ref()
+                    .filter(|t| k < t.pair.len())
+                    .map_or(DVec3::ZERO, |t| {
+                        let contact = PairContact {
+                            k,
+                            i,
+                            j,
+                            n: pf.n,
+                            delta: pf.delta,
+                            r_eff: pf.r_eff,
+                            f_n: pf.f_n,
+                        };
+                        t.pair_force(contact, &p.radius, &p.velocity, &self.crystal_from_global)
+                            .0
+                    });
+            out.push(PairContactForce {
+                i,
+                j,
+                normal: pf.n,
+                overlap: pf.delta,
+                normal_force: pf.f_n,
+                tangential,
+            });
+        }
+        out
     }
 
     /// Normal force magnitude of each candidate pair at the last force computation (N),
