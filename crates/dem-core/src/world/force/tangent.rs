@@ -189,26 +189,20 @@ pub(super) fn tangential_four(
     };
     let mut f: Lanes3 = std::array::from_fn(|c| lanes(|l| -spring[c][l] - vt[c][l] * gamma_t));
     let magnitude = dot(&f, &f).map(f64::sqrt);
-    let capped = lanes(|l| (magnitude[l] > cap[l]) as u8 as f64);
-    if capped.iter().any(|&c| c != 0.0) {
-        let ratio = lanes(|l| cap[l] / magnitude[l]);
-        for c in &mut f {
-            *c = lanes(|l| {
-                if capped[l] != 0.0 {
-                    c[l] * ratio[l]
-                } else {
-                    c[l]
-                }
-            });
-        }
-        let loaded: Lanes3 = std::array::from_fn(|c| lanes(|l| f[c][l] + vt[c][l] * gamma_t));
-        let back = match k_t {
-            StiffnessLanes::Scalar(k) => loaded.map(|c| lanes(|l| c[l] / k[l])),
-            StiffnessLanes::Tensor { t, k_inv, .. } => on_basis(t, k_inv, &loaded),
-        };
-        for (c, b) in x.iter_mut().zip(&back) {
-            *c = lanes(|l| if capped[l] != 0.0 { -b[l] } else { c[l] });
-        }
+    // Coulomb's cap, computed for every lane and selected (no branch: which contacts slide is
+    // unpredictable).
+    let capped: [bool; 4] = std::array::from_fn(|l| magnitude[l] > cap[l]);
+    let ratio = lanes(|l| cap[l] / magnitude[l]);
+    for c in &mut f {
+        *c = lanes(|l| if capped[l] { c[l] * ratio[l] } else { c[l] });
+    }
+    let loaded: Lanes3 = std::array::from_fn(|c| lanes(|l| f[c][l] + vt[c][l] * gamma_t));
+    let back = match k_t {
+        StiffnessLanes::Scalar(k) => loaded.map(|c| lanes(|l| c[l] / k[l])),
+        StiffnessLanes::Tensor { t, k_inv, .. } => on_basis(t, k_inv, &loaded),
+    };
+    for (c, b) in x.iter_mut().zip(&back) {
+        *c = lanes(|l| if capped[l] { -b[l] } else { c[l] });
     }
     (f, x)
 }
