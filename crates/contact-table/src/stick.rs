@@ -117,22 +117,12 @@ impl ComplianceTable {
     }
 
     /// [`ComplianceTable::lookup_voigt`] for many directions (`out[k]` at `n[k]`; equal
-    /// lengths; `scratch` as long), with the same results to the bit: on the cubic cube map each
-    /// component through [`CubicCells::eval_many`], four directions per register.
-    pub fn lookup_many_voigt(&self, n: &[DVec3], out: &mut [[f64; 6]], scratch: &mut [f64]) {
-        assert!(
-            n.len() == out.len() && n.len() == scratch.len(),
-            "one output per direction"
-        );
+    /// lengths), with the same results to the bit: on the cubic cube map each direction located
+    /// once for the six components ([`CubicCells::eval_many_fields`]), four per register.
+    pub fn lookup_many_voigt(&self, n: &[DVec3], out: &mut [[f64; 6]]) {
+        assert_eq!(n.len(), out.len(), "one output per direction");
         match &self.cubic {
-            Some(cells) => {
-                for (k, c) in cells.iter().enumerate() {
-                    c.eval_many(n, scratch);
-                    for (o, v) in out.iter_mut().zip(&*scratch) {
-                        o[k] = *v;
-                    }
-                }
-            }
+            Some(cells) => CubicCells::eval_many_fields(cells, n, out),
             None => {
                 for (o, &d) in out.iter_mut().zip(n) {
                     *o = self.grid.interpolate_fields(&self.values, d);

@@ -113,8 +113,7 @@ fn batched_lookups_equal_single_ones_and_the_node_interpolant() {
     let table = default_grid_table(&material);
     let dirs: Vec<DVec3> = directions(203);
     let mut out = vec![[0.0; 6]; dirs.len()];
-    let mut scratch = vec![0.0; dirs.len()];
-    table.lookup_many_voigt(&dirs, &mut out, &mut scratch);
+    table.lookup_many_voigt(&dirs, &mut out);
     let grid = table.grid();
     let nodes = grid.nodes();
     let node_values: Vec<[f64; 6]> = nodes

@@ -128,6 +128,40 @@ impl CubicCells {
         }
     }
 
+    /// [`CubicCells::eval_many_fields`] compiled for AVX2 + FMA: each group of four directions
+    /// located once (on the first field; the fields share the grid), then every field's
+    /// polynomials there ([`CubicCells::eval_many_fma`]'s steps, so its bits).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA; the fields have the same number of cells.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn eval_many_fields_fma<const F: usize>(
+        fields: &[CubicCells; F],
+        n: &[DVec3],
+        out: &mut [[f64; F]],
+    ) {
+        const GROUPS: usize = 16;
+        let mut cell = [[0i32; 4]; GROUPS];
+        let mut ts = [[[0.0; 4]; 2]; GROUPS];
+        for (nb, ob) in n.chunks(4 * GROUPS).zip(out.chunks_mut(4 * GROUPS)) {
+            let groups = nb.len().div_ceil(4);
+            for (g, n4) in nb.chunks(4).enumerate() {
+                let mut pad = [DVec3::Z; 4];
+                pad[..n4.len()].copy_from_slice(n4);
+                (cell[g], ts[g]) = fields[0].locate4_avx2(&pad);
+            }
+            for (g, o4) in ob.chunks_mut(4).enumerate().take(groups) {
+                for (f, field) in fields.iter().enumerate() {
+                    let r = field.poly4_avx2(&cell[g], &ts[g]);
+                    for (o, v) in o4.iter_mut().zip(r) {
+                        o[f] = v;
+                    }
+                }
+            }
+        }
+    }
+
     /// [`CubicCells::locate`] for four directions in the lanes of AVX2 registers: the cells
     /// (clamped into range for any input) and the local coordinates [t, s]. The 3 × 4 components
     /// are transposed to x, y, z registers (9 shuffles); face, division, floors and cell index
@@ -370,6 +404,51 @@ mod tests {
             dirs.push(DVec3::new(u, -1.0, 0.5 * u).normalize());
         }
         dirs
+    }
+
+    /// Several fields looked up together equal each field's own batched lookup to the bit, with
+    /// the AVX2 kernel and the portable loop, on the tie directions and short remainders.
+    #[test]
+    fn fields_together_equal_each_field_alone_to_the_bit() {
+        let cells = 6;
+        let fields = [
+            synthetic_cells(cells),
+            synthetic_cells(cells),
+            synthetic_cells(cells),
+        ];
+        // Different values per field: scale the second, shift the third's polynomials.
+        let mut fields = fields;
+        for c in &mut fields[1].polys {
+            c.0 = c.0.map(|v| 2.5 * v);
+        }
+        for c in &mut fields[2].polys {
+            c.0[0] += 1.0;
+        }
+        let dirs = tie_directions(cells);
+        for len in [dirs.len(), dirs.len() - 1, dirs.len() - 3] {
+            let d = &dirs[..len];
+            let (mut together, mut together_portable) = (vec![[0.0; 3]; len], vec![[0.0; 3]; len]);
+            CubicCells::eval_many_fields(&fields, d, &mut together);
+            CubicCells::eval_many_fields_portable(&fields, d, &mut together_portable);
+            for (f, field) in fields.iter().enumerate() {
+                let (mut alone, mut portable) = (vec![0.0; len], vec![0.0; len]);
+                field.eval_many(d, &mut alone);
+                field.eval_many_portable(d, &mut portable);
+                for k in 0..len {
+                    assert_eq!(
+                        together[k][f].to_bits(),
+                        alone[k].to_bits(),
+                        "field {f} at {k}"
+                    );
+                    let p = together_portable[k][f];
+                    assert_eq!(
+                        p.to_bits(),
+                        portable[k].to_bits(),
+                        "portable field {f} at {k}"
+                    );
+                }
+            }
+        }
     }
 
     /// The batched gradient lookups equal the single ones to the bit, value and gradient, on the

@@ -274,6 +274,40 @@ impl CubicCells {
         self.eval_many_portable(n, out)
     }
 
+    /// [`CubicCells::eval_many`] of several fields on one grid at once (`out[k][f]` is field f
+    /// at `n[k]`), with the same results to the bit: each direction located once for all fields.
+    /// Panics unless the fields have the same number of cells and `n` and `out` the same length.
+    pub fn eval_many_fields<const F: usize>(
+        fields: &[CubicCells; F],
+        n: &[DVec3],
+        out: &mut [[f64; F]],
+    ) {
+        assert_eq!(n.len(), out.len(), "one output per direction");
+        assert!(F > 0 && fields.iter().all(|c| c.cells == fields[0].cells));
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::simd() {
+            // SAFETY: the target features were detected on this CPU just above; the fields'
+            // grids were checked to be the same.
+            return unsafe { Self::eval_many_fields_fma(fields, n, out) };
+        }
+        Self::eval_many_fields_portable(fields, n, out)
+    }
+
+    /// The portable form of [`CubicCells::eval_many_fields`] (that of
+    /// [`CubicCells::eval_many_portable`] per field).
+    pub(super) fn eval_many_fields_portable<const F: usize>(
+        fields: &[CubicCells; F],
+        n: &[DVec3],
+        out: &mut [[f64; F]],
+    ) {
+        for (o, &d) in out.iter_mut().zip(n) {
+            let at = fields[0].locate::<false>(d);
+            for (v, field) in o.iter_mut().zip(fields) {
+                *v = field.poly_at::<false>(at);
+            }
+        }
+    }
+
     /// Single-precision batched lookups: `out[k]` at the unit direction `n[k]` = [x, y, z, _]
     /// (the fourth component is ignored; equal lengths). The same face, cell and polynomial as
     /// [`CubicCells::eval`], but located and evaluated in f32, eight directions per AVX2

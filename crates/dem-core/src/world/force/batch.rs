@@ -65,7 +65,6 @@ struct Tangents {
     x: [[f64; PAIR_CHUNK]; 3],
     /// Both bodies' stick compliances (Voigt, crystal frame; body 1 at 2q, body 2 at 2q + 1).
     voigt: [[f64; 6]; 2 * PAIR_CHUNK],
-    scratch: [f64; 2 * PAIR_CHUNK],
 }
 
 impl Default for Tangents {
@@ -82,7 +81,6 @@ impl Default for Tangents {
             f: v3,
             x: v3,
             voigt: [[0.0; 6]; 2 * PAIR_CHUNK],
-            scratch: [0.0; 2 * PAIR_CHUNK],
         }
     }
 }
@@ -428,11 +426,7 @@ fn chunk_with<const MODE: u8>(
                 // Both bodies' stick compliances, then each contact's tensor stiffness (the
                 // operations of `contact_stiffness`).
                 let tg = &mut b.tangent;
-                table.lookup_many_voigt(
-                    &b.dir[..2 * m],
-                    &mut tg.voigt[..2 * m],
-                    &mut tg.scratch[..2 * m],
-                );
+                table.lookup_many_voigt(&b.dir[..2 * m], &mut tg.voigt[..2 * m]);
                 for q in 0..m {
                     let l = f.slot[q] as usize;
                     let (i, j) = (owners[l] as usize, partners[l] as usize);
