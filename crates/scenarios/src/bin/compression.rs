@@ -1,4 +1,4 @@
-//! `cargo run --release -p scenarios --bin compression [-- --out DIR --seeds 3 --quick]`:
+//! `cargo run --release -p scenarios --bin compression [-- --out DIR --seeds 6 --quick]`:
 //! uniaxial compression of a randomly oriented quartz assembly with the crystal's anisotropic
 //! contact laws and with isotropic Voigt–Reuss–Hill quartz, on the same assemblies (one per
 //! seed), through several wall stresses (`scenarios::compression`). Writes into DIR (default
@@ -25,7 +25,7 @@ struct Args {
     #[arg(long, default_value = "out/compression")]
     out: PathBuf,
     /// Number of seeds (assemblies and orientations 1, 2, …), each run with both models.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 6)]
     seeds: u64,
     /// Number of spheres.
     #[arg(long, default_value_t = 2000)]

@@ -93,7 +93,11 @@ fn vec3(v: [f64; 3], key: &str) -> Result<DVec3> {
 
 /// The friction of `[contact]` (None without `friction`): [`friction_of`] with its keys.
 fn friction(c: &ContactSpec, materials: &[Material]) -> Result<Option<Friction>> {
-    friction_of(c.friction, c.gamma_t, c.tangential, materials, "[contact] ")
+    if let (None, Some(t)) = (c.friction, c.tangential) {
+        bail!("[contact] tangential = {t:?} is given without friction = μ");
+    }
+    let tangential = c.tangential.unwrap_or_default();
+    friction_of(c.friction, c.gamma_t, tangential, materials, "[contact] ")
 }
 
 /// The friction of Coulomb's coefficient `mu` (None: frictionless, and then `gamma_t` must be 0),

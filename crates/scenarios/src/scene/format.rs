@@ -176,9 +176,8 @@ pub struct ContactSpec {
     /// Tangential viscous damping γ_t (N s/m), with friction.
     #[serde(default)]
     pub gamma_t: f64,
-    /// The no-slip tangential stiffness, with friction.
-    #[serde(default)]
-    pub tangential: TangentialSpec,
+    /// The no-slip tangential stiffness, with friction (default: the crystal's tensor).
+    pub tangential: Option<TangentialSpec>,
 }
 
 /// `[contact] tangential`: how the no-slip tangential stiffness follows from the materials.
@@ -224,7 +223,7 @@ impl Default for ContactSpec {
             modulus_refresh_angle: default_refresh(),
             friction: None,
             gamma_t: 0.0,
-            tangential: TangentialSpec::Anisotropic,
+            tangential: None,
         }
     }
 }

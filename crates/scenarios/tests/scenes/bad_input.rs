@@ -117,6 +117,11 @@ fn scene_file_mistakes_name_the_key() {
             vec!["[contact] gamma_t = 2", "without friction"],
         ),
         (
+            "tangential law without friction",
+            scene(DATA, RUN, "").replace("gamma_n = 1.0", "gamma_n = 1.0\ntangential = \"mindlin\""),
+            vec!["[contact] tangential = Mindlin", "without friction"],
+        ),
+        (
             "unknown tangential law",
             scene(DATA, RUN, "").replace(
                 "gamma_n = 1.0",
