@@ -46,8 +46,9 @@ pub(in crate::world) struct Batch {
     at: [DVec3; PAIR_CHUNK],
     nq: [[i16; 3]; PAIR_CHUNK],
     gradient: [DVec3; 2 * PAIR_CHUNK],
-    /// With friction: each contact's tangential inputs and results ([`Tangents`]).
-    tangent: Tangents,
+    /// With friction: each contact's tangential inputs and results ([`Tangents`]), allocated by
+    /// the first frictional chunk (a frictionless pass never touches it).
+    tangent: Option<Box<Tangents>>,
 }
 
 /// The friction's part of [`Batch`]: per contact slot q, the normal force (N), the contact
@@ -102,7 +103,7 @@ impl Default for Batch {
             at: [DVec3::ZERO; PAIR_CHUNK],
             nq: [[0; 3]; PAIR_CHUNK],
             gradient: [DVec3::ZERO; 2 * PAIR_CHUNK],
-            tangent: Tangents::default(),
+            tangent: None,
         }
     }
 }
@@ -398,6 +399,7 @@ fn chunk_with<const MODE: u8>(
             }
         }
         Some((t, out)) => {
+            let mut scratch = b.tangent.take().unwrap_or_default();
             // Every pair of the chunk writes its new history: zero unless it touches.
             let first = k_first - out.k0;
             out.next[first..first + owners.len()].fill(DVec3::ZERO);
@@ -410,7 +412,7 @@ fn chunk_with<const MODE: u8>(
             for q in 0..m {
                 let (l, i, j, nrm, fn_) = normal_force(b, q);
                 positive += (fn_ > 0.0) as usize;
-                let tg = &mut b.tangent;
+                let tg = &mut *scratch;
                 tg.f_n[q] = fn_;
                 let (wi, wj) = (t.angular_velocity[i], t.angular_velocity[j]);
                 let v = vel[j] - vel[i] - (wi * rad[i] + wj * rad[j]).cross(nrm);
@@ -425,7 +427,7 @@ fn chunk_with<const MODE: u8>(
             if let Some(Tangential::Anisotropic(table)) = law {
                 // Both bodies' stick compliances, then each contact's tensor stiffness (the
                 // operations of `contact_stiffness`).
-                let tg = &mut b.tangent;
+                let tg = &mut *scratch;
                 table.lookup_many_voigt(&b.dir[..2 * m], &mut tg.voigt[..2 * m]);
                 for q in 0..m {
                     let l = f.slot[q] as usize;
@@ -453,7 +455,7 @@ fn chunk_with<const MODE: u8>(
                 }
             }
             // The padding lanes: zero velocity, history and normal force (so zero force).
-            let tg = &mut b.tangent;
+            let tg = &mut *scratch;
             for q in m..m4 {
                 tg.f_n[q] = 0.0;
                 for c in 0..3 {
@@ -510,7 +512,7 @@ fn chunk_with<const MODE: u8>(
                 let l = f.slot[q] as usize;
                 let (i, j) = (owners[l] as usize, partners[l] as usize);
                 let nrm = normal(b, q);
-                let tg = &b.tangent;
+                let tg = &*scratch;
                 let ft = DVec3::new(tg.f[0][q], tg.f[1][q], tg.f[2][q]);
                 out.next[first + l] = DVec3::new(tg.x[0][q], tg.x[1][q], tg.x[2][q]);
                 let arm = -nrm.cross(ft);
@@ -523,6 +525,7 @@ fn chunk_with<const MODE: u8>(
                         .add_each(i, j, [ti.x, ti.y, ti.z, 0.0], [tj.x, tj.y, tj.z, 0.0]);
                 }
             }
+            b.tangent = Some(scratch);
         }
     }
     Tally {

@@ -61,7 +61,8 @@ pub(super) struct Pass2TangentOut<'a> {
 
 fast_or_portable! {
     /// Pass 2 for the particles `r`: their forces, force sums and wall reactions; with friction
-    /// their torques and wall histories.
+    /// their torques and wall histories (a separate compilation of [`pass2_run`], so that the
+    /// frictionless pass carries none of it).
     pub(super) fn pass2_block(
         c: &Pass2Input,
         r: std::ops::Range<usize>,
@@ -70,6 +71,25 @@ fast_or_portable! {
         on_walls: &mut [DVec3],
         tangent_out: Option<Pass2TangentOut>,
     ) {
+        if c.tangent.is_some() {
+            pass2_run::<true>(c, r, force, csum, on_walls, tangent_out)
+        } else {
+            pass2_run::<false>(c, r, force, csum, on_walls, None)
+        }
+    }
+}
+
+/// [`pass2_block`]'s body, with friction if `FRICTION` (and then `c.tangent` and `tangent_out`).
+#[inline(always)]
+fn pass2_run<const FRICTION: bool>(
+    c: &Pass2Input,
+    r: std::ops::Range<usize>,
+    force: &mut [DVec3],
+    csum: &mut [f64],
+    on_walls: &mut [DVec3],
+    tangent_out: Option<Pass2TangentOut>,
+) {
+    {
         let Pass2Input {
             p,
             crystal_from_global,
@@ -91,7 +111,7 @@ fast_or_portable! {
             tangent,
         } = *c;
         let mut tangent_out = tangent_out;
-        if let Some(t) = tangent_out.as_mut() {
+        if let (true, Some(t)) = (FRICTION, tangent_out.as_mut()) {
             assert!(t.torque.len() == r.len() && t.wall_next.len() == r.len() * stride);
             t.wall_next.fill(DVec3::ZERO);
         }
@@ -119,7 +139,12 @@ fast_or_portable! {
         };
         // The sums of the particles s0..s1 of segment t: the spills that reach them, in segment
         // order, then their own sums.
-        let gather = |run: &mut [Sum4], own: &Shared<Sum4>, spill: &Shared<Sum4>, t: usize, s0: usize, s1: usize| {
+        let gather = |run: &mut [Sum4],
+                      own: &Shared<Sum4>,
+                      spill: &Shared<Sum4>,
+                      t: usize,
+                      s0: usize,
+                      s1: usize| {
             run.fill([0.0; 4]);
             for &sg in &seg.reach[seg.reach0[t]..seg.reach0[t + 1]] {
                 let (start, base) = (seg.first[sg + 1], seg.spill0[sg]);
@@ -141,7 +166,7 @@ fast_or_portable! {
             let s1 = r.end.min(seg.first[t + 1]).min(s0 + SUMS);
             let run = &mut sums[..s1 - s0];
             gather(run, own, spill, t, s0, s1);
-            if let Some(tg) = tangent {
+            if let (true, Some(tg)) = (FRICTION, tangent) {
                 gather(&mut torques[..s1 - s0], tg.own, tg.spill, t, s0, s1);
             }
             for (q, i) in (s0..s1).enumerate() {
@@ -182,7 +207,9 @@ fast_or_portable! {
                         let delta_dot = (p.velocity[i] - v_wall).dot(nrm);
                         let fw = (fe + gamma * delta_dot).max(0.0);
                         let mut on_particle = w.normal * fw;
-                        if let (Some(tg), Some(out)) = (tangent, tangent_out.as_mut()) {
+                        if let (true, Some(tg), Some(out)) =
+                            (FRICTION, tangent, tangent_out.as_mut())
+                        {
                             let law = tg.input.laws;
                             let wall = w.material.map(|(m, _)| (&law[m as usize], &wall_rt[wi]));
                             let (ft, x, tq) = tg.input.wall_force(
@@ -209,7 +236,7 @@ fast_or_portable! {
                 }
                 force[o] = f + g * p.mass[i];
                 csum[o] = sum;
-                if let Some(out) = tangent_out.as_mut() {
+                if let (true, Some(out)) = (FRICTION, tangent_out.as_mut()) {
                     out.torque[o] = torque;
                 }
             }
