@@ -129,45 +129,14 @@ fn pass2_run<const FRICTION: bool>(
         const SUMS: usize = 128;
         let mut sums = [[0.0f64; 4]; SUMS];
         let mut torques = [[0.0f64; 4]; SUMS];
-        let add_and_clear = |run: &mut [Sum4], src: &mut [Sum4]| {
-            for (d, v) in run.iter_mut().zip(src) {
-                for (a, b) in d.iter_mut().zip(*v) {
-                    *a += b;
-                }
-                *v = [0.0; 4];
-            }
-        };
-        // The sums of the particles s0..s1 of segment t: the spills that reach them, in segment
-        // order, then their own sums.
-        let gather = |run: &mut [Sum4],
-                      own: &Shared<Sum4>,
-                      spill: &Shared<Sum4>,
-                      t: usize,
-                      s0: usize,
-                      s1: usize| {
-            run.fill([0.0; 4]);
-            for &sg in &seg.reach[seg.reach0[t]..seg.reach0[t + 1]] {
-                let (start, base) = (seg.first[sg + 1], seg.spill0[sg]);
-                let len = seg.spill0[sg + 1] - base;
-                let (a, b) = (s0.max(start), s1.min(start + len));
-                if a < b {
-                    // SAFETY: these spill entries are those of the particles a..b, which are in
-                    // this block only.
-                    let src = unsafe { spill.part(base + a - start..base + b - start) };
-                    add_and_clear(&mut run[a - s0..b - s0], src);
-                }
-            }
-            // SAFETY: as above.
-            add_and_clear(run, unsafe { own.part(s0..s1) });
-        };
         let mut s0 = r.start;
         while s0 < r.end {
             let t = seg.first.partition_point(|&f| f <= s0) - 1;
             let s1 = r.end.min(seg.first[t + 1]).min(s0 + SUMS);
             let run = &mut sums[..s1 - s0];
-            gather(run, own, spill, t, s0, s1);
+            gather(seg, run, (own, spill), t, s0..s1);
             if let (true, Some(tg)) = (FRICTION, tangent) {
-                gather(&mut torques[..s1 - s0], tg.own, tg.spill, t, s0, s1);
+                gather(seg, &mut torques[..s1 - s0], (tg.own, tg.spill), t, s0..s1);
             }
             for (q, i) in (s0..s1).enumerate() {
                 let o = i - r.start;
@@ -243,4 +212,40 @@ fn pass2_run<const FRICTION: bool>(
             s0 = s1;
         }
     }
+}
+
+/// The sums of the particles `s` of segment `t` into `run`: the spills that reach them, in
+/// segment order, then their own sums, each entry read once and left zeroed (every entry belongs
+/// to one particle; the caller's block holds these particles only).
+#[inline(always)]
+fn gather(
+    seg: &Segments,
+    run: &mut [Sum4],
+    (own, spill): (&Shared<Sum4>, &Shared<Sum4>),
+    t: usize,
+    s: std::ops::Range<usize>,
+) {
+    let add_and_clear = |run: &mut [Sum4], src: &mut [Sum4]| {
+        for (d, v) in run.iter_mut().zip(src) {
+            for (a, b) in d.iter_mut().zip(*v) {
+                *a += b;
+            }
+            *v = [0.0; 4];
+        }
+    };
+    let (s0, s1) = (s.start, s.end);
+    run.fill([0.0; 4]);
+    for &sg in &seg.reach[seg.reach0[t]..seg.reach0[t + 1]] {
+        let (start, base) = (seg.first[sg + 1], seg.spill0[sg]);
+        let len = seg.spill0[sg + 1] - base;
+        let (a, b) = (s0.max(start), s1.min(start + len));
+        if a < b {
+            // SAFETY: these spill entries are those of the particles a..b, which are in the
+            // caller's block only.
+            let src = unsafe { spill.part(base + a - start..base + b - start) };
+            add_and_clear(&mut run[a - s0..b - s0], src);
+        }
+    }
+    // SAFETY: as above.
+    add_and_clear(run, unsafe { own.part(s0..s1) });
 }
