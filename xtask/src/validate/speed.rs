@@ -30,21 +30,12 @@ pub fn run(o: &mut Output, (na, nm): (usize, usize)) -> Result<()> {
     Ok(())
 }
 
-/// Isotropic E* from the Voigt–Reuss–Hill averages of the bulk and shear moduli (Hill 1952).
+/// Isotropic E* = E/(1 − ν²) from the Voigt–Reuss–Hill averages of the bulk and shear moduli
+/// (Hill 1952; `aniso_elastic::tangential::hill_moduli`).
 pub fn vrh_plane_strain_modulus(c: &Stiffness) -> f64 {
-    let v = c.voigt();
-    let s = c.compliance_voigt();
-    let kv = ((v[0][0] + v[1][1] + v[2][2]) + 2.0 * (v[0][1] + v[1][2] + v[0][2])) / 9.0;
-    let gv = ((v[0][0] + v[1][1] + v[2][2]) - (v[0][1] + v[1][2] + v[0][2])
-        + 3.0 * (v[3][3] + v[4][4] + v[5][5]))
-        / 15.0;
-    let kr = 1.0 / ((s[0][0] + s[1][1] + s[2][2]) + 2.0 * (s[0][1] + s[1][2] + s[0][2]));
-    let gr = 15.0
-        / (4.0 * (s[0][0] + s[1][1] + s[2][2]) - 4.0 * (s[0][1] + s[1][2] + s[0][2])
-            + 3.0 * (s[3][3] + s[4][4] + s[5][5]));
-    let (k, g) = (0.5 * (kv + kr), 0.5 * (gv + gr));
+    let (k, g) = aniso_elastic::tangential::hill_moduli(c);
     let e = 9.0 * k * g / (3.0 * k + g);
-    let nu = (3.0 * k - 2.0 * g) / (2.0 * (3.0 * k + g));
+    let nu = aniso_elastic::tangential::poisson_from_bulk_shear(k, g);
     e / (1.0 - nu * nu)
 }
 
