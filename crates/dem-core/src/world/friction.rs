@@ -1,8 +1,10 @@
 //! Tangential friction and the torques it exerts (the paper's first open avenue, §7): a
-//! tangential spring with history, Mindlin's no-slip stiffness, viscous tangential damping and
-//! Coulomb's cap, for pairs and walls; then each free sphere's spin (eq 55b with the moment of
-//! inertia of a solid sphere, I = 2/5 m r²). Off (`Params::friction = None`) nothing here runs:
-//! a frictionless scene keeps the frictionless code path and its results to the bit.
+//! tangential spring with history, Mindlin's or the crystal's no-slip stiffness, viscous
+//! tangential damping and Coulomb's cap, for pairs and walls; the spins follow from the torques
+//! (eq 55b with the moment of inertia of a solid sphere, I = 2/5 m r², `integrator::rotate`).
+//! The law is here; the force passes run it (`force::tangent`). Off (`Params::friction = None`)
+//! nothing of it runs: a frictionless scene keeps the frictionless code path and its results to
+//! the bit.
 //!
 //! Per contact, with n the unit normal from body 1 to body 2, a = √(R* δ) the contact radius and
 //! v the velocity of body 2's contact point relative to body 1's,
@@ -31,9 +33,10 @@
 //! the forces again (a restore, [`World::compute_forces`]) gives the same forces and histories.
 //! Pair histories are kept by pair and carried to the new pair indices when the list is rebuilt
 //! (as the modulus reuse's entries), wall histories by particle and wall; both live exactly while
-//! their contact touches, and checkpoints save the committed ones. The pass runs over the pairs in
-//! list order and adds each particle's tangential forces in a buffer of its own before the total,
-//! so the sums depend neither on threads nor on the list's non-touching pairs.
+//! their contact touches, and checkpoints save the committed ones. The passes add each pair's
+//! tangential force to the particles' sums with its normal force, in the force kernel's fixed
+//! order (its determinism invariant, `force`), so the sums depend neither on threads nor on the
+//! list's non-touching pairs.
 
 use std::sync::Arc;
 
