@@ -225,17 +225,10 @@ fn face_coords(n: DVec3, cells: usize) -> (usize, f64, f64) {
     (face, u * inv * scale + off, v * inv * scale + off)
 }
 
+/// Bilinear interpolation on the cube map: [`cube_bilinear_fields`] of the one field.
 #[inline(always)]
 fn cube_bilinear(values: &[f64], cells: usize, n: DVec3) -> f64 {
-    let side = cells + 1 + 2 * GHOST;
-    let (face, x, y) = face_coords(n, cells);
-    let i = (x as i32 as usize).min(cells + GHOST - 1);
-    let j = (y as i32 as usize).min(cells + GHOST - 1);
-    let (tx, ty) = (x - i as f64, y - j as f64);
-    let base = face * side * side + j * side + i;
-    let v = &values[base..base + side + 2];
-    let (v00, v10, v01, v11) = (v[0], v[1], v[side], v[side + 1]);
-    (1.0 - ty) * ((1.0 - tx) * v00 + tx * v10) + ty * ((1.0 - tx) * v01 + tx * v11)
+    cube_bilinear_fields(values.as_chunks::<1>().0, cells, n)[0]
 }
 
 /// Cubic Lagrange weights for nodes −1, 0, 1, 2 at t ∈ [0, 1].
@@ -250,27 +243,14 @@ fn lagrange4(t: f64) -> [f64; 4] {
     ]
 }
 
+/// Tensor-product cubic Lagrange interpolation on the cube map: [`cube_cubic_fields`] of the one
+/// field.
 #[inline(always)]
 fn cube_cubic(values: &[f64], cells: usize, n: DVec3) -> f64 {
-    let side = cells + 1 + 2 * GHOST;
-    let (face, x, y) = face_coords(n, cells);
-    // The cell [i, i+1] with i in GHOST..GHOST+cells−1: the stencil i−1 … i+2 stays in the ghosts.
-    let i = (x as i32 as usize).max(GHOST).min(GHOST + cells - 1);
-    let j = (y as i32 as usize).max(GHOST).min(GHOST + cells - 1);
-    let wx = lagrange4(x - i as f64);
-    let wy = lagrange4(y - j as f64);
-    let base = face * side * side + (j - 1) * side + (i - 1);
-    // One bounds check for the whole 4 × 4 stencil.
-    let block = &values[base..base + 3 * side + 4];
-    let mut acc = 0.0;
-    for (r, wyr) in wy.iter().enumerate() {
-        let row: &[f64; 4] = block[r * side..r * side + 4].try_into().unwrap();
-        acc += wyr * (wx[0] * row[0] + wx[1] * row[1] + wx[2] * row[2] + wx[3] * row[3]);
-    }
-    acc
+    cube_cubic_fields(values.as_chunks::<1>().0, cells, n)[0]
 }
 
-/// [`cube_bilinear`] for `N` fields at once (the same operations per field).
+/// Bilinear interpolation within the cell of the face `n` pierces, for `N` fields at once.
 #[inline(always)]
 fn cube_bilinear_fields<const N: usize>(values: &[[f64; N]], cells: usize, n: DVec3) -> [f64; N] {
     let side = cells + 1 + 2 * GHOST;
@@ -286,16 +266,19 @@ fn cube_bilinear_fields<const N: usize>(values: &[[f64; N]], cells: usize, n: DV
     })
 }
 
-/// [`cube_cubic`] for `N` fields at once (the same operations per field).
+/// Tensor-product cubic Lagrange interpolation on the 4 × 4 stencil around the cell of the face
+/// `n` pierces (the stencil stays within the ghost layers), for `N` fields at once.
 #[inline(always)]
 fn cube_cubic_fields<const N: usize>(values: &[[f64; N]], cells: usize, n: DVec3) -> [f64; N] {
     let side = cells + 1 + 2 * GHOST;
     let (face, x, y) = face_coords(n, cells);
+    // The cell [i, i+1] with i in GHOST..GHOST+cells−1: the stencil i−1 … i+2 stays in the ghosts.
     let i = (x as i32 as usize).max(GHOST).min(GHOST + cells - 1);
     let j = (y as i32 as usize).max(GHOST).min(GHOST + cells - 1);
     let wx = lagrange4(x - i as f64);
     let wy = lagrange4(y - j as f64);
     let base = face * side * side + (j - 1) * side + (i - 1);
+    // One bounds check for the whole 4 × 4 stencil.
     let block = &values[base..base + 3 * side + 4];
     let mut acc = [0.0; N];
     for (r, wyr) in wy.iter().enumerate() {

@@ -201,16 +201,8 @@ impl World {
                 self.torque_spill_buf = vec![[0.0; 4]; seg.spill0[seg.count()]];
             }
         }
-        let tangent = friction.map(|fr| TangentInput {
-            angular_velocity: &p.angular_velocity,
-            material: &p.material,
-            laws: &fr.tangential,
-            mu: fr.mu,
-            gamma_t: fr.gamma_t,
-            dt: self.params.dt,
-            pair: &h.pair,
-            wall: &h.wall,
-        });
+        let tangent =
+            friction.map(|fr| TangentInput::new(fr, p, self.params.dt, (&h.pair, &h.wall)));
         let (next_out, wall_next_out) =
             (Shared::new(&mut h.pair_next), Shared::new(&mut h.wall_next));
         let (torque_own, torque_spill) = (
@@ -450,16 +442,8 @@ impl World {
         };
         let p = &self.particles;
         let h = &self.friction_histories;
-        let tangent = self.params.friction.as_ref().map(|fr| TangentInput {
-            angular_velocity: &p.angular_velocity,
-            material: &p.material,
-            laws: &fr.tangential,
-            mu: fr.mu,
-            gamma_t: fr.gamma_t,
-            dt: self.params.dt,
-            pair: &h.pair,
-            wall: &h.wall,
-        });
+        let tangent = (self.params.friction.as_ref())
+            .map(|fr| TangentInput::new(fr, p, self.params.dt, (&h.pair, &h.wall)));
         let mut out = vec![];
         for k in 0..self.list.pairs() {
             let mut entry = self.cache_buf.get(k).copied();

@@ -9,7 +9,8 @@
 use glam::{DMat3, DVec3};
 
 use super::segments::Sink;
-use crate::world::friction::{contact_stiffness, tangential_force, Tangential};
+use crate::particles::Particles;
+use crate::world::friction::{contact_stiffness, tangential_force, Friction, Tangential};
 
 /// What the tangential law reads: the spins, the laws, μ, γ_t, Δt and the committed histories.
 pub(super) struct TangentInput<'a> {
@@ -48,7 +49,27 @@ pub(super) struct PairContact {
     pub(super) f_n: f64,
 }
 
-impl TangentInput<'_> {
+impl<'a> TangentInput<'a> {
+    /// The law of `friction` on the particles `p` with step `dt`, reading the committed
+    /// histories (`pair`, `wall`).
+    pub(super) fn new(
+        friction: &'a Friction,
+        p: &'a Particles,
+        dt: f64,
+        (pair, wall): (&'a [DVec3], &'a [DVec3]),
+    ) -> Self {
+        Self {
+            angular_velocity: &p.angular_velocity,
+            material: &p.material,
+            laws: &friction.tangential,
+            mu: friction.mu,
+            gamma_t: friction.gamma_t,
+            dt,
+            pair,
+            wall,
+        }
+    }
+
     /// Pair `c`'s tangential force on j (N; −F_t on i), its new history, and the torques on i
     /// and j (module documentation of `friction`). `radius`, `velocity` and `rot` are the
     /// particles' (indices checked by the caller).
