@@ -420,9 +420,11 @@ fn chunk_with<const MODE: u8>(
                 for c in 0..3 {
                     (tg.v[c][q], tg.xi[c][q]) = (v.to_array()[c], xi.to_array()[c]);
                 }
-                // Both bodies' crystal-frame normals, looked up together below.
-                b.dir[2 * q] = rot[i] * nrm;
-                b.dir[2 * q + 1] = rot[j] * nrm;
+                if tensor {
+                    // Both bodies' crystal-frame normals, looked up together below.
+                    b.dir[2 * q] = rot[i] * nrm;
+                    b.dir[2 * q + 1] = rot[j] * nrm;
+                }
             }
             if let Some(Tangential::Anisotropic(table)) = law {
                 // Both bodies' stick compliances, then each contact's tensor stiffness (the
