@@ -423,13 +423,10 @@ impl World {
             .collect()
     }
 
-    /// Every touching pair's force at the last force computation, normal and tangential,
-    /// recomputed from the state as [`World::pair_forces`] does (the same operations as the force
-    /// passes, on copies of the pair's modulus entry and of the tangential history that
-    /// computation read, so the same values), by increasing pair index.
-    pub fn pair_contacts(&self) -> Vec<PairContactForce> {
-        let excess = std::sync::atomic::AtomicBool::new(false);
-        let law = PairLaw {
+    /// The pair-at-a-time law as the last force computation ran it (its reuse angle included),
+    /// for recomputing pair forces from the state; overlaps beyond the limit flag `excess`.
+    fn recompute_law<'a>(&'a self, excess: &'a std::sync::atomic::AtomicBool) -> PairLaw<'a> {
+        PairLaw {
             p: &self.particles,
             crystal_from_global: &self.crystal_from_global,
             list: &self.list,
@@ -438,8 +435,17 @@ impl World {
             gamma: self.params.gamma_n,
             frac: self.params.max_overlap_fraction,
             refresh2: self.params.reuse_refresh2(),
-            excess: &excess,
-        };
+            excess,
+        }
+    }
+
+    /// Every touching pair's force at the last force computation, normal and tangential,
+    /// recomputed from the state as [`World::pair_forces`] does (the same operations as the force
+    /// passes, on copies of the pair's modulus entry and of the tangential history that
+    /// computation read, so the same values), by increasing pair index.
+    pub fn pair_contacts(&self) -> Vec<PairContactForce> {
+        let excess = std::sync::atomic::AtomicBool::new(false);
+        let law = self.recompute_law(&excess);
         let p = &self.particles;
         let h = &self.friction_histories;
         let tangent = (self.params.friction.as_ref())
@@ -486,17 +492,7 @@ impl World {
     /// cache entry, so the same values.
     pub fn pair_forces(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
         let excess = std::sync::atomic::AtomicBool::new(false);
-        let law = PairLaw {
-            p: &self.particles,
-            crystal_from_global: &self.crystal_from_global,
-            list: &self.list,
-            mats: &self.materials,
-            image: MinimumImage::of(&self.bx),
-            gamma: self.params.gamma_n,
-            frac: self.params.max_overlap_fraction,
-            refresh2: self.params.reuse_refresh2(),
-            excess: &excess,
-        };
+        let law = self.recompute_law(&excess);
         let forces: Vec<f64> = (0..self.list.pairs())
             .map(|k| {
                 let mut entry = self.cache_buf.get(k).copied();
