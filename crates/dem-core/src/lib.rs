@@ -47,6 +47,7 @@ pub mod lammps;
 pub mod neighbours;
 pub mod observe;
 pub mod particles;
+mod prefetch;
 mod reuse;
 mod team;
 pub mod world;

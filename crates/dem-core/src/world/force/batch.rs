@@ -14,6 +14,7 @@ use super::segments::Sink;
 use super::tangent::{tangential_four, Lanes, Lanes3, StiffnessLanes, TangentInput, TangentOut};
 use super::PAIR_CHUNK;
 use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, Touching};
+use crate::prefetch;
 use crate::reuse::ModulusCache;
 use crate::team::fast_or_portable;
 use crate::world::friction::{crystal_plane_block, Stiffness, Tangential};
@@ -226,6 +227,28 @@ fn chunk_with<const MODE: u8>(
     let m =
         unsafe { touching_unchecked(&c.image, c.position, rad, owners, partners, &mut b.found) };
     let f = &b.found;
+    // The partners' lines the law will read, requested before the geometry: velocities and sums
+    // always, rotations where every contact's are read (a lookup at every step, or friction's
+    // tensor; with the reuse only the stale contacts', requested below), with friction the
+    // angular velocities and torque sums too.
+    let tensor = tangent.as_ref().is_some_and(|(t, _)| {
+        t.laws
+            .iter()
+            .any(|law| matches!(law, Tangential::Anisotropic(_)))
+    });
+    let rotations = MODE == TABLE || tensor;
+    for &l in &f.slot[..m] {
+        let j = partners[l as usize] as usize;
+        prefetch::item(vel, j);
+        sink.prefetch(j);
+        if rotations {
+            prefetch::item(rot, j);
+        }
+        if let Some((t, out)) = &tangent {
+            prefetch::item(t.angular_velocity, j);
+            out.torque.prefetch(j);
+        }
+    }
     // Gather each contact's numbers into the chunk's arrays.
     for q in 0..m {
         // SAFETY: q < m ≤ the chunk's length ≤ PAIR_CHUNK, slots are positions in the chunk, and
@@ -317,7 +340,9 @@ fn chunk_with<const MODE: u8>(
             if ns > 0 {
                 let mut k = 0;
                 while stale != 0 {
-                    b.stale[k] = stale.trailing_zeros() as u8;
+                    let q = stale.trailing_zeros() as usize;
+                    b.stale[k] = q as u8;
+                    prefetch::item(rot, partners[f.slot[q] as usize] as usize);
                     stale &= stale - 1;
                     k += 1;
                 }

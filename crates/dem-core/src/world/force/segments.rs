@@ -37,6 +37,17 @@ impl Sink<'_> {
         unsafe { self.add_each(i, j, [-f.x, -f.y, -f.z, mag], [f.x, f.y, f.z, mag]) }
     }
 
+    /// Requests the line of j's sum ([`crate::prefetch`]), which [`Sink::add`] will read, for
+    /// a partner j of the segment's pairs.
+    #[inline(always)]
+    pub(super) fn prefetch(&self, j: usize) {
+        if j < self.p1 {
+            crate::prefetch::item(self.own, j.wrapping_sub(self.p0));
+        } else {
+            crate::prefetch::item(self.spill, j - self.p1);
+        }
+    }
+
     /// Adds `on_i` to i's sum and `on_j` to j's, as [`Sink::add`] (which adds a pair's force to
     /// both); also the sink of pairs' torques, whose two parts are not opposite.
     ///

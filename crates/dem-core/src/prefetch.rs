@@ -1,0 +1,36 @@
+//! Software prefetch for the force kernel's scattered loads.
+//!
+//! Pass 1 reads each contact's partner j (its velocity, its rotation, its running sum) at an
+//! index the Verlet list gives, a cache miss in large scenes: the lines it needs lie a layer of
+//! particles ahead of the owners being summed, beyond what the caches keep between two visits.
+//! Once a chunk's contacts are found, their partners' lines are requested at once
+//! ([`item`]), so that the misses overlap each other and the chunk's geometry instead of
+//! stalling its law one after another.
+//!
+//! A prefetch is a hint: it reads nothing into the program and cannot fault, so no result
+//! depends on it (the determinism invariant of the force kernel holds with or without it).
+
+/// Requests the cache lines of `s[i]` (`size_of::<T>()` bytes, at most two lines) into every
+/// cache level. An index out of range requests nothing harmful: the address is only a hint.
+#[inline(always)]
+pub(crate) fn item<T>(s: &[T], i: usize) {
+    let p = s.as_ptr().wrapping_add(i) as *const i8;
+    line(p);
+    if std::mem::size_of::<T>() > 64 - std::mem::align_of::<T>() {
+        // The item may straddle two lines: request its last byte's line too.
+        line(p.wrapping_add(std::mem::size_of::<T>() - 1));
+    }
+}
+
+/// Requests the cache line holding `p` (a no-op where the target has no prefetch instruction).
+#[inline(always)]
+fn line(p: *const i8) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE, the intrinsic's target feature, is part of x86_64's baseline; the prefetch
+    // instruction reads nothing into the program and never faults, whatever the address `p`.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
