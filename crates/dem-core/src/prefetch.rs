@@ -34,3 +34,20 @@ fn line(p: *const i8) {
     #[cfg(not(target_arch = "x86_64"))]
     let _ = p;
 }
+
+#[cfg(test)]
+mod tests {
+    use super::item;
+
+    /// A prefetch at any address is a hint: in range, straddling two lines (72-byte items), past
+    /// the end, at the far end of the address space and into an empty slice, none faults (a
+    /// load in its place would crash this test).
+    #[test]
+    fn a_prefetch_never_faults() {
+        let s: Vec<[f64; 9]> = (0..4).map(|k| [k as f64; 9]).collect();
+        for i in [0, 3, 4, 1 << 40, usize::MAX] {
+            item(&s, i);
+        }
+        item::<u8>(&[], 7);
+    }
+}
