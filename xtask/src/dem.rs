@@ -304,6 +304,7 @@ pub fn bench(a: BenchArgs) -> Result<std::process::ExitCode> {
                 mu,
                 gamma_t: 10.0,
                 tangential: vec![tangential],
+                rolling: None,
             })
         }
     };

@@ -87,13 +87,14 @@ fn models(
 }
 
 /// dem-core's friction from the World's keywords, as a scene file's `[contact] friction`,
-/// `gamma_t` and `tangential` give it ([`scenarios::scene::build::friction_of`]): `None`
+/// `gamma_t`, `rolling` and `tangential` give it ([`scenarios::scene::build::friction_of`]): `None`
 /// without `friction` (then `gamma_t` must be 0 and `tangential` absent). Each material must be
 /// a `Material`: Mindlin's compliance (2 − ν)/G and the stick-compliance table (docs/tangential.md,
 /// eq T5) need its stiffness, not only Ẽ*. Errors name the keyword and its value.
 fn friction(
     mu: Option<f64>,
     gamma_t: f64,
+    rolling: Option<f64>,
     tangential: Option<&str>,
     elastic: &[Option<aniso_elastic::Material>],
 ) -> PyResult<Option<dem_core::Friction>> {
@@ -105,7 +106,8 @@ fn friction(
                 "tangential = {t:?} is given without friction = μ"
             )));
         }
-        return friction_of(None, gamma_t, TangentialSpec::default(), &[], "").map_err(value_error);
+        return friction_of((None, gamma_t, rolling), TangentialSpec::default(), &[], "")
+            .map_err(value_error);
     }
     let spec: TangentialSpec = match tangential {
         None => TangentialSpec::default(),
@@ -114,7 +116,7 @@ fn friction(
             .map_err(|e| PyValueError::new_err(format!("tangential = {t:?}: {e}")))?,
     };
     // The numbers first, so that a bad μ or γ_t is named whatever the materials are.
-    friction_of(mu, gamma_t, spec, &[], "").map_err(value_error)?;
+    friction_of((mu, gamma_t, rolling), spec, &[], "").map_err(value_error)?;
     let materials = elastic
         .iter()
         .enumerate()
@@ -127,7 +129,7 @@ fn friction(
             })
         })
         .collect::<PyResult<Vec<_>>>()?;
-    friction_of(mu, gamma_t, spec, &materials, "").map_err(value_error)
+    friction_of((mu, gamma_t, rolling), spec, &materials, "").map_err(value_error)
 }
 
 /// An (N,) array argument as a vector, checked to have `n` entries.
@@ -162,7 +164,7 @@ impl World {
         dt = 1e-6, gravity = [0.0, 0.0, -9.81], gamma_n = 0.0, skin = 1e-4,
         max_overlap_fraction = 0.2, modulus_refresh_angle = DEFAULT_REFRESH_ANGLE,
         rotations = false, allow_unstable_dt = false, friction = None, gamma_t = 0.0,
-        tangential = None
+        tangential = None, rolling = None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
@@ -189,6 +191,7 @@ impl World {
         friction: Option<f64>,
         gamma_t: f64,
         tangential: Option<String>,
+        rolling: Option<f64>,
     ) -> PyResult<Self> {
         let x = rows::<3>(&positions, "positions")?;
         let n = x.len();
@@ -263,7 +266,7 @@ impl World {
         };
         let tangential = tangential.as_deref();
         let friction = detached(py, || {
-            self::friction(friction, gamma_t, tangential, &elastic)
+            self::friction(friction, gamma_t, rolling, tangential, &elastic)
         })?;
         let params = Params {
             dt,

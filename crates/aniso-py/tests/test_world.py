@@ -233,6 +233,8 @@ def test_friction_arguments_are_checked_and_named():
         (dict(friction=0.3, gamma_t=-1.0), r"^gamma_t = -1 N s/m must be finite and non-negative"),
         (dict(friction=0.3, tangential="mindlyn"), r'^tangential = "mindlyn": .*"anisotropic" or "mindlin"'),
         (dict(tangential="mindlin"), r'^tangential = "mindlin" is given without friction'),
+        (dict(rolling=0.1), r"^rolling = 0.1 is given without friction"),
+        (dict(friction=0.3, rolling=-0.1), r"^rolling = -0.1 must be a finite, non-negative coefficient"),
     ]
     for kw, message in cases:
         with pytest.raises(ValueError, match=message):

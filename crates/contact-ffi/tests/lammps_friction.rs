@@ -52,6 +52,7 @@ fn dem_impact(pair: bool, v: DVec3, w: DVec3, mu: f64) -> Vec<(DVec3, DVec3)> {
             tangential: vec![Tangential::Mindlin {
                 compliance: (2.0 - NU) / g,
             }],
+            rolling: None,
         }),
         ..Params::default()
     };

@@ -1,6 +1,7 @@
 //! Friction (`Params::friction`) against closed forms: a sphere on an incline sticks and rolls
 //! without slipping, at a = 5/7 g sin θ, while tan θ < 7μ/2, and slides above that with
-//! a = g (sin θ − μ cos θ) and ω̇ = 5/2 μ g cos θ / r; the trajectory with friction depends neither
+//! a = g (sin θ − μ cos θ) and ω̇ = 5/2 μ g cos θ / r; with rolling resistance μ_r a rolling
+//! sphere decelerates at 5/7 μ_r g and stops; the trajectory with friction depends neither
 //! on the threads, nor on the list, nor on restarts; frictionless scenes do not see the field.
 
 use dem_core::{
@@ -28,6 +29,7 @@ fn friction(mu: f64) -> Friction {
         tangential: vec![Tangential::Mindlin {
             compliance: (2.0 - NU) / g,
         }],
+        rolling: None,
     }
 }
 
@@ -105,6 +107,68 @@ fn a_sphere_slides_above_tan_theta_7mu_over_2() {
     assert!(rel_spin < 1e-9, "dω/dt = {spin}, expected {spin_expect}");
     // It slips: the contact point moves down the slope.
     assert!(v2.x - w2.y * r > 0.1 * v2.x);
+}
+
+/// A steel sphere at its static overlap on a rigid floor, rolling along +x at `v0` without
+/// slipping (ω = v0/r about +y), with friction μ = 0.5 and rolling resistance `mu_r`: its
+/// velocity and spin after each of `times` (s, increasing).
+fn rolling_on_floor(mu_r: f64, v0: f64, times: &[f64]) -> Vec<(DVec3, DVec3)> {
+    let g = 9.81;
+    let m = RHO * std::f64::consts::PI * D.powi(3) / 6.0;
+    let e_star = E / (1.0 - NU * NU);
+    let delta = (m * g / (4.0 / 3.0 * e_star * (0.5 * D).sqrt())).powf(2.0 / 3.0);
+    let mut p = Particles::default();
+    let mut s = Sphere::new(DVec3::new(0.0, 0.0, 0.5 * D - delta), D, RHO);
+    s.velocity = DVec3::X * v0;
+    p.push(s);
+    p.angular_velocity[0] = DVec3::Y * (v0 / (0.5 * D));
+    let params = Params {
+        dt: 1e-6,
+        gravity: DVec3::new(0.0, 0.0, -g),
+        gamma_n: 50.0,
+        skin: 1e-4,
+        friction: Some(Friction {
+            rolling: Some(mu_r),
+            ..friction(0.5)
+        }),
+        ..Params::default()
+    };
+    let mut w = World::new(p, vec![steel()], vec![Wall::floor(0.0)], open_box(), params).unwrap();
+    let mut t = 0.0;
+    let mut out = vec![];
+    for &tk in times {
+        w.run(((tk - t) / 1e-6).round() as u64).unwrap();
+        t = tk;
+        out.push((w.particles().velocity[0], w.particles().angular_velocity[0]));
+    }
+    out
+}
+
+/// The constant directional torque μ_r r F_n against a rolling sphere: with no slip,
+/// m a = F_t and I a / r = −r F_t − μ_r r m g give a = −5/7 μ_r g; the sphere stops at
+/// t = v0/|a| and then rests, rocking by at most the torque's one-step impulse,
+/// Δv = r M Δt / I = 5/2 μ_r g Δt.
+#[test]
+fn rolling_resistance_stops_a_rolling_sphere_at_5_7_mu_r_g() {
+    let (mu_r, v0, g, r) = (0.1, 0.05, 9.81, 0.5 * D);
+    let a = 5.0 / 7.0 * mu_r * g;
+    let stop = v0 / a;
+    let s = rolling_on_floor(mu_r, v0, &[0.01, 0.05, stop + 0.01, stop + 0.02]);
+    let ((v1, _), (v2, w2)) = (s[0], s[1]);
+    let decel = (v1.x - v2.x) / 0.04;
+    let rel = (decel - a).abs() / a;
+    eprintln!("rolling resistance: a = {decel} m/s² against {a}: {rel:e}");
+    assert!(rel < 1e-9, "a = {decel}, expected {a} ({rel:e})");
+    let slip = (v2.x - w2.y * r).abs() / v2.x;
+    assert!(slip < 1e-9, "slip {slip:e}: v {v2}, ω {w2}");
+    let rock = 2.5 * mu_r * g * 1e-6;
+    for (v, w) in &s[2..] {
+        eprintln!("after the stop: v {v}, ω r {}", w.y * r);
+        assert!(v.x.abs() <= rock && (w.y * r).abs() <= rock, "v {v}, ω {w}");
+    }
+    // Without rolling resistance it rolls on at v0.
+    let free = rolling_on_floor(0.0, v0, &[0.05]);
+    assert!((free[0].0.x - v0).abs() < 1e-9 * v0, "{}", free[0].0.x);
 }
 
 /// A jittered cubic lattice of 216 spheres, periodic in x and y, falling onto a floor with random
@@ -204,8 +268,19 @@ fn one_material_frictional_trajectories_ignore_threads_lists_and_restarts() {
 /// trajectory to the bit.
 #[test]
 fn batched_and_pair_at_a_time_frictional_laws_agree_to_the_bit() {
+    for rolling in [None, Some(0.2)] {
+        frictional_laws_agree_to_the_bit(rolling);
+    }
+}
+
+/// [`batched_and_pair_at_a_time_frictional_laws_agree_to_the_bit`] with rolling resistance
+/// `rolling`.
+fn frictional_laws_agree_to_the_bit(rolling: Option<f64>) {
     let run = |split: bool| {
         let mut w = frictional_world_split(1e-5, false, split);
+        let mut params = w.params().clone();
+        params.friction.as_mut().unwrap().rolling = rolling;
+        w.set_params(params).unwrap();
         w.run(200).unwrap();
         let p = w.checkpoint().particles;
         (
@@ -410,6 +485,7 @@ fn the_rebound_spin_follows_the_tangential_tensor_of_the_orientation() {
                 mu: 1.0,
                 gamma_t: 0.0,
                 tangential: vec![law],
+                rolling: None,
             }),
             ..Params::default()
         };

@@ -21,7 +21,10 @@
 //! - F_t = −K_t ξ − γ_t v_t, the force on body 2 (−F_t on body 1); if |F_t| > μ F_n it is scaled
 //!   to μ F_n and the history set to the displacement that gives it, ξ = −K_t⁻¹ (F_t + γ_t v_t);
 //! - the torques: −(r₁ − δ/2) n × F_t on body 1 and −(r₂ − δ/2) n × F_t on body 2 (the lever
-//!   arms of LAMMPS's `pair granular`); against a wall −r n × F_t (LAMMPS's `fix wall/gran`).
+//!   arms of LAMMPS's `pair granular`); against a wall −r n × F_t (LAMMPS's `fix wall/gran`);
+//! - with rolling resistance ([`Friction::rolling`]), the torque of [`rolling_torque`] too
+//!   (Ai, Chen, Rotter & Ooi 2011, *Assessment of rolling resistance models in discrete element
+//!   simulations*, Powder Technol. 206, 269–282, model A).
 //!
 //! This is LAMMPS's `pair granular ... tangential mindlin` with `damping velocity` (its history
 //! update and rescaling, its relative velocity with the full radii and its lever arms);
@@ -55,6 +58,9 @@ pub struct Friction {
     pub gamma_t: f64,
     /// Per material (by material index): its no-slip tangential stiffness.
     pub tangential: Vec<Tangential>,
+    /// Rolling resistance μ_r ≥ 0 (dimensionless), the constant directional torque model
+    /// ([`rolling_torque`]); None: none.
+    pub rolling: Option<f64>,
 }
 
 /// A material's no-slip tangential stiffness (module documentation).
@@ -114,6 +120,14 @@ impl Friction {
                 self.gamma_t
             ));
         }
+        if let Some(mu_r) = self.rolling {
+            if !(mu_r.is_finite() && mu_r >= 0.0) {
+                return bad(format!(
+                    "rolling resistance coefficient rolling = {mu_r} must be finite and \
+                     non-negative"
+                ));
+            }
+        }
         if self.tangential.len() != materials {
             return bad(format!(
                 "friction has {} tangential laws but there are {materials} materials: give one \
@@ -133,6 +147,26 @@ impl Friction {
         }
         Ok(())
     }
+}
+
+/// The rolling resistance torque on body 1 of a contact (N m; body 2 feels its opposite): the
+/// constant directional torque model (Ai, Chen, Rotter & Ooi 2011, model A),
+/// M₁ = −μ_r R* F_n ω_r/|ω_r|, with ω_r = ω₁ − ω₂ less its component along the normal `n` (the
+/// relative rolling; twisting is not resisted), R* the composite radius (the particle's radius
+/// against a wall, which does not turn) and F_n the normal force. Zero while the bodies do not
+/// roll on each other. The torque does not fade as ω_r goes to zero, so a rolling pair stops
+/// within a step of rest and then rocks by at most M Δt / I about it (the model's known
+/// chatter; the reference's models B–D add a spring for packings at rest).
+#[inline(always)]
+pub(crate) fn rolling_torque(mu_r: f64, r_eff: f64, f_n: f64, n: DVec3, w_rel: DVec3) -> DVec3 {
+    let w = w_rel - n * w_rel.dot(n);
+    let len = w.length();
+    let scale = if len > 0.0 {
+        mu_r * r_eff * f_n / len
+    } else {
+        0.0
+    };
+    w * -scale
 }
 
 /// A contact's no-slip tangential stiffness: Mindlin's scalar (N/m), or a tensor on the contact

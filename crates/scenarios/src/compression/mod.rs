@@ -420,6 +420,7 @@ pub fn build_world(cfg: &CompressionConfig, laws: &Laws, model: Model) -> Result
             mu: cfg.mu,
             gamma_t: cfg.gamma_t,
             tangential: vec![tangential],
+            rolling: None,
         }),
         ..Params::default()
     };

@@ -97,19 +97,25 @@ fn friction(c: &ContactSpec, materials: &[Material]) -> Result<Option<Friction>>
         bail!("[contact] tangential = {t:?} is given without friction = μ");
     }
     let tangential = c.tangential.unwrap_or_default();
-    friction_of(c.friction, c.gamma_t, tangential, materials, "[contact] ")
+    friction_of(
+        (c.friction, c.gamma_t, c.rolling),
+        tangential,
+        materials,
+        "[contact] ",
+    )
 }
 
-/// The friction of Coulomb's coefficient `mu` (None: frictionless, and then `gamma_t` must be 0),
-/// the tangential damping `gamma_t` (N s/m) and the tangential law, with one law per material
+/// The friction of Coulomb's coefficient `mu` (None: frictionless, and then `gamma_t` must be 0
+/// and `rolling` None), the tangential damping `gamma_t` (N s/m), the rolling resistance
+/// `rolling` (μ_r, None: none) and the tangential law, with one law per material
 /// (`materials` by model index): the crystal's stick-compliance table (docs/tangential.md, eq
 /// T5), generated here on the modulus tables' default grid, or Mindlin's with Voigt–Reuss–Hill
 /// constants, compliance (2 − ν)/G; isotropic materials always take Mindlin's, which is then
-/// exact. As scene files (`[contact] friction`, `gamma_t`, `tangential`) and the Python package's
-/// `World` give them; errors name the key as `{prefix}friction`, `{prefix}gamma_t` with its value.
+/// exact. As scene files (`[contact] friction`, `gamma_t`, `rolling`, `tangential`) and the
+/// Python package's `World` give them; errors name the key as `{prefix}friction`,
+/// `{prefix}gamma_t`, `{prefix}rolling` with its value.
 pub fn friction_of(
-    mu: Option<f64>,
-    gamma_t: f64,
+    (mu, gamma_t, rolling): (Option<f64>, f64, Option<f64>),
     tangential: TangentialSpec,
     materials: &[Material],
     prefix: &str,
@@ -118,6 +124,9 @@ pub fn friction_of(
         if gamma_t != 0.0 {
             bail!("{prefix}gamma_t = {gamma_t} is given without friction = μ");
         }
+        if let Some(mu_r) = rolling {
+            bail!("{prefix}rolling = {mu_r} is given without friction = μ");
+        }
         return Ok(None);
     };
     if !(mu.is_finite() && mu >= 0.0) {
@@ -125,6 +134,9 @@ pub fn friction_of(
     }
     if !(gamma_t.is_finite() && gamma_t >= 0.0) {
         bail!("{prefix}gamma_t = {gamma_t} N s/m must be finite and non-negative");
+    }
+    if let Some(mu_r) = rolling.filter(|r| !(r.is_finite() && *r >= 0.0)) {
+        bail!("{prefix}rolling = {mu_r} must be a finite, non-negative coefficient μ_r");
     }
     let anisotropic = tangential == TangentialSpec::Anisotropic;
     let tangential = materials
@@ -135,6 +147,7 @@ pub fn friction_of(
         mu,
         gamma_t,
         tangential,
+        rolling,
     }))
 }
 

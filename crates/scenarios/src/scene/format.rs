@@ -178,6 +178,9 @@ pub struct ContactSpec {
     pub gamma_t: f64,
     /// The no-slip tangential stiffness, with friction (default: the crystal's tensor).
     pub tangential: Option<TangentialSpec>,
+    /// Rolling resistance μ_r (the constant directional torque model), with friction; absent:
+    /// none.
+    pub rolling: Option<f64>,
 }
 
 /// `[contact] tangential`: how the no-slip tangential stiffness follows from the materials.
@@ -224,6 +227,7 @@ impl Default for ContactSpec {
             friction: None,
             gamma_t: 0.0,
             tangential: None,
+            rolling: None,
         }
     }
 }

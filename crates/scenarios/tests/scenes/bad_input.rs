@@ -117,6 +117,16 @@ fn scene_file_mistakes_name_the_key() {
             vec!["[contact] gamma_t = 2", "without friction"],
         ),
         (
+            "rolling resistance without friction",
+            scene(DATA, RUN, "").replace("gamma_n = 1.0", "gamma_n = 1.0\nrolling = 0.1"),
+            vec!["[contact] rolling = 0.1", "without friction"],
+        ),
+        (
+            "negative rolling resistance",
+            scene(DATA, RUN, "").replace("gamma_n = 1.0", "gamma_n = 1.0\nfriction = 0.5\nrolling = -0.1"),
+            vec!["[contact] rolling = -0.1", "non-negative"],
+        ),
+        (
             "tangential law without friction",
             scene(DATA, RUN, "").replace("gamma_n = 1.0", "gamma_n = 1.0\ntangential = \"mindlin\""),
             vec!["[contact] tangential = Mindlin", "without friction"],

@@ -10,7 +10,9 @@ use glam::{DMat3, DVec3};
 
 use super::segments::Sink;
 use crate::particles::Particles;
-use crate::world::friction::{contact_stiffness, tangential_force, Friction, Tangential};
+use crate::world::friction::{
+    contact_stiffness, rolling_torque, tangential_force, Friction, Tangential,
+};
 
 /// What the tangential law reads: the spins, the laws, μ, γ_t, Δt and the committed histories.
 pub(super) struct TangentInput<'a> {
@@ -20,6 +22,8 @@ pub(super) struct TangentInput<'a> {
     pub(super) laws: &'a [Tangential],
     pub(super) mu: f64,
     pub(super) gamma_t: f64,
+    /// Rolling resistance μ_r (0 without).
+    pub(super) mu_r: f64,
     pub(super) dt: f64,
     /// By pair index of the list (m).
     pub(super) pair: &'a [DVec3],
@@ -64,6 +68,7 @@ impl<'a> TangentInput<'a> {
             laws: &friction.tangential,
             mu: friction.mu,
             gamma_t: friction.gamma_t,
+            mu_r: friction.rolling.unwrap_or(0.0),
             dt,
             pair,
             wall,
@@ -101,7 +106,29 @@ impl<'a> TangentInput<'a> {
         let cap = self.mu * f_n;
         let (f, x) = tangential_force(n, v, k_t, self.gamma_t, cap, self.dt, self.pair[k]);
         let arm = -n.cross(f);
-        (f, x, arm * (ri - 0.5 * delta), arm * (rj - 0.5 * delta))
+        let (ti, tj) = (arm * (ri - 0.5 * delta), arm * (rj - 0.5 * delta));
+        let (ti, tj) = self.with_rolling(ti, tj, r_eff, f_n, n, wi - wj);
+        (f, x, ti, tj)
+    }
+
+    /// The torques `ti`, `tj` of a pair plus its rolling resistance ([`rolling_torque`]) when
+    /// there is one (then the same operations in every pass, so the same bits).
+    #[inline(always)]
+    pub(super) fn with_rolling(
+        &self,
+        ti: DVec3,
+        tj: DVec3,
+        r_eff: f64,
+        f_n: f64,
+        n: DVec3,
+        w_rel: DVec3,
+    ) -> (DVec3, DVec3) {
+        if self.mu_r > 0.0 {
+            let m = rolling_torque(self.mu_r, r_eff, f_n, n, w_rel);
+            (ti + m, tj - m)
+        } else {
+            (ti, tj)
+        }
     }
 
     /// Particle `i`'s tangential force from wall `wi` (law `wall`: its material's law and
@@ -127,7 +154,10 @@ impl<'a> TangentInput<'a> {
         let v = v_wall - velocity - (self.angular_velocity[i] * radius).cross(n);
         let cap = self.mu * f_n;
         let (f, x) = tangential_force(n, v, k_t, self.gamma_t, cap, self.dt, self.wall[slot]);
-        (-f, x, -n.cross(f) * radius)
+        let torque = -n.cross(f) * radius;
+        let w = self.angular_velocity[i];
+        let (torque, _) = self.with_rolling(torque, DVec3::ZERO, radius, f_n, n, w);
+        (-f, x, torque)
     }
 }
 
