@@ -545,7 +545,7 @@ fn chunk_with<const MODE: u8>(
                 let arm = -nrm.cross(ft);
                 let delta = b.overlap[q];
                 let (ti, tj) = (arm * (rad[i] - 0.5 * delta), arm * (rad[j] - 0.5 * delta));
-                let w_rel = t.angular_velocity[i] - t.angular_velocity[j];
+                let w_rel = || t.angular_velocity[i] - t.angular_velocity[j];
                 let (ti, tj) = t.with_rolling(ti, tj, b.r_eff[q], tg.f_n[q], nrm, w_rel);
                 // SAFETY: (i, j) is a pair of the chunk, one of the segment's.
                 unsafe {

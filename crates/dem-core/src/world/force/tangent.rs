@@ -107,12 +107,13 @@ impl<'a> TangentInput<'a> {
         let (f, x) = tangential_force(n, v, k_t, self.gamma_t, cap, self.dt, self.pair[k]);
         let arm = -n.cross(f);
         let (ti, tj) = (arm * (ri - 0.5 * delta), arm * (rj - 0.5 * delta));
-        let (ti, tj) = self.with_rolling(ti, tj, r_eff, f_n, n, wi - wj);
+        let (ti, tj) = self.with_rolling(ti, tj, r_eff, f_n, n, || wi - wj);
         (f, x, ti, tj)
     }
 
     /// The torques `ti`, `tj` of a pair plus its rolling resistance ([`rolling_torque`]) when
-    /// there is one (then the same operations in every pass, so the same bits).
+    /// there is one (then the same operations in every pass, so the same bits); `w_rel` gives
+    /// ω₁ − ω₂, read only then.
     #[inline(always)]
     pub(super) fn with_rolling(
         &self,
@@ -121,10 +122,10 @@ impl<'a> TangentInput<'a> {
         r_eff: f64,
         f_n: f64,
         n: DVec3,
-        w_rel: DVec3,
+        w_rel: impl FnOnce() -> DVec3,
     ) -> (DVec3, DVec3) {
         if self.mu_r > 0.0 {
-            let m = rolling_torque(self.mu_r, r_eff, f_n, n, w_rel);
+            let m = rolling_torque(self.mu_r, r_eff, f_n, n, w_rel());
             (ti + m, tj - m)
         } else {
             (ti, tj)
@@ -155,7 +156,7 @@ impl<'a> TangentInput<'a> {
         let cap = self.mu * f_n;
         let (f, x) = tangential_force(n, v, k_t, self.gamma_t, cap, self.dt, self.wall[slot]);
         let torque = -n.cross(f) * radius;
-        let w = self.angular_velocity[i];
+        let w = || self.angular_velocity[i];
         let (torque, _) = self.with_rolling(torque, DVec3::ZERO, radius, f_n, n, w);
         (-f, x, torque)
     }
