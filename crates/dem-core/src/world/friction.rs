@@ -58,8 +58,9 @@ pub struct Friction {
     pub gamma_t: f64,
     /// Per material (by material index): its no-slip tangential stiffness.
     pub tangential: Vec<Tangential>,
-    /// Rolling resistance μ_r ≥ 0 (dimensionless), the constant directional torque model
-    /// ([`rolling_torque`]); None: none.
+    /// Rolling resistance μ_r ≥ 0 (dimensionless), the constant directional torque model: a
+    /// torque μ_r R* F_n against each contact's relative rolling (module documentation); None:
+    /// none.
     pub rolling: Option<f64>,
 }
 
