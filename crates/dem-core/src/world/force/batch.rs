@@ -231,11 +231,12 @@ fn chunk_with<const MODE: u8>(
     // always, rotations where every contact's are read (a lookup at every step, or friction's
     // tensor; with the reuse only the stale contacts', requested below), with friction the
     // angular velocities and torque sums too.
-    let tensor = tangent.as_ref().is_some_and(|(t, _)| {
-        t.laws
-            .iter()
-            .any(|law| matches!(law, Tangential::Anisotropic(_)))
-    });
+    // One material: one tangential law for the chunk.
+    let law = tangent
+        .as_ref()
+        .filter(|_| m > 0)
+        .map(|(t, _)| &t.laws[t.material[owners[f.slot[0] as usize] as usize] as usize]);
+    let tensor = matches!(law, Some(Tangential::Anisotropic(_)));
     let rotations = MODE == TABLE || tensor;
     for &l in &f.slot[..m] {
         let j = partners[l as usize] as usize;
@@ -428,10 +429,6 @@ fn chunk_with<const MODE: u8>(
             // Every pair of the chunk writes its new history: zero unless it touches.
             let first = k_first - out.k0;
             out.next[first..first + owners.len()].fill(DVec3::ZERO);
-            // One material: one tangential law for the chunk.
-            let law =
-                (m > 0).then(|| &t.laws[t.material[owners[f.slot[0] as usize] as usize] as usize]);
-            let tensor = matches!(law, Some(Tangential::Anisotropic(_)));
             // Each contact's normal force, relative velocity, history and (for a tensor)
             // stiffness.
             for q in 0..m {

@@ -42,7 +42,7 @@ impl Sink<'_> {
     #[inline(always)]
     pub(super) fn prefetch(&self, j: usize) {
         if j < self.p1 {
-            crate::prefetch::item(self.own, j.wrapping_sub(self.p0));
+            crate::prefetch::item(self.own, j - self.p0);
         } else {
             crate::prefetch::item(self.spill, j - self.p1);
         }
