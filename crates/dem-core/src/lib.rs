@@ -56,9 +56,9 @@ pub use error::DemError;
 pub use neighbours::SimBox;
 pub use particles::{Particles, Sphere};
 pub use world::{
-    Checkpoint, Friction, MaterialModel, PairContactForce, Params, ReuseFallback, SavedModulus,
-    SavedTangential, SavedWallTangential, Tangential, Wall, WallMotion, World,
-    DEFAULT_REFRESH_ANGLE, LOOKUP_SPELL,
+    Checkpoint, Friction, MaterialModel, PairContactForce, Params, ReuseFallback,
+    SavedCrystalModulus, SavedModulus, SavedTangential, SavedWallTangential, Tangential, Wall,
+    WallMotion, World, DEFAULT_REFRESH_ANGLE, LOOKUP_SPELL,
 };
 
 /// Test helpers shared by the crate's unit tests.

@@ -14,11 +14,19 @@
 //! - the gradient: ∇ ln Ẽ* in steps of 4/32767 rad⁻¹ per component (|component| ≤ 4 rad⁻¹),
 //!   so the first-order term's rounding is at most ½ · 4/32767 · √3 θ = 1.06e-4 θ relative.
 //!
+//! Bodies that turn (friction, `Params::rotations`) use the 32-byte [`CrystalModulusCache`]
+//! instead: the same codes for each body's crystal-frame normal and gradient, one modulus code,
+//! so that an entry follows the bodies' rotations as well as the normal's (each body's modulus
+//! depends on the normal only through its crystal-frame normal, eq 37).
+//!
 //! A modulus or gradient outside these ranges is not stored: the pair keeps an unset entry and is
 //! looked up anew at every step (exact, only slower). An unset entry is all zeros; its normal
 //! (the zero vector) is a whole radian from any unit normal, so it is always stale.
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
+
+#[cfg(doc)]
+use crate::Params;
 
 /// The step of the stored normal's components.
 const NORMAL_STEP: f64 = 1.0 / 32767.0;
@@ -28,20 +36,72 @@ const LOG_GRADIENT_STEP: f64 = 4.0 / 32767.0;
 const MODULUS_BASE_BITS: u64 = (1023 + 9) << 52;
 const MODULUS_SHIFT: u32 = 25;
 
-/// A pair's cached composite modulus, its logarithmic gradient on the sphere and the normal they
-/// were found at, in the fixed-point codes of the module documentation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// A pair's cached composite modulus, its logarithmic gradient on the sphere and the normal
+/// they were found at, in the fixed-point codes of the module documentation, keyed by `K`
+/// normals: [`ModulusCache`] by the global normal, [`CrystalModulusCache`] by both bodies'
+/// crystal-frame normals.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(C, align(16))]
-pub(crate) struct ModulusCache {
-    /// The normal, in units of [`NORMAL_STEP`] (zero: unset).
-    n: [i16; 3],
-    /// ∇ ln Ẽ* in the global frame (tangent at the normal), in units of [`LOG_GRADIENT_STEP`].
-    g: [i16; 3],
+pub(crate) struct Entry<const K: usize> {
+    /// The key normals, in units of [`NORMAL_STEP`] (zero: unset).
+    n: [[i16; 3]; K],
+    /// ∇ ln Ẽ* with respect to each key (tangent at it), in units of [`LOG_GRADIENT_STEP`].
+    g: [[i16; 3]; K],
     /// Ẽ*, a code of [`encode_modulus`].
     e: u32,
 }
 
+/// The entry keyed by the global normal, for bodies that do not turn.
+pub(crate) type ModulusCache = Entry<1>;
+
+/// The entry keyed by both bodies' crystal-frame normals m₁ = R₁ n and m₂ = R₂ n, for bodies
+/// that turn: a body's modulus depends on the normal only through its crystal-frame normal, so
+/// the entry follows the bodies' rotations as well as the normal's, and Ẽ*(m₁, m₂) ≈ Ẽ*₀ +
+/// ∇₁Ẽ*·(m₁ − m₁⁰) + ∇₂Ẽ*·(m₂ − m₂⁰) while both have turned less than the refresh angle.
+pub(crate) type CrystalModulusCache = Entry<2>;
+
 const _: () = assert!(std::mem::size_of::<ModulusCache>() == 16);
+const _: () = assert!(std::mem::size_of::<CrystalModulusCache>() == 32);
+
+/// A run of pairs' entries, of the kind the world keeps ([`Params::turning`] chooses).
+pub(crate) enum Entries<'a> {
+    Global(&'a mut [ModulusCache]),
+    Crystal(&'a mut [CrystalModulusCache]),
+}
+
+impl Entries<'_> {
+    /// The entries of the pairs `r` of this run.
+    pub(crate) fn sub(&mut self, r: std::ops::Range<usize>) -> Entries<'_> {
+        match self {
+            Entries::Global(e) => Entries::Global(&mut e[r]),
+            Entries::Crystal(e) => Entries::Crystal(&mut e[r]),
+        }
+    }
+
+    /// The entry of pair `k` of this run.
+    pub(crate) fn entry(&mut self, k: usize) -> EntryMut<'_> {
+        match self {
+            Entries::Global(e) => EntryMut::Global(&mut e[k]),
+            Entries::Crystal(e) => EntryMut::Crystal(&mut e[k]),
+        }
+    }
+}
+
+/// One pair's entry, of either kind.
+pub(crate) enum EntryMut<'a> {
+    Global(&'a mut ModulusCache),
+    Crystal(&'a mut CrystalModulusCache),
+}
+
+impl<const K: usize> Default for Entry<K> {
+    fn default() -> Self {
+        Self {
+            n: [[0; 3]; K],
+            g: [[0; 3]; K],
+            e: 0,
+        }
+    }
+}
 
 /// The code of a modulus in [2⁹, 2⁴¹) Pa, rounded to 27 mantissa bits; None outside (or NaN).
 fn encode_modulus(e: f64) -> Option<u32> {
@@ -70,102 +130,160 @@ fn widen(v: [i16; 3]) -> DVec3 {
     DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
 }
 
+/// The stored form of unit normal `n` and the unit vector the lookups are made along (zero
+/// codes and NaN for a NaN normal).
+#[inline(always)]
+pub(crate) fn lookup_point(n: DVec3) -> ([i16; 3], DVec3) {
+    // A unit normal's components round into range; a NaN normal stores nothing.
+    let nq = encode_vector(n, NORMAL_STEP).unwrap_or([0; 3]);
+    (nq, (widen(nq) * NORMAL_STEP).normalize())
+}
+
 impl ModulusCache {
     /// The entry for unit normal `n` and its first-order value at `n`: `lookups(at)` gives both
     /// bodies' moduli and global-frame gradients at `at`, the stored normal normalised
-    /// ([`ModulusCache::lookup_point`], then [`ModulusCache::from_lookups`]).
+    /// ([`lookup_point`], then [`Entry::from_lookups`]).
     pub(crate) fn fresh(
         n: DVec3,
         lookups: impl FnOnce(DVec3) -> ((f64, DVec3), (f64, DVec3)),
     ) -> (Self, f64) {
-        let (nq, at) = Self::lookup_point(n);
-        Self::from_lookups(n, nq, at, lookups(at))
+        let (nq, at) = lookup_point(n);
+        Self::from_lookups([n], [nq], [at], lookups(at))
     }
+}
 
-    /// The stored form of unit normal `n` and the unit vector the lookups are made along (zero
-    /// codes and NaN for a NaN normal).
-    #[inline(always)]
-    pub(crate) fn lookup_point(n: DVec3) -> ([i16; 3], DVec3) {
-        // A unit normal's components round into range; a NaN normal stores nothing.
-        let nq = encode_vector(n, NORMAL_STEP).unwrap_or([0; 3]);
-        (nq, (widen(nq) * NORMAL_STEP).normalize())
+impl CrystalModulusCache {
+    /// The entry for the bodies' crystal-frame unit normals `m` and its first-order value there:
+    /// `lookups(at)` gives both bodies' moduli and crystal-frame gradients at `at`, the stored
+    /// normals normalised ([`lookup_point`], then [`Entry::from_lookups`]).
+    pub(crate) fn fresh(
+        m: [DVec3; 2],
+        lookups: impl FnOnce([DVec3; 2]) -> ((f64, DVec3), (f64, DVec3)),
+    ) -> (Self, f64) {
+        let ((q1, a1), (q2, a2)) = (lookup_point(m[0]), lookup_point(m[1]));
+        Self::from_lookups(m, [q1, q2], [a1, a2], lookups([a1, a2]))
     }
+}
 
-    /// The entry for unit normal `n` (stored as `nq`, looked up along `at`, both from
-    /// [`ModulusCache::lookup_point`]) from both bodies' moduli and global-frame gradients at `at`,
-    /// and its first-order value at `n`. Eq 40 for two bodies and its gradient:
-    /// Ẽ* = e₁e₂/(e₁ + e₂), ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)². When the modulus or gradient
-    /// cannot be stored, the entry is unset and the value is the expansion in full precision.
+impl<const K: usize> Entry<K> {
+    /// The entry for the keys `m` (stored as `nq`, looked up along `at`, both from
+    /// [`lookup_point`]) from both bodies' moduli and gradients at `at` (for one key both in the
+    /// global frame; for two each body's with respect to its own key), and its first-order value
+    /// at `m`. Eq 40 for two bodies and its gradient: Ẽ* = e₁e₂/(e₁ + e₂), with respect to the
+    /// one key ∇Ẽ* = (e₂² ∇e₁ + e₁² ∇e₂)/(e₁ + e₂)², with respect to the two keys
+    /// e₂² ∇e₁/(e₁ + e₂)² and e₁² ∇e₂/(e₁ + e₂)². When the modulus or a gradient cannot be stored,
+    /// the entry is unset and the value is the expansion in full precision.
     #[inline(always)]
     pub(crate) fn from_lookups(
-        n: DVec3,
-        nq: [i16; 3],
-        at: DVec3,
+        m: [DVec3; K],
+        nq: [[i16; 3]; K],
+        at: [DVec3; K],
         ((e1, g1), (e2, g2)): ((f64, DVec3), (f64, DVec3)),
     ) -> (Self, f64) {
         let s = e1 + e2;
-        let g = (g1 * (e2 * e2) + g2 * (e1 * e1)) / (s * s);
+        let g: [DVec3; K] = if K == 1 {
+            [(g1 * (e2 * e2) + g2 * (e1 * e1)) / (s * s); K]
+        } else {
+            std::array::from_fn(|k| [g1 * (e2 * e2), g2 * (e1 * e1)][k] / (s * s))
+        };
         let e = e1 * e2 / s;
         let stored = encode_modulus(e).and_then(|eq| {
-            let gq = encode_vector(g / (decode_modulus(eq) * LOG_GRADIENT_STEP), 1.0)?;
-            (nq != [0; 3]).then_some(Self {
+            let unit = decode_modulus(eq) * LOG_GRADIENT_STEP;
+            let mut gq = [[0; 3]; K];
+            for (q, g) in gq.iter_mut().zip(&g) {
+                *q = encode_vector(*g / unit, 1.0)?;
+            }
+            nq.iter().all(|q| *q != [0; 3]).then_some(Self {
                 n: nq,
                 g: gq,
                 e: eq,
             })
         });
         match stored {
-            Some(c) => (c, c.value(n)),
-            None => (Self::default(), e + g.dot(n - at)),
+            Some(c) => (c, c.value(m)),
+            None => {
+                let mut slope = g[0].dot(m[0] - at[0]);
+                for k in 1..K {
+                    slope += g[k].dot(m[k] - at[k]);
+                }
+                (Self::default(), e + slope)
+            }
         }
     }
 
-    /// The first-order value at normal `n` and whether `n` is still within the refresh angle
-    /// (`refresh2` its square) of the entry's normal (false for NaN and for an unset entry).
+    /// A contact's keys at unit normal `n` (global frame) between bodies of crystal-from-global
+    /// rotations `r1`, `r2`: `n` itself for one key, R₁ n and R₂ n for two.
     #[inline(always)]
-    pub(crate) fn first_order(&self, n: DVec3, refresh2: f64) -> (f64, bool) {
-        let d = n - widen(self.n) * NORMAL_STEP;
-        let e = decode_modulus(self.e);
-        let slope = widen(self.g).dot(d) * LOG_GRADIENT_STEP;
-        (e + e * slope, d.length_squared() < refresh2)
+    pub(crate) fn keys(n: DVec3, r1: &DMat3, r2: &DMat3) -> [DVec3; K] {
+        std::array::from_fn(|k| match (K, k) {
+            (1, _) => n,
+            (_, 0) => *r1 * n,
+            _ => *r2 * n,
+        })
     }
 
-    /// [`ModulusCache::first_order`]'s value when `n` is within the refresh angle, else None.
+    /// The first-order value at the keys `m` and whether each is still within the refresh angle
+    /// (`refresh2` its square) of the entry's (false for NaN and for an unset entry).
     #[inline(always)]
-    pub(crate) fn reuse(&self, n: DVec3, refresh2: f64) -> Option<f64> {
-        let (value, fresh_enough) = self.first_order(n, refresh2);
+    pub(crate) fn first_order(&self, m: [DVec3; K], refresh2: f64) -> (f64, bool) {
+        let d: [DVec3; K] = std::array::from_fn(|k| m[k] - widen(self.n[k]) * NORMAL_STEP);
+        let e = decode_modulus(self.e);
+        let mut dot = widen(self.g[0]).dot(d[0]);
+        let mut fresh = d[0].length_squared() < refresh2;
+        for k in 1..K {
+            dot += widen(self.g[k]).dot(d[k]);
+            fresh &= d[k].length_squared() < refresh2;
+        }
+        let slope = dot * LOG_GRADIENT_STEP;
+        (e + e * slope, fresh)
+    }
+
+    /// [`Entry::first_order`]'s value when the keys are within the refresh angle, else None.
+    #[inline(always)]
+    pub(crate) fn reuse(&self, m: [DVec3; K], refresh2: f64) -> Option<f64> {
+        let (value, fresh_enough) = self.first_order(m, refresh2);
         fresh_enough.then_some(value)
     }
 
-    /// The first-order value at normal `n`.
+    /// The first-order value at the keys `m`.
     #[inline(always)]
-    pub(crate) fn value(&self, n: DVec3) -> f64 {
-        self.first_order(n, 0.0).0
+    pub(crate) fn value(&self, m: [DVec3; K]) -> f64 {
+        self.first_order(m, 0.0).0
     }
 
     /// Whether the entry holds a lookup.
     pub(crate) fn is_set(&self) -> bool {
-        self.n != [0; 3]
+        self.n[0] != [0; 3]
     }
 
-    /// The entry in physical units: the normal it expands about (not normalised; the lookups
-    /// were made along it), Ẽ* (Pa) and ∇Ẽ* (Pa/rad).
-    pub(crate) fn to_physical(self) -> (DVec3, f64, DVec3) {
+    /// The entry in physical units: the keys it expands about (not normalised; the lookups were
+    /// made along them), Ẽ* (Pa) and its gradient with respect to each key (Pa/rad).
+    pub(crate) fn to_physical(self) -> ([DVec3; K], f64, [DVec3; K]) {
         let e = decode_modulus(self.e);
-        let g = widen(self.g) * (e * LOG_GRADIENT_STEP);
-        (widen(self.n) * NORMAL_STEP, e, g)
+        let n = self.n.map(|n| widen(n) * NORMAL_STEP);
+        (n, e, self.g.map(|g| widen(g) * (e * LOG_GRADIENT_STEP)))
     }
 
-    /// The entry [`ModulusCache::to_physical`] describes, exactly when it came from there; None
-    /// when the values cannot be stored (another encoding, a corrupted file).
-    pub(crate) fn from_physical(normal: DVec3, modulus: f64, gradient: DVec3) -> Option<Self> {
-        let n = encode_vector(normal, NORMAL_STEP)?;
+    /// The entry [`Entry::to_physical`] describes, exactly when it came from there; None when
+    /// the values cannot be stored (another encoding, a corrupted file).
+    pub(crate) fn from_physical(
+        normal: [DVec3; K],
+        modulus: f64,
+        gradient: [DVec3; K],
+    ) -> Option<Self> {
         let e = encode_modulus(modulus)?;
         // Only moduli on the code grid (decoding is exact, so re-encoding a decoded value is too).
-        if decode_modulus(e) != modulus || n == [0; 3] {
+        if decode_modulus(e) != modulus {
             return None;
         }
-        let g = encode_vector(gradient / (modulus * LOG_GRADIENT_STEP), 1.0)?;
+        let (mut n, mut g) = ([[0; 3]; K], [[0; 3]; K]);
+        for k in 0..K {
+            n[k] = encode_vector(normal[k], NORMAL_STEP)?;
+            g[k] = encode_vector(gradient[k] / (modulus * LOG_GRADIENT_STEP), 1.0)?;
+            if n[k] == [0; 3] {
+                return None;
+            }
+        }
         Some(Self { n, g, e })
     }
 }
@@ -218,7 +336,7 @@ mod tests {
             let (c, v0) = ModulusCache::fresh(n, &field);
             assert!(c.is_set());
             // The stored normal is within ε of n, and the lookups were along it.
-            let (p, e, _) = c.to_physical();
+            let ([p], e, _) = c.to_physical();
             assert!((p - n).length() <= 0.5 * 3f64.sqrt() * NORMAL_STEP);
             let at = p.normalize();
             let ((e1, g1), _) = field(at);
@@ -229,14 +347,69 @@ mod tests {
             let m = (at + t1 * (0.9 * theta)).normalize();
             let exact = 0.5 * (e1 + g1.dot(m - at));
             let bound = 2f64.powi(-28) + 0.5 * LOG_GRADIENT_STEP * 3f64.sqrt() * theta * 1.001;
-            let (value, fresh) = c.first_order(m, (theta + NORMAL_STEP).powi(2));
+            let (value, fresh) = c.first_order([m], (theta + NORMAL_STEP).powi(2));
             assert!(fresh);
             assert!(
                 ((value - exact) / exact).abs() <= bound,
                 "{value} vs {exact}"
             );
             // At the normal itself, `fresh` returns the entry's own value.
-            assert_eq!(v0, c.value(n));
+            assert_eq!(v0, c.value([n]));
+        }
+    }
+
+    /// Keyed by two crystal-frame normals: against two bodies of linear fields
+    /// e_k(m) = e₀ₖ(1 + a_k·m), each key turned by up to θ on its own, the entry's value is the
+    /// exact two-variable expansion about its lookup points to the stated roundings (the
+    /// gradient's rounding counted once per key); it is stale as soon as either key leaves the
+    /// refresh angle; and its physical form round-trips exactly.
+    #[test]
+    fn crystal_keyed_entries_expand_in_both_normals() {
+        let mut u = crate::test_support::uniform(0x51_7cc1_b727_220a);
+        let mut unit = move || DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5).normalize();
+        let theta: f64 = 1e-3;
+        for k in 0..2000 {
+            let m = [unit(), unit()];
+            let a = [unit() * 0.3, unit() * 0.2];
+            let e0 = [1.2e11, 0.7e11 + 1e8 * k as f64];
+            let field = |k: usize, at: DVec3| {
+                let e = e0[k] * (1.0 + a[k].dot(at));
+                (e, e0[k] * (a[k] - at * a[k].dot(at)))
+            };
+            let (c, v0) = CrystalModulusCache::fresh(m, |at| (field(0, at[0]), field(1, at[1])));
+            assert!(c.is_set());
+            assert_eq!(v0, c.value(m));
+            let (keys, e, _) = c.to_physical();
+            let at = keys.map(DVec3::normalize);
+            let ((e1, g1), (e2, g2)) = (field(0, at[0]), field(1, at[1]));
+            let s = e1 + e2;
+            assert!(((e - e1 * e2 / s) / e).abs() <= 2f64.powi(-28));
+            // Both keys moved: the first-order value of Ẽ*(m₁, m₂) about the lookup points.
+            let turn =
+                |x: DVec3, f: f64| (x + x.any_orthonormal_vector() * (f * theta)).normalize();
+            let moved = [turn(at[0], 0.9), turn(at[1], 0.5)];
+            let exact = e1 * e2 / s
+                + (g1 * (e2 * e2)).dot(moved[0] - at[0]) / (s * s)
+                + (g2 * (e1 * e1)).dot(moved[1] - at[1]) / (s * s);
+            let bound =
+                2f64.powi(-28) + 2.0 * 0.5 * LOG_GRADIENT_STEP * 3f64.sqrt() * theta * 1.001;
+            let (value, fresh) = c.first_order(moved, (theta + NORMAL_STEP).powi(2));
+            assert!(fresh);
+            assert!(
+                ((value - exact) / exact).abs() <= bound,
+                "{value} vs {exact}"
+            );
+            // Either key past the angle makes it stale.
+            let far = [turn(at[0], 1.5), moved[1]];
+            assert!(!c.first_order(far, theta.powi(2)).1);
+            assert!(!c.first_order([moved[0], turn(at[1], 1.5)], theta.powi(2)).1);
+            // The physical form, through single precision as a checkpoint stores it.
+            let (n, e, g) = c.to_physical();
+            let f = |v: DVec3| v.as_vec3().as_dvec3();
+            assert_eq!(
+                CrystalModulusCache::from_physical(n.map(f), e, g.map(f)),
+                Some(c)
+            );
         }
     }
 
@@ -253,7 +426,7 @@ mod tests {
             assert_eq!(c, ModulusCache::default());
             assert!(!c.is_set());
             // Always stale, for any refresh angle the world accepts (≤ 0.1 rad).
-            assert!(!c.first_order(n, 0.01).1);
+            assert!(!c.first_order([n], 0.01).1);
             let at = (widen(encode_vector(n, NORMAL_STEP).unwrap()) * NORMAL_STEP).normalize();
             let ((e1, g1), _) = field(at);
             let expected = 0.5 * e1 + 0.5 * g1.dot(n - at);
@@ -275,15 +448,18 @@ mod tests {
             let a = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 0.5;
             let (c, _) = ModulusCache::fresh(n, linear(a, 1e11 * (0.5 + u())));
             assert!(c.is_set());
-            let (p, e, g) = c.to_physical();
+            let ([p], e, [g]) = c.to_physical();
             // Through single precision, as a checkpoint stores them.
             let f = |v: DVec3| v.as_vec3().as_dvec3();
-            assert_eq!(ModulusCache::from_physical(f(p), e, f(g)), Some(c));
+            assert_eq!(ModulusCache::from_physical([f(p)], e, [f(g)]), Some(c));
             // A modulus off the code grid (an older file's) is refused, not re-rounded.
-            assert_eq!(ModulusCache::from_physical(p, e * (1.0 + 1e-12), g), None);
+            assert_eq!(
+                ModulusCache::from_physical([p], e * (1.0 + 1e-12), [g]),
+                None
+            );
         }
         assert_eq!(
-            ModulusCache::from_physical(DVec3::ZERO, 1e11, DVec3::ZERO),
+            ModulusCache::from_physical([DVec3::ZERO], 1e11, [DVec3::ZERO]),
             None
         );
     }

@@ -306,7 +306,11 @@ fn trajectories_ignore_threads_lists_and_restarts(mixed: bool) {
             let mut w = frictional_world(skin);
             if let Some(k) = restart_at {
                 w.run(k).unwrap();
-                let bytes = w.checkpoint().to_bytes();
+                let c = w.checkpoint();
+                // The modulus reuse's entries (keyed by crystal-frame normals, the spheres
+                // turn) are part of what restarts exactly.
+                assert!(!c.crystal_moduli.is_empty(), "no reuse entries at step {k}");
+                let bytes = c.to_bytes();
                 w = frictional_world(skin);
                 w.restore(Checkpoint::from_bytes(&bytes).unwrap()).unwrap();
             }

@@ -19,6 +19,7 @@ impl World {
             time: self.time,
             step: self.step,
             moduli: self.saved_moduli(),
+            crystal_moduli: self.saved_crystal_moduli(),
             fallback: self.fallback,
             tangential: self.saved_tangential(),
             wall_tangential: self.saved_wall_tangential(),
@@ -59,7 +60,7 @@ impl World {
         self.changes.orientations = false;
         self.time = c.time;
         self.step = c.step;
-        self.rebuild_list_with(&c.moduli);
+        self.rebuild_list_with((&c.moduli, &c.crystal_moduli));
         self.set_tangential(&c.tangential, &c.wall_tangential);
         // The forces as the saved run found them (with its entries, or looking up), then the
         // fallback's choice for the next step.
@@ -78,12 +79,27 @@ pub struct Checkpoint {
     /// The first-order modulus reuse's entries of the touching pairs
     /// ([`Params::modulus_refresh_angle`]; empty without it).
     pub moduli: Vec<SavedModulus>,
+    /// The same entries keyed by both bodies' crystal-frame normals, which the reuse keeps
+    /// instead while the bodies turn ([`Params::turning`]; empty otherwise).
+    pub crystal_moduli: Vec<SavedCrystalModulus>,
     /// Where the reuse's fallback stood ([`ReuseFallback`]).
     pub fallback: ReuseFallback,
     /// The friction's committed tangential histories of touching pairs and wall contacts
     /// ([`crate::Params::friction`]; empty without it).
     pub tangential: Vec<SavedTangential>,
     pub wall_tangential: Vec<SavedWallTangential>,
+}
+
+/// The layout of version 4, before [`Checkpoint::crystal_moduli`].
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CheckpointV4 {
+    particles: Particles,
+    time: f64,
+    step: u64,
+    moduli: Vec<SavedModulus>,
+    fallback: ReuseFallback,
+    tangential: Vec<SavedTangential>,
+    wall_tangential: Vec<SavedWallTangential>,
 }
 
 /// The layout of versions 2 and 3, before [`Checkpoint::fallback`].
@@ -109,12 +125,26 @@ pub struct SavedModulus {
     pub modulus: f64,
 }
 
+/// One touching pair's entry of the first-order modulus reuse while the bodies turn: the pair
+/// (i < j), each body's crystal-frame normal the entry expands about (on the grid of
+/// [`SavedModulus::normal`]), the composite modulus Ẽ* (Pa) and its gradients with respect to
+/// the two normals (Pa/rad).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SavedCrystalModulus {
+    pub i: u32,
+    pub j: u32,
+    pub normals: [[f32; 3]; 2],
+    pub gradients: [[f32; 3]; 2],
+    pub modulus: f64,
+}
+
 const CHECKPOINT_MAGIC: &[u8; 8] = b"ANISOCKP";
 /// Version 2 added [`Checkpoint::moduli`]; version 3 (same layout) stores them in the 16-byte
 /// encoding of the `reuse` module; version 4 adds [`Checkpoint::fallback`] and the friction's histories. Version 2 files are
 /// read with their moduli dropped (their pairs are looked up afresh at the next step, which is
-/// exact); version 2 and 3 files with the reuse on (the only mode they knew).
-const CHECKPOINT_VERSION: u32 = 4;
+/// exact); version 2 and 3 files with the reuse on (the only mode they knew). Version 5 adds
+/// [`Checkpoint::crystal_moduli`] (earlier versions had no reuse while bodies turned).
+const CHECKPOINT_VERSION: u32 = 5;
 
 impl Checkpoint {
     /// Errors (naming the field, the particle or entry, and the value) unless the contents are
@@ -137,40 +167,56 @@ impl Checkpoint {
                 self.time
             ));
         }
-        if !self.fallback.reused_last && !self.moduli.is_empty() {
+        let entries = self.moduli.len() + self.crystal_moduli.len();
+        if !self.fallback.reused_last && entries > 0 {
             return bad(format!(
-                "{} modulus reuse entries, but the fallback says the last step looked up every \
-                 modulus (reused_last = false), which keeps none",
-                self.moduli.len()
+                "{entries} modulus reuse entries, but the fallback says the last step looked up \
+                 every modulus (reused_last = false), which keeps none"
+            ));
+        }
+        if !self.moduli.is_empty() && !self.crystal_moduli.is_empty() {
+            return bad(format!(
+                "{} modulus reuse entries keyed by the normal and {} keyed by crystal-frame \
+                 normals: a run keeps one kind",
+                self.moduli.len(),
+                self.crystal_moduli.len()
             ));
         }
         let n = self.particles.len();
-        let mut pairs = std::collections::HashSet::with_capacity(self.moduli.len());
-        for (k, e) in self.moduli.iter().enumerate() {
-            let at = |what: String| {
-                bad(format!(
-                    "modulus reuse entry {k} (pair {}, {}): {what}",
-                    e.i, e.j
-                ))
-            };
-            if !(e.i < e.j && (e.j as usize) < n) {
+        let mut pairs = std::collections::HashSet::with_capacity(entries);
+        let plain = self.moduli.iter().map(|e| {
+            let (normal, gradient) = (std::slice::from_ref(&e.normal), &[e.gradient][..]);
+            (e.i, e.j, normal.to_vec(), gradient.to_vec(), e.modulus)
+        });
+        let crystal = (self.crystal_moduli.iter()).map(|e| {
+            (
+                e.i,
+                e.j,
+                e.normals.to_vec(),
+                e.gradients.to_vec(),
+                e.modulus,
+            )
+        });
+        for (k, (i, j, normals, gradients, modulus)) in plain.chain(crystal).enumerate() {
+            let at = |what: String| bad(format!("modulus reuse entry {k} (pair {i}, {j}): {what}"));
+            if !(i < j && (j as usize) < n) {
                 return at(format!("not a pair i < j < {n} of particles"));
             }
-            if !pairs.insert((e.i, e.j)) {
+            if !pairs.insert((i, j)) {
                 return at("a second entry for this pair".into());
             }
-            let normal = glam::Vec3::from_array(e.normal);
-            if !(normal.is_finite() && (normal.length() - 1.0).abs() <= 1e-3) {
-                return at(format!("normal {normal:?} is not a unit vector"));
+            for normal in normals.into_iter().map(glam::Vec3::from_array) {
+                if !(normal.is_finite() && (normal.length() - 1.0).abs() <= 1e-3) {
+                    return at(format!("normal {normal:?} is not a unit vector"));
+                }
             }
-            if !glam::Vec3::from_array(e.gradient).is_finite() {
-                return at(format!("gradient {:?} Pa/rad is not finite", e.gradient));
+            for gradient in gradients {
+                if !glam::Vec3::from_array(gradient).is_finite() {
+                    return at(format!("gradient {gradient:?} Pa/rad is not finite"));
+                }
             }
-            if !(e.modulus.is_finite() && e.modulus > 0.0) {
-                return at(format!(
-                    "modulus {} Pa is not finite and positive",
-                    e.modulus
-                ));
+            if !(modulus.is_finite() && modulus > 0.0) {
+                return at(format!("modulus {modulus} Pa is not finite and positive"));
             }
         }
         for (k, e) in self.tangential.iter().enumerate() {
@@ -245,6 +291,21 @@ impl Checkpoint {
                     .map_err(undecodable)?;
             return Ok(c);
         }
+        if version == 4 {
+            let (c, _): (CheckpointV4, usize) =
+                bincode::serde::decode_from_slice(payload, bincode::config::standard())
+                    .map_err(undecodable)?;
+            return Ok(Checkpoint {
+                particles: c.particles,
+                time: c.time,
+                step: c.step,
+                moduli: c.moduli,
+                crystal_moduli: vec![],
+                fallback: c.fallback,
+                tangential: c.tangential,
+                wall_tangential: c.wall_tangential,
+            });
+        }
         let (c, _): (CheckpointV3, usize) =
             bincode::serde::decode_from_slice(payload, bincode::config::standard())
                 .map_err(undecodable)?;
@@ -253,6 +314,7 @@ impl Checkpoint {
             time: c.time,
             step: c.step,
             moduli: if version == 2 { vec![] } else { c.moduli },
+            crystal_moduli: vec![],
             fallback: ReuseFallback {
                 reused_last: true,
                 lookups_until: None,
@@ -297,6 +359,53 @@ mod tests {
 
     /// An alteration of a decoded checkpoint.
     type Alter = Box<dyn Fn(&mut Checkpoint)>;
+
+    /// A version-4 file (before entries keyed by crystal-frame normals) reads with everything it
+    /// holds and no such entries.
+    #[test]
+    fn version_4_checkpoints_read_without_crystal_entries() {
+        let mut w = world();
+        w.run(3).unwrap();
+        let c = w.checkpoint();
+        let v4 = CheckpointV4 {
+            particles: c.particles.clone(),
+            time: c.time,
+            step: c.step,
+            moduli: vec![entry(0, 1)],
+            fallback: c.fallback,
+            tangential: vec![SavedTangential {
+                i: 0,
+                j: 1,
+                displacement: [1e-7, 0.0, 0.0],
+            }],
+            wall_tangential: vec![],
+        };
+        let payload =
+            bincode::serde::encode_to_vec(&v4, bincode::config::standard()).expect("encodes");
+        let mut bytes = CHECKPOINT_MAGIC.to_vec();
+        bytes.extend_from_slice(&4u32.to_le_bytes());
+        bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(&payload);
+        bytes.extend_from_slice(&contact_table::format::fnv1a(&payload).to_le_bytes());
+        let read = Checkpoint::from_bytes(&bytes).unwrap();
+        let expected = Checkpoint {
+            moduli: v4.moduli,
+            crystal_moduli: vec![],
+            tangential: v4.tangential,
+            ..c
+        };
+        assert_eq!(read, expected);
+    }
+
+    fn crystal_entry(i: u32, j: u32) -> SavedCrystalModulus {
+        SavedCrystalModulus {
+            i,
+            j,
+            normals: [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+            gradients: [[0.0, 1e9, 0.0], [0.0; 3]],
+            modulus: 1e11,
+        }
+    }
 
     fn entry(i: u32, j: u32) -> SavedModulus {
         SavedModulus {
@@ -440,6 +549,38 @@ mod tests {
                     }]
                 }),
                 &["gradient"],
+            ),
+            (
+                Box::new(|c| {
+                    c.moduli = vec![entry(0, 1)];
+                    c.crystal_moduli = vec![crystal_entry(1, 2)];
+                }),
+                &[
+                    "1 modulus reuse entries keyed by the normal",
+                    "a run keeps one kind",
+                ],
+            ),
+            (
+                Box::new(|c| c.crystal_moduli = vec![crystal_entry(0, 1), crystal_entry(0, 1)]),
+                &["entry 1", "pair 0, 1", "second entry"],
+            ),
+            (
+                Box::new(|c| {
+                    c.crystal_moduli = vec![SavedCrystalModulus {
+                        normals: [[1.0, 0.0, 0.0], [0.0, 0.3, 0.0]],
+                        ..crystal_entry(0, 2)
+                    }]
+                }),
+                &["pair 0, 2", "normal", "not a unit vector"],
+            ),
+            (
+                Box::new(|c| {
+                    c.crystal_moduli = vec![SavedCrystalModulus {
+                        gradients: [[0.0; 3], [f32::NAN, 0.0, 0.0]],
+                        ..crystal_entry(0, 2)
+                    }]
+                }),
+                &["pair 0, 2", "gradient"],
             ),
         ];
         // A periodic box too narrow for the checkpoint's radii.

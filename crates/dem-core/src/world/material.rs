@@ -39,6 +39,15 @@ impl MaterialModel {
         }
     }
 
+    /// The modulus along the crystal-frame normal m and its gradient on the sphere with respect
+    /// to m (Pa, Pa/rad); an isotropic body's does not depend on m.
+    pub(super) fn crystal_modulus_and_gradient(&self, m: DVec3) -> (f64, DVec3) {
+        match self {
+            MaterialModel::Isotropic { e_star } => (*e_star, DVec3::ZERO),
+            MaterialModel::Table(t) => t.lookup_with_gradient(m),
+        }
+    }
+
     /// The modulus along n (Pa): the table's value at the crystal-frame normal R n.
     #[inline(always)]
     pub(super) fn modulus(&self, crystal_from_global: &DMat3, n: DVec3) -> f64 {

@@ -34,7 +34,7 @@ mod wall;
 
 use glam::{DMat3, DQuat, DVec3};
 
-pub use self::checkpoint::{Checkpoint, SavedModulus};
+pub use self::checkpoint::{Checkpoint, SavedCrystalModulus, SavedModulus};
 pub use self::fallback::{ReuseFallback, LOOKUP_SPELL};
 pub use self::force::PairContactForce;
 pub use self::friction::{Friction, SavedTangential, SavedWallTangential, Tangential};
@@ -47,7 +47,7 @@ use self::wall::MAX_WALLS;
 use crate::error::DemError;
 use crate::neighbours::{NeighbourList, SimBox};
 use crate::particles::Particles;
-use crate::reuse::ModulusCache;
+use crate::reuse::{CrystalModulusCache, ModulusCache};
 
 /// The world.
 pub struct World {
@@ -81,7 +81,11 @@ pub struct World {
     batches: Vec<Box<Batch>>,
     /// Pairs with a positive force at the last force computation.
     positive_pairs: usize,
+    /// The modulus reuse's entries by pair index: keyed by the global normal while the bodies do
+    /// not turn, by both crystal-frame normals while they do ([`Params::turning`]); the other is
+    /// empty.
     cache_buf: Vec<ModulusCache>,
+    crystal_cache_buf: Vec<CrystalModulusCache>,
     /// Whether the next force computation uses the reuse's entries ([`ReuseFallback`]); empty
     /// `cache_buf` while it does not.
     fallback: ReuseFallback,
@@ -170,6 +174,7 @@ impl World {
             batches: vec![],
             positive_pairs: 0,
             cache_buf: vec![],
+            crystal_cache_buf: vec![],
             fallback: ReuseFallback::default(),
             friction_histories: Default::default(),
             torque: vec![],

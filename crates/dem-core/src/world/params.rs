@@ -24,8 +24,9 @@ pub struct Params {
     /// so the angular velocities never change: this only spins spheres set spinning. With
     /// friction the orientations are integrated anyway wherever they enter a force (a material
     /// of a table, or the crystal's tangential tensor); this also turns isotropic spheres. With
-    /// orientations integrated, the modulus reuse is off ([`Params::reuse_refresh2`]) and the
-    /// walls' moduli are looked up again every step.
+    /// orientations integrated, the modulus reuse keys its entries by both bodies' crystal-frame
+    /// normals ([`Params::modulus_refresh_angle`]) and the walls' moduli are looked up again
+    /// every step.
     pub rotations: bool,
     /// Run even if the step exceeds the stability estimate.
     pub allow_unstable_dt: bool,
@@ -41,10 +42,12 @@ pub struct Params {
     /// interpolation error.
     /// A pair's entry lives while the pair
     /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
-    /// checkpoints, so the trajectory depends neither on the list nor on restarts. Off (lookups
-    /// every step) when `rotations` is set: the reuse follows the normal, not the bodies'
-    /// orientations. Orientations set by hand ([`World::set_orientation`]) make the world drop
-    /// its entries at the next force computation.
+    /// checkpoints, so the trajectory depends neither on the list nor on restarts. While the
+    /// bodies turn ([`Params::turning`]) an entry is keyed by both bodies' crystal-frame normals
+    /// R₁n and R₂n instead of n (32 bytes instead of 16), refreshed when either has turned θ, so
+    /// that it follows the bodies' rotations too, with the same bound for each body's part (the
+    /// `reuse` module; docs/dem.md). Orientations set by hand ([`World::set_orientation`]) make
+    /// the world drop entries keyed by the global normal at the next force computation.
     ///
     /// The reuse pays most in packings, where normals hardly turn. Where many turn past θ every
     /// step its refreshes cost more than looking up at every step; the world then looks up at
@@ -107,16 +110,10 @@ impl Params {
         Ok(())
     }
 
-    /// The square of the refresh angle the modulus reuse runs with (rad²; 0: lookups every step):
-    /// [`Params::modulus_refresh_angle`], but 0 when orientations are integrated, since a body's
-    /// modulus along a fixed normal then changes as it turns, which the reuse (keyed by the
-    /// global normal) does not follow.
+    /// The square of the refresh angle the modulus reuse runs with (rad²; 0: lookups every
+    /// step), [`Params::modulus_refresh_angle`]'s.
     pub fn reuse_refresh2(&self) -> f64 {
-        if self.turning() {
-            0.0
-        } else {
-            self.modulus_refresh_angle.powi(2)
-        }
+        self.modulus_refresh_angle.powi(2)
     }
 }
 

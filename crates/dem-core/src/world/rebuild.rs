@@ -5,29 +5,33 @@
 
 use glam::DVec3;
 
-use super::checkpoint::SavedModulus;
+use super::checkpoint::{SavedCrystalModulus, SavedModulus};
 use super::force::Segments;
 use super::wall::near_walls;
 use super::World;
 use crate::neighbours::NeighbourList;
-use crate::reuse::ModulusCache;
+use crate::reuse::{CrystalModulusCache, Entry, ModulusCache};
 
 impl World {
     /// A new Verlet list at the current positions, and what depends on it: the modulus cache
     /// (keyed by pair index) carries its entries over to the pairs' new indices, and the
     /// near-wall list is found anew. Counted in [`World::list_builds`].
     pub(super) fn rebuild_list(&mut self) {
-        let entries = self.saved_moduli();
+        let entries = (self.saved_moduli(), self.saved_crystal_moduli());
         let (pairs, walls) = (self.saved_tangential(), self.saved_wall_tangential());
         let builds = self.list.builds;
-        self.rebuild_list_with(&entries);
+        self.rebuild_list_with((&entries.0, &entries.1));
         self.set_tangential(&pairs, &walls);
         self.list.builds = builds + 1;
     }
 
-    /// [`World::rebuild_list`] with the modulus cache set from `entries` (those of pairs that are
-    /// not in the new list are dropped: they were not touching, so their entries were zero).
-    pub(super) fn rebuild_list_with(&mut self, entries: &[SavedModulus]) {
+    /// [`World::rebuild_list`] with the modulus cache set from `entries` (keyed by the global
+    /// normal, by the crystal-frame normals; those of pairs that are not in the new list are
+    /// dropped: they were not touching, so their entries were zero).
+    pub(super) fn rebuild_list_with(
+        &mut self,
+        (entries, crystal): (&[SavedModulus], &[SavedCrystalModulus]),
+    ) {
         self.list = NeighbourList::build(
             &self.bx,
             &self.particles.position,
@@ -38,43 +42,73 @@ impl World {
         // (Zeroed sums in the new layout at the next force computation.)
         self.spill_buf.clear();
         self.cache_buf.clear();
+        self.crystal_cache_buf.clear();
         // The masks are found anew from the entries at the next force computation.
         self.touch_buf.clear();
+        // An entry that does not decode (from another encoding) is dropped: the pair is then
+        // looked up afresh, which is exact.
+        let widen = |v: [f32; 3]| DVec3::from_array(v.map(f64::from));
         if !entries.is_empty() {
-            // An entry that does not decode (from another encoding) is dropped: the pair is then
-            // looked up afresh, which is exact.
-            let widen = |v: [f32; 3]| DVec3::from_array(v.map(f64::from));
-            let by_pair: std::collections::HashMap<(u32, u32), ModulusCache> = entries
-                .iter()
-                .filter_map(|e| {
-                    let entry =
-                        ModulusCache::from_physical(widen(e.normal), e.modulus, widen(e.gradient))?;
-                    Some(((e.i, e.j), entry))
-                })
-                .collect();
-            let list = &self.list;
-            self.cache_buf = (0..list.pairs())
-                .map(|k| {
-                    let key = (list.owner[k], list.partner[k]);
-                    by_pair.get(&key).copied().unwrap_or_default()
-                })
-                .collect();
+            self.cache_buf = by_pair(
+                &self.list,
+                entries.iter().map(|e| {
+                    let entry = ModulusCache::from_physical(
+                        [widen(e.normal)],
+                        e.modulus,
+                        [widen(e.gradient)],
+                    );
+                    ((e.i, e.j), entry)
+                }),
+            );
+        }
+        if !crystal.is_empty() {
+            self.crystal_cache_buf = by_pair(
+                &self.list,
+                crystal.iter().map(|e| {
+                    let entry = CrystalModulusCache::from_physical(
+                        e.normals.map(widen),
+                        e.modulus,
+                        e.gradients.map(widen),
+                    );
+                    ((e.i, e.j), entry)
+                }),
+            );
         }
         self.refresh_near_walls();
     }
 
-    /// The modulus cache's entries, by pair (empty without reuse).
+    /// The modulus cache's entries keyed by the global normal, by pair (empty without them).
     pub(super) fn saved_moduli(&self) -> Vec<SavedModulus> {
         let list = &self.list;
         (self.cache_buf.iter().enumerate())
             .filter(|(_, c)| c.is_set())
             .map(|(k, c)| {
-                let (normal, modulus, gradient) = c.to_physical();
+                let ([normal], modulus, [gradient]) = c.to_physical();
                 SavedModulus {
                     i: list.owner[k],
                     j: list.partner[k],
                     normal: normal.as_vec3().to_array(),
                     gradient: gradient.as_vec3().to_array(),
+                    modulus,
+                }
+            })
+            .collect()
+    }
+
+    /// The modulus cache's entries keyed by the crystal-frame normals, by pair (empty without
+    /// them).
+    pub(super) fn saved_crystal_moduli(&self) -> Vec<SavedCrystalModulus> {
+        let list = &self.list;
+        let narrow = |v: DVec3| v.as_vec3().to_array();
+        (self.crystal_cache_buf.iter().enumerate())
+            .filter(|(_, c)| c.is_set())
+            .map(|(k, c)| {
+                let (normals, modulus, gradients) = c.to_physical();
+                SavedCrystalModulus {
+                    i: list.owner[k],
+                    j: list.partner[k],
+                    normals: normals.map(narrow),
+                    gradients: gradients.map(narrow),
                     modulus,
                 }
             })
@@ -100,4 +134,19 @@ impl World {
         self.wall_buf
             .resize(self.particles.len() * stride, DVec3::ZERO);
     }
+}
+
+/// One entry per pair of `list`: the given entry of its pair (i, j), or unset.
+fn by_pair<const K: usize>(
+    list: &NeighbourList,
+    entries: impl Iterator<Item = ((u32, u32), Option<Entry<K>>)>,
+) -> Vec<Entry<K>> {
+    let by_pair: std::collections::HashMap<(u32, u32), Entry<K>> =
+        entries.filter_map(|(pair, e)| Some((pair, e?))).collect();
+    (0..list.pairs())
+        .map(|k| {
+            let key = (list.owner[k], list.partner[k]);
+            by_pair.get(&key).copied().unwrap_or_default()
+        })
+        .collect()
 }

@@ -1,46 +1,91 @@
-//! The first-order modulus reuse: off while bodies turn, within its error bound, its entries
-//! carried through list rebuilds, and orientations set by hand reaching it.
+//! The first-order modulus reuse: following turning bodies, within its error bound (keyed by the
+//! normal or by crystal-frame normals), its entries carried through list rebuilds, and
+//! orientations set by hand reaching it.
 
 use super::support::*;
 
 /// With orientations integrated, a body's modulus along an unchanged normal changes as it turns,
-/// which the first-order reuse (keyed by the global normal) would not see: the reuse is then off,
-/// and a spinning zirconia sphere pressed against a fixed one moves exactly as with lookups at
-/// every step. (With the reuse on, the stale modulus would change the force by about the angle
-/// turned, 2e-2 rad here, times |∇ ln Ẽ*|.)
+/// which a reuse keyed by the global normal would not see: the entries are then keyed by both
+/// bodies' crystal-frame normals. A zirconia sphere pressed against a fixed one spins through
+/// 0.02 rad in 100 steps, 2e-4 rad a step (so each entry serves about five steps at θ = 1e-3
+/// rad), along an unchanged normal. The force at the end is within the reuse's bound of fresh
+/// lookups at the same state, while the change the spin makes to the modulus (what an entry keyed
+/// by the global normal would have missed) is a hundred times the bound and more.
 #[test]
-fn modulus_reuse_is_off_while_bodies_turn() {
+fn modulus_reuse_follows_turning_bodies() {
     let zr = Material::builtin("zirconia").unwrap();
     let table = truncated_table(&zr);
     let d = 0.01;
-    let run = |angle: f64| {
-        let mut p = pressed_pair(d, 0.999, DQuat::from_rotation_y(0.4));
-        p.angular_velocity[1] = DVec3::new(0.0, 1500.0, 1500.0);
-        let params = Params {
-            dt: 1e-7,
-            gravity: DVec3::ZERO,
-            rotations: true,
-            allow_unstable_dt: true,
-            modulus_refresh_angle: angle,
-            ..Params::default()
-        };
-        let bx = open_box();
-        let mut w = World::new(
-            p,
-            vec![MaterialModel::Table(table.clone())],
-            vec![],
-            bx,
-            params,
-        )
-        .unwrap();
-        let q0 = w.particles().orientation[1];
-        w.run(100).unwrap();
-        assert!(w.contact_pairs() == 1, "still in contact");
-        let turned = q0.angle_between(w.particles().orientation[1]);
-        assert!(turned > 0.02, "turned {turned} rad");
-        (w.particles().position[1], w.particles().velocity[1])
+    let mut p = pressed_pair(d, 0.999, DQuat::from_rotation_y(0.4));
+    let dt = 1e-7;
+    p.angular_velocity[1] = DVec3::new(0.0, 1.0, 1.0).normalize() * (2e-4 / dt);
+    let theta = 1e-3;
+    let params = Params {
+        dt,
+        gravity: DVec3::ZERO,
+        rotations: true,
+        allow_unstable_dt: true,
+        modulus_refresh_angle: theta,
+        // (One contact refreshing every fifth step would make the fallback step aside.)
+        modulus_reuse_fallback: false,
+        ..Params::default()
     };
-    assert_eq!(run(dem_core::DEFAULT_REFRESH_ANGLE), run(0.0));
+    let mats = vec![MaterialModel::Table(table.clone())];
+    let q0 = p.orientation.clone();
+    let mut w = World::new(p, mats.clone(), vec![], open_box(), params.clone()).unwrap();
+    w.run(100).unwrap();
+    assert_eq!(w.contact_pairs(), 1, "still in contact");
+    let turned = q0[1].angle_between(w.particles().orientation[1]);
+    assert!((turned - 0.02).abs() < 1e-9, "turned {turned} rad");
+    let fresh = Params {
+        modulus_refresh_angle: 0.0,
+        ..params
+    };
+    let exact = World::new(
+        w.particles().clone(),
+        mats.clone(),
+        vec![],
+        open_box(),
+        fresh.clone(),
+    )
+    .unwrap();
+    let f = |w: &World| w.force()[1].x;
+    let error = ((f(&w) - f(&exact)) / f(&exact)).abs();
+    // The state at the end with the orientations of the start: the modulus the spin changed.
+    let mut unturned = w.particles().clone();
+    unturned.orientation = q0;
+    let before = World::new(unturned, mats, vec![], open_box(), fresh).unwrap();
+    let change = ((f(&before) - f(&exact)) / f(&exact)).abs();
+    // The bound of docs/dem.md for entries keyed by crystal-frame normals, with the table's
+    // curvature max |∇² Ẽ|/Ẽ and gradient max |∇ ln Ẽ|.
+    let eps = 0.5 * 3f64.sqrt() / 32767.0;
+    let (c, g) = (curvature(&table), table.max_log_gradient());
+    let bound = 0.5 * (theta + eps).powi(2) * (c + 2.0 * g * g)
+        + theta * (2e-4 + 3f64.sqrt() * 4.0 / 32767.0)
+        + 2f64.powi(-28);
+    eprintln!("error {error:e}, bound {bound:e}, the spin's change {change:e} (c {c}, g {g})");
+    assert!(error > 0.0, "the reuse was used");
+    assert!(error < bound, "error {error:e} vs bound {bound:e}");
+    assert!(
+        change > 100.0 * bound,
+        "the spin changes the force by {change:e}"
+    );
+}
+
+/// max |∇² Ẽ|/Ẽ of a table on the sphere, by second differences (step 0.01 rad) along three
+/// directions at each of 2000 points.
+fn curvature(table: &ModulusTable) -> f64 {
+    let h = 0.01_f64;
+    let mut curvature = 0.0_f64;
+    for n in aniso_elastic::modulus::fibonacci_sphere(2000, 0.29) {
+        let (a, b) = n.any_orthonormal_pair();
+        for u in [a, b, (a + b).normalize()] {
+            let e = |s: f64| table.lookup((n + s * u).normalize());
+            let second = (e(h) - 2.0 * e(0.0) + e(-h)) / (h * h);
+            curvature = curvature.max((second / e(0.0)).abs());
+        }
+    }
+    curvature
 }
 
 /// The per-pair first-order modulus reuse changes forces by no more than its stated bound,
@@ -55,26 +100,30 @@ fn modulus_reuse_is_off_while_bodies_turn() {
 /// here by second differences of the table (step 0.01 rad) over 2000 directions.
 #[test]
 fn modulus_cache_stays_within_its_bound() {
+    reuse_stays_within_its_bound(false);
+}
+
+/// [`modulus_cache_stays_within_its_bound`] with every sphere spinning (0.3 θ per step, about an
+/// axis of its own), so that the entries are keyed by both crystal-frame normals and refresh as
+/// the bodies turn; the bound of docs/dem.md for them.
+#[test]
+fn crystal_keyed_modulus_cache_stays_within_its_bound() {
+    reuse_stays_within_its_bound(true);
+}
+
+fn reuse_stays_within_its_bound(turning: bool) {
     let zr = Material::builtin("zirconia").unwrap();
     let table = truncated_table(&zr);
     let g = table.max_log_gradient();
     assert!(g > 0.1 && g < 10.0, "gradient {g}");
-    let h = 0.01_f64;
-    let mut curvature = 0.0_f64;
-    for n in aniso_elastic::modulus::fibonacci_sphere(2000, 0.29) {
-        let (a, b) = n.any_orthonormal_pair();
-        for u in [a, b, (a + b).normalize()] {
-            let e = |s: f64| table.lookup((n + s * u).normalize());
-            let second = (e(h) - 2.0 * e(0.0) + e(-h)) / (h * h);
-            curvature = curvature.max((second / e(0.0)).abs());
-        }
-    }
+    let curvature = curvature(&table);
     assert!(
         curvature > 0.1 && curvature < 100.0,
         "curvature {curvature}"
     );
     // `split`: the particles alternate between two material ids holding the same table, which
     // takes the one-pair-at-a-time path instead of the chunked one.
+    let angle = 1e-3;
     let run_on = |angle: f64, split: bool| {
         let (mut p, bx) = random_packing(300, 5, true, XY);
         for (k, q) in p.orientation.iter_mut().enumerate() {
@@ -87,6 +136,10 @@ fn modulus_cache_stays_within_its_bound() {
             if split {
                 p.material[k] = (k % 2) as u16;
             }
+            if turning {
+                let axis = DVec3::new((k as f64).sin(), (2.0 * k as f64).cos(), 0.5).normalize();
+                p.angular_velocity[k] = axis * (0.3 * angle / 1e-7);
+            }
         }
         let params = Params {
             dt: 1e-7,
@@ -96,6 +149,7 @@ fn modulus_cache_stays_within_its_bound() {
             allow_unstable_dt: true,
             max_overlap_fraction: 1.0,
             modulus_refresh_angle: angle,
+            rotations: turning,
             // The entries of every age, however many refresh each step.
             modulus_reuse_fallback: false,
             ..Params::default()
@@ -111,7 +165,6 @@ fn modulus_cache_stays_within_its_bound() {
         w.run(100).unwrap();
         w
     };
-    let angle = 1e-3;
     let mut w = run_on(angle, false);
     let cached = w.contact_force_sum().to_vec();
     // The chunked cache decides and stores exactly as the per-pair one.
@@ -149,8 +202,16 @@ fn modulus_cache_stays_within_its_bound() {
     // normal starts up to ε = √3/2 / 32767 from the pair's, the stored ∇ ln Ẽ* is rounded to
     // 2/32767 rad⁻¹ per component, the stored modulus to 2⁻²⁸.
     let eps = 0.5 * 3f64.sqrt() / 32767.0;
-    let bound = 0.5 * (angle + eps).powi(2) * curvature
-        + angle * (2e-4 + 0.5 * 3f64.sqrt() * 4.0 / 32767.0)
+    // Keyed by both crystal-frame normals, the second-order term has the composite's curvature
+    // in both (≤ max |∇² Ẽ|/Ẽ + 2 max |∇ ln Ẽ|², docs/dem.md) and each key's gradient is
+    // rounded.
+    let (second, keys) = if turning {
+        (curvature + 2.0 * g * g, 2.0)
+    } else {
+        (curvature, 1.0)
+    };
+    let bound = 0.5 * (angle + eps).powi(2) * second
+        + angle * (2e-4 + keys * 0.5 * 3f64.sqrt() * 4.0 / 32767.0)
         + 2f64.powi(-28);
     eprintln!("largest force difference {worst:e}, bound {bound:e}");
     assert!(

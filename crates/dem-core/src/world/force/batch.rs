@@ -15,7 +15,7 @@ use super::tangent::{tangential_four, Lanes, Lanes3, StiffnessLanes, TangentInpu
 use super::PAIR_CHUNK;
 use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, Touching};
 use crate::prefetch;
-use crate::reuse::ModulusCache;
+use crate::reuse::{lookup_point, Entries, Entry};
 use crate::team::fast_or_portable;
 use crate::world::friction::{crystal_plane_block, Stiffness, Tangential};
 
@@ -42,10 +42,11 @@ pub(in crate::world) struct Batch {
     dir: [DVec3; 2 * PAIR_CHUNK],
     modulus: [f64; 2 * PAIR_CHUNK],
     /// With the modulus reuse, the refreshed contacts (slots q), their lookup points and stored
-    /// normals, and the gradients of the lookups in `dir` (crystal frame, as `dir`).
+    /// keys (one or two per contact: at K k + key), and the gradients of the lookups in `dir`
+    /// (crystal frame, as `dir`).
     stale: [u8; PAIR_CHUNK],
-    at: [DVec3; PAIR_CHUNK],
-    nq: [[i16; 3]; PAIR_CHUNK],
+    at: [DVec3; 2 * PAIR_CHUNK],
+    nq: [[i16; 3]; 2 * PAIR_CHUNK],
     gradient: [DVec3; 2 * PAIR_CHUNK],
     /// With friction: each contact's tangential inputs and results ([`Tangents`]), allocated by
     /// the first frictional chunk (a frictionless pass never touches it).
@@ -101,8 +102,8 @@ impl Default for Batch {
             dir: [DVec3::ZERO; 2 * PAIR_CHUNK],
             modulus: [0.0; 2 * PAIR_CHUNK],
             stale: [0; PAIR_CHUNK],
-            at: [DVec3::ZERO; PAIR_CHUNK],
-            nq: [[0; 3]; PAIR_CHUNK],
+            at: [DVec3::ZERO; 2 * PAIR_CHUNK],
+            nq: [[0; 3]; 2 * PAIR_CHUNK],
             gradient: [DVec3::ZERO; 2 * PAIR_CHUNK],
             tangent: None,
         }
@@ -154,7 +155,7 @@ fast_or_portable! {
         b: &mut Batch,
         ks: std::ops::Range<usize>,
         sink: &mut Sink,
-        cache: Option<(&mut [ModulusCache], &mut [u64])>,
+        cache: Option<(Entries, &mut [u64])>,
         tangent: Option<(&TangentInput, &mut TangentOut)>,
     ) -> Tally {
         let mut cache = cache;
@@ -164,7 +165,7 @@ fast_or_portable! {
             let len = PAIR_CHUNK.min(ks.end - k0);
             let part = cache
                 .as_mut()
-                .map(|(cc, masks)| (&mut cc[k0 - ks.start..k0 - ks.start + len], &mut masks[q]));
+                .map(|(cc, masks)| (cc.sub(k0 - ks.start..k0 - ks.start + len), &mut masks[q]));
             let t = tangent.as_mut().map(|(input, out)| (*input, &mut **out));
             positive.add(shared_material_chunk(c, b, k0..k0 + len, sink, part, t));
         }
@@ -185,33 +186,37 @@ fn shared_material_chunk(
     b: &mut Batch,
     ks: std::ops::Range<usize>,
     sink: &mut Sink,
-    cache: Option<(&mut [ModulusCache], &mut u64)>,
+    cache: Option<(Entries, &mut u64)>,
     tangent: Option<(&TangentInput, &mut TangentOut)>,
 ) -> Tally {
     // One specialised loop per case, chosen once per chunk.
     let t = tangent;
     match (c.modulus, cache) {
-        (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT>(c, b, ks, sink, None, t, e),
-        (SharedModulus::Table(_), None) => chunk_with::<TABLE>(c, b, ks, sink, None, t, 0.0),
-        (SharedModulus::Table(_), Some(cc)) => {
-            chunk_with::<CACHED>(c, b, ks, sink, Some(cc), t, 0.0)
+        (SharedModulus::Constant(e), _) => chunk_with::<CONSTANT, 1>(c, b, ks, sink, None, t, e),
+        (SharedModulus::Table(_), None) => chunk_with::<TABLE, 1>(c, b, ks, sink, None, t, 0.0),
+        (SharedModulus::Table(_), Some((Entries::Global(cc), mask))) => {
+            chunk_with::<CACHED, 1>(c, b, ks, sink, Some((cc, mask)), t, 0.0)
+        }
+        (SharedModulus::Table(_), Some((Entries::Crystal(cc), mask))) => {
+            chunk_with::<CACHED, 2>(c, b, ks, sink, Some((cc, mask)), t, 0.0)
         }
     }
 }
 
 /// The cases of [`shared_material_chunk`]: an isotropic constant, a table, a table with the
-/// per-pair modulus cache.
+/// per-pair modulus cache (keyed by the global normal, K = 1, or by both crystal-frame normals,
+/// K = 2: [`Entry`]).
 const CONSTANT: u8 = 0;
 const TABLE: u8 = 1;
 const CACHED: u8 = 2;
 
 #[inline(always)]
-fn chunk_with<const MODE: u8>(
+fn chunk_with<const MODE: u8, const K: usize>(
     c: &ChunkInput,
     b: &mut Batch,
     ks: std::ops::Range<usize>,
     sink: &mut Sink,
-    cache: Option<(&mut [ModulusCache], &mut u64)>,
+    cache: Option<(&mut [Entry<K>], &mut u64)>,
     tangent: Option<(&TangentInput, &mut TangentOut)>,
     e_body: f64,
 ) -> Tally {
@@ -228,16 +233,17 @@ fn chunk_with<const MODE: u8>(
         unsafe { touching_unchecked(&c.image, c.position, rad, owners, partners, &mut b.found) };
     let f = &b.found;
     // The partners' lines the law will read, requested before the geometry: velocities and sums
-    // always, rotations where every contact's are read (a lookup at every step, or friction's
-    // tensor; with the reuse only the stale contacts', requested below), with friction the
-    // angular velocities and torque sums too.
+    // always, rotations where every contact's are read (a lookup at every step, the reuse keyed
+    // by crystal-frame normals, or friction's tensor; with the reuse keyed by the global normal
+    // only the stale contacts', requested below), with friction the angular velocities and
+    // torque sums too.
     // One material: one tangential law for the chunk.
     let law = tangent
         .as_ref()
         .filter(|_| m > 0)
         .map(|(t, _)| &t.laws[t.material[owners[f.slot[0] as usize] as usize] as usize]);
     let tensor = matches!(law, Some(Tangential::Anisotropic(_)));
-    let rotations = MODE == TABLE || tensor;
+    let rotations = MODE == TABLE || (MODE == CACHED && K == 2) || tensor;
     for &l in &f.slot[..m] {
         let j = partners[l as usize] as usize;
         prefetch::item(vel, j);
@@ -329,10 +335,19 @@ fn chunk_with<const MODE: u8>(
             // replace the stale values, in stages over all of them: the bodies' rotations and
             // the table's cells are cache misses in large scenes too, and short loops of
             // independent iterations overlap them (whole refreshes one after another do not).
+            // The keys: the global normal, or both crystal-frame normals (`Entry`).
+            let key = |b: &Batch, q: usize| -> [DVec3; K] {
+                if K == 1 {
+                    return [normal(b, q); K];
+                }
+                let l = f.slot[q] as usize;
+                let (i, j) = (owners[l] as usize, partners[l] as usize);
+                Entry::<K>::keys(normal(b, q), &rot[i], &rot[j])
+            };
             let mut stale = 0u64;
             for q in 0..m {
                 let (value, fresh_enough) =
-                    cc[f.slot[q] as usize].first_order(normal(b, q), c.refresh2);
+                    cc[f.slot[q] as usize].first_order(key(b, q), c.refresh2);
                 b.composite[q] = value;
                 stale |= (!fresh_enough as u64) << q;
             }
@@ -343,7 +358,9 @@ fn chunk_with<const MODE: u8>(
                 while stale != 0 {
                     let q = stale.trailing_zeros() as usize;
                     b.stale[k] = q as u8;
-                    prefetch::item(rot, partners[f.slot[q] as usize] as usize);
+                    if K == 1 {
+                        prefetch::item(rot, partners[f.slot[q] as usize] as usize);
+                    }
                     stale &= stale - 1;
                     k += 1;
                 }
@@ -351,10 +368,18 @@ fn chunk_with<const MODE: u8>(
                     let q = b.stale[k] as usize;
                     let l = f.slot[q] as usize;
                     let (i, j) = (owners[l] as usize, partners[l] as usize);
-                    let (nq, at) = ModulusCache::lookup_point(normal(b, q));
-                    (b.nq[k], b.at[k]) = (nq, at);
-                    b.dir[2 * k] = rot[i] * at;
-                    b.dir[2 * k + 1] = rot[j] * at;
+                    let m = key(b, q);
+                    for (x, m) in m.into_iter().enumerate() {
+                        (b.nq[K * k + x], b.at[K * k + x]) = lookup_point(m);
+                    }
+                    if K == 1 {
+                        // Each body's crystal-frame direction of the global lookup point.
+                        b.dir[2 * k] = rot[i] * b.at[k];
+                        b.dir[2 * k + 1] = rot[j] * b.at[k];
+                    } else {
+                        // The lookup points are crystal-frame already.
+                        (b.dir[2 * k], b.dir[2 * k + 1]) = (b.at[2 * k], b.at[2 * k + 1]);
+                    }
                 }
                 // Four per register: a loop of single lookups does not overlap one with the
                 // next (the same bits as `lookup_with_gradient`, which the per-pair path uses).
@@ -367,16 +392,18 @@ fn chunk_with<const MODE: u8>(
                     let q = b.stale[k] as usize;
                     let l = f.slot[q] as usize;
                     let (i, j) = (owners[l] as usize, partners[l] as usize);
-                    // As `table_modulus_and_gradient`: the gradients back to the global frame.
-                    let lookups = (
-                        (b.modulus[2 * k], rot[i].transpose() * b.gradient[2 * k]),
-                        (
-                            b.modulus[2 * k + 1],
-                            rot[j].transpose() * b.gradient[2 * k + 1],
-                        ),
-                    );
-                    (cc[l], b.composite[q]) =
-                        ModulusCache::from_lookups(normal(b, q), b.nq[k], b.at[k], lookups);
+                    let (g1, g2) = (b.gradient[2 * k], b.gradient[2 * k + 1]);
+                    // As `table_modulus_and_gradient`: the gradients back to the global frame
+                    // for the global key; with respect to each crystal-frame key as they are.
+                    let (g1, g2) = if K == 1 {
+                        (rot[i].transpose() * g1, rot[j].transpose() * g2)
+                    } else {
+                        (g1, g2)
+                    };
+                    let lookups = ((b.modulus[2 * k], g1), (b.modulus[2 * k + 1], g2));
+                    let nq = std::array::from_fn(|x| b.nq[K * k + x]);
+                    let at = std::array::from_fn(|x| b.at[K * k + x]);
+                    (cc[l], b.composite[q]) = Entry::from_lookups(key(b, q), nq, at, lookups);
                 }
             }
             // An entry lives only while its pair touches: the entries of the pairs that touched
@@ -386,7 +413,7 @@ fn chunk_with<const MODE: u8>(
             let touching = f.slot[..m].iter().fold(0u64, |a, &l| a | 1 << l);
             let mut ended = *was_touching & !touching;
             while ended != 0 {
-                cc[ended.trailing_zeros() as usize] = ModulusCache::default();
+                cc[ended.trailing_zeros() as usize] = Entry::default();
                 ended &= ended - 1;
             }
             *was_touching = touching;

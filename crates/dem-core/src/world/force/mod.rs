@@ -48,7 +48,7 @@ use super::fallback::ReuseCounts;
 use super::material::MaterialModel;
 use super::{Changes, World};
 use crate::neighbours::MinimumImage;
-use crate::reuse::ModulusCache;
+use crate::reuse::{CrystalModulusCache, Entries, EntryMut, ModulusCache};
 use crate::team::{block_range, Exec, Shared};
 
 /// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count;
@@ -102,8 +102,11 @@ impl World {
             self.refresh_near_walls();
         }
         if self.changes.orientations {
-            self.cache_buf.clear();
-            self.touch_buf.clear();
+            // (Entries keyed by crystal-frame normals follow the bodies' orientations.)
+            if !self.cache_buf.is_empty() {
+                self.cache_buf.clear();
+                self.touch_buf.clear();
+            }
             self.near_wall_e_valid = false;
         }
         self.changes = Changes::default();
@@ -156,9 +159,24 @@ impl World {
         // The cache, when on, has one entry per pair (carried over at list rebuilds); in the
         // one-material case also a mask per chunk of the pairs whose entries are set.
         let use_cache = refresh2 > 0.0 && !matches!(shared, Some(SharedModulus::Constant(_)));
-        let refill = self.cache_buf.is_empty();
-        self.cache_buf
-            .resize(if use_cache { npairs } else { 0 }, ModulusCache::default());
+        let crystal = self.params.turning();
+        let refill = if crystal {
+            self.crystal_cache_buf.is_empty()
+        } else {
+            self.cache_buf.is_empty()
+        };
+        if refill {
+            // (Masks of the other kind's entries, if any, are stale.)
+            self.touch_buf.clear();
+        }
+        self.cache_buf.resize(
+            if use_cache && !crystal { npairs } else { 0 },
+            ModulusCache::default(),
+        );
+        self.crystal_cache_buf.resize(
+            if use_cache && crystal { npairs } else { 0 },
+            CrystalModulusCache::default(),
+        );
         let use_masks = use_cache && shared.is_some();
         let chunks = if use_masks {
             seg.chunk0[seg.count()]
@@ -173,8 +191,12 @@ impl World {
                         .map(move |k0| (s, k0))
                 })
                 .map(|(s, k0)| {
-                    let entries = &self.cache_buf[k0..seg.pairs(list, s).end.min(k0 + PAIR_CHUNK)];
-                    (entries.iter().enumerate()).fold(0, |a, (l, e)| a | (e.is_set() as u64) << l)
+                    let r = k0..seg.pairs(list, s).end.min(k0 + PAIR_CHUNK);
+                    let set = |l: usize| match crystal {
+                        false => self.cache_buf[k0 + l].is_set(),
+                        true => self.crystal_cache_buf[k0 + l].is_set(),
+                    };
+                    r.enumerate().fold(0, |a, (l, _)| a | (set(l) as u64) << l)
                 })
                 .take(chunks)
                 .collect();
@@ -214,6 +236,15 @@ impl World {
             Shared::new(&mut self.spill_buf),
         );
         let cache = Shared::new(&mut self.cache_buf);
+        let crystal_cache = Shared::new(&mut self.crystal_cache_buf);
+        // SAFETY (of callers): `r` is a range of pairs no other task uses.
+        let entries = |r: std::ops::Range<usize>| unsafe {
+            if crystal {
+                Entries::Crystal(crystal_cache.part(r))
+            } else {
+                Entries::Global(cache.part(r))
+            }
+        };
         let masks = Shared::new(&mut self.touch_buf);
         if shared.is_some() && self.batches.len() != seg.count() {
             self.batches = (0..seg.count()).map(|_| Box::default()).collect();
@@ -276,7 +307,7 @@ impl World {
                 // SAFETY: as above.
                 let cache = use_cache.then(|| unsafe {
                     (
-                        cache.part(ks.clone()),
+                        entries(ks.clone()),
                         masks.part(seg.chunk0[s]..seg.chunk0[s + 1]),
                     )
                 });
@@ -286,13 +317,13 @@ impl World {
                 shared_material_block(&ctx, batch, ks, &mut sink, cache, t)
             } else {
                 // SAFETY: as above.
-                let mut cache = use_cache.then(|| unsafe { cache.part(ks.clone()) });
+                let mut cache = use_cache.then(|| entries(ks.clone()));
                 let mut count = Tally::default();
                 if let Some(out) = tangent_out.as_mut() {
                     out.next.fill(DVec3::ZERO);
                 }
                 for k in ks.clone() {
-                    let entry = cache.as_mut().map(|c| &mut c[k - ks.start]);
+                    let entry = cache.as_mut().map(|c| c.entry(k - ks.start));
                     if let Some(pf) = law.force(k, entry) {
                         count.add(Tally {
                             positive: (pf.f_n > 0.0) as usize,
@@ -423,6 +454,14 @@ impl World {
             .collect()
     }
 
+    /// Copies of pair k's reuse entry, of whichever kind the world keeps (None without).
+    fn entry_copies(&self, k: usize) -> (Option<ModulusCache>, Option<CrystalModulusCache>) {
+        (
+            self.cache_buf.get(k).copied(),
+            self.crystal_cache_buf.get(k).copied(),
+        )
+    }
+
     /// The pair-at-a-time law as the last force computation ran it (its reuse angle included),
     /// for recomputing pair forces from the state; overlaps beyond the limit flag `excess`.
     fn recompute_law<'a>(&'a self, excess: &'a std::sync::atomic::AtomicBool) -> PairLaw<'a> {
@@ -452,8 +491,8 @@ impl World {
             .map(|fr| TangentInput::new(fr, p, self.params.dt, (&h.pair, &h.wall)));
         let mut out = vec![];
         for k in 0..self.list.pairs() {
-            let mut entry = self.cache_buf.get(k).copied();
-            let Some(pf) = law.force(k, entry.as_mut()) else {
+            let (mut global, mut crystal) = self.entry_copies(k);
+            let Some(pf) = law.force(k, entry(&mut global, &mut crystal)) else {
                 continue;
             };
             let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
@@ -495,8 +534,9 @@ impl World {
         let law = self.recompute_law(&excess);
         let forces: Vec<f64> = (0..self.list.pairs())
             .map(|k| {
-                let mut entry = self.cache_buf.get(k).copied();
-                law.force(k, entry.as_mut()).map_or(0.0, |pf| pf.f_n)
+                let (mut global, mut crystal) = self.entry_copies(k);
+                law.force(k, entry(&mut global, &mut crystal))
+                    .map_or(0.0, |pf| pf.f_n)
             })
             .collect();
         forces.into_iter().enumerate().map(|(k, f)| {
@@ -506,6 +546,18 @@ impl World {
                 f,
             )
         })
+    }
+}
+
+/// The entry [`World::entry_copies`] found, as the pair law takes it.
+fn entry<'a>(
+    global: &'a mut Option<ModulusCache>,
+    crystal: &'a mut Option<CrystalModulusCache>,
+) -> Option<EntryMut<'a>> {
+    match (global, crystal) {
+        (Some(g), _) => Some(EntryMut::Global(g)),
+        (None, Some(c)) => Some(EntryMut::Crystal(c)),
+        (None, None) => None,
     }
 }
 

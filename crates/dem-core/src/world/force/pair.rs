@@ -8,7 +8,7 @@ use glam::{DMat3, DVec3};
 
 use crate::neighbours::{MinimumImage, NeighbourList};
 use crate::particles::Particles;
-use crate::reuse::ModulusCache;
+use crate::reuse::{CrystalModulusCache, EntryMut, ModulusCache};
 use crate::world::material::MaterialModel;
 #[cfg(doc)]
 use crate::World;
@@ -46,15 +46,17 @@ impl PairLaw<'_> {
     /// Pair k's normal force, or None when the pair does not touch (its cache entry, if any, is
     /// then zeroed: an entry lives only while its pair touches). Eq 40 for the composite
     /// modulus, eq 58 with damping (eq 59).
-    pub(super) fn force(&self, k: usize, cache: Option<&mut ModulusCache>) -> Option<PairForce> {
+    pub(super) fn force(&self, k: usize, cache: Option<EntryMut>) -> Option<PairForce> {
         let (p, mats) = (self.p, self.mats);
         let (i, j) = (self.list.owner[k] as usize, self.list.partner[k] as usize);
         let d = self.image.delta(p.position[i], p.position[j]);
         let dist2 = d.length_squared();
         let rsum = p.radius[i] + p.radius[j];
         if dist2 >= rsum * rsum {
-            if let Some(c) = cache {
-                *c = ModulusCache::default();
+            match cache {
+                Some(EntryMut::Global(c)) => *c = ModulusCache::default(),
+                Some(EntryMut::Crystal(c)) => *c = CrystalModulusCache::default(),
+                None => {}
             }
             return None;
         }
@@ -76,7 +78,7 @@ impl PairLaw<'_> {
                 let (e1, e2) = (m1.modulus(r1, nrm), m2.modulus(r2, nrm));
                 e1 * e2 / (e1 + e2)
             }
-            Some(c) => c.reuse(nrm, self.refresh2).unwrap_or_else(|| {
+            Some(EntryMut::Global(c)) => c.reuse([nrm], self.refresh2).unwrap_or_else(|| {
                 let value;
                 (*c, value) = ModulusCache::fresh(nrm, |at| {
                     (
@@ -87,6 +89,20 @@ impl PairLaw<'_> {
                 refreshed = true;
                 value
             }),
+            Some(EntryMut::Crystal(c)) => {
+                let keys = CrystalModulusCache::keys(nrm, r1, r2);
+                c.reuse(keys, self.refresh2).unwrap_or_else(|| {
+                    let value;
+                    (*c, value) = CrystalModulusCache::fresh(keys, |[a1, a2]| {
+                        (
+                            m1.crystal_modulus_and_gradient(a1),
+                            m2.crystal_modulus_and_gradient(a2),
+                        )
+                    });
+                    refreshed = true;
+                    value
+                })
+            }
         };
         let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
         let (fe, _) = sphere_force(e, r_eff, delta);
