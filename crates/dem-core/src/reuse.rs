@@ -63,6 +63,41 @@ pub(crate) type CrystalModulusCache = Entry<2>;
 const _: () = assert!(std::mem::size_of::<ModulusCache>() == 16);
 const _: () = assert!(std::mem::size_of::<CrystalModulusCache>() == 32);
 
+/// Both bodies' stick compliances C(m) (crystal-frame Voigt components, 1/Pa, rounded to single
+/// precision) at the lookup points of the pair's [`CrystalModulusCache`] entry, for the
+/// crystal's tangential tensor: looked up when the entry is and reused with it, to zeroth order
+/// (docs/dem.md; a body of Mindlin's law leaves its part unused). 48 bytes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct StickCache {
+    voigt: [[f32; 6]; 2],
+}
+
+impl StickCache {
+    /// The entry for body 1's and body 2's compliances (rounded to single precision).
+    #[inline(always)]
+    pub(crate) fn new(voigt: [[f64; 6]; 2]) -> Self {
+        Self {
+            voigt: voigt.map(|v| v.map(|x| x as f32)),
+        }
+    }
+
+    /// Body `k`'s compliance (k = 0, 1), as stored.
+    #[inline(always)]
+    pub(crate) fn voigt(&self, k: usize) -> [f64; 6] {
+        self.voigt[k].map(f64::from)
+    }
+
+    /// Both bodies' compliances as stored, for checkpoints.
+    pub(crate) fn to_saved(self) -> [[f32; 6]; 2] {
+        self.voigt
+    }
+
+    /// The entry [`StickCache::to_saved`] gave.
+    pub(crate) fn from_saved(voigt: [[f32; 6]; 2]) -> Self {
+        Self { voigt }
+    }
+}
+
 /// A run of pairs' entries, of the kind the world keeps ([`Params::turning`] chooses).
 pub(crate) enum Entries<'a> {
     Global(&'a mut [ModulusCache]),

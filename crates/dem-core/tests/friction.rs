@@ -310,6 +310,9 @@ fn trajectories_ignore_threads_lists_and_restarts(mixed: bool) {
                 // The modulus reuse's entries (keyed by crystal-frame normals, the spheres
                 // turn) are part of what restarts exactly.
                 assert!(!c.crystal_moduli.is_empty(), "no reuse entries at step {k}");
+                // With the crystal's tensor (one material), the entries carry its compliances.
+                let tensor = c.crystal_moduli.iter().all(|e| e.compliance.is_some());
+                assert!(tensor == !mixed, "compliances with the entries: {tensor}");
                 let bytes = c.to_bytes();
                 w = frictional_world(skin);
                 w.restore(Checkpoint::from_bytes(&bytes).unwrap()).unwrap();
@@ -601,5 +604,80 @@ fn pair_contacts_add_up_to_the_forces() {
                 w.force()[i]
             );
         }
+    }
+}
+
+/// With the modulus reuse keyed by crystal-frame normals, the crystal's stick compliances are
+/// looked up with a pair's entry and reused with it, to zeroth order: each body's C(m) is the
+/// one at the entry's lookup point, at most θ + ε away. That moves a contact's tangential force
+/// by at most 2 κ² ((θ + ε) G_C + 2⁻²³) relative (docs/dem.md), G_C = max |∂C/∂s|_F / tr C_tt
+/// (per radian, C_tt the tangential block) and κ the largest condition number of a tangential
+/// block, both measured on the table here, plus the modulus reuse's bound in the cap of sliding
+/// contacts. The packing's forces after 200 steps at θ = 1e-3 rad (without tangential damping, so
+/// that the force is the spring's) against those of fresh lookups at the same state.
+#[test]
+fn reused_stick_compliances_stay_within_their_bound() {
+    use contact_table::stick::{from_voigt, ComplianceTable};
+    let Tangential::Anisotropic(table) = frictional_world(1e-5, false)
+        .params()
+        .friction
+        .as_ref()
+        .unwrap()
+        .tangential[0]
+        .clone()
+    else {
+        panic!("the one-material world has the crystal's tensor");
+    };
+    // G_C and κ over 2000 directions, three tangent directions (or bases) at each.
+    let table: &ComplianceTable = &table;
+    let (h, mut g_c, mut kappa) = (0.01_f64, 0.0_f64, 0.0_f64);
+    for n in aniso_elastic::modulus::fibonacci_sphere(2000, 0.29) {
+        let c = |m: DVec3| from_voigt(table.lookup_voigt(m.normalize()));
+        let (a, b) = n.any_orthonormal_pair();
+        for (u, v) in [(a, b), (b, a), ((a + b).normalize(), (a - b).normalize())] {
+            let cn = c(n);
+            let block = [u.dot(cn * u), u.dot(cn * v), v.dot(cn * v)];
+            let tr = block[0] + block[2];
+            let slope = (c(n + u * h) - c(n - u * h)) * (0.5 / h);
+            g_c = g_c.max(
+                slope
+                    .to_cols_array()
+                    .iter()
+                    .map(|x| x * x)
+                    .sum::<f64>()
+                    .sqrt()
+                    / tr,
+            );
+            let root = ((block[0] - block[2]).powi(2) + 4.0 * block[1] * block[1]).sqrt();
+            kappa = kappa.max((tr + root) / (tr - root));
+        }
+    }
+    let eps = 0.5 * 3f64.sqrt() / 32767.0;
+    // θ and the modulus reuse's bound at θ (docs/dem.md), in the cap of sliding contacts.
+    for (theta, modulus) in [(1e-3, 1.4e-6), (1e-4, 6.0e-8)] {
+        let mut w = frictional_world(1e-5, false);
+        let mut params = w.params().clone();
+        params.modulus_refresh_angle = theta;
+        params.modulus_reuse_fallback = false;
+        params.friction.as_mut().unwrap().gamma_t = 0.0;
+        w.set_params(params.clone()).unwrap();
+        w.run(200).unwrap();
+        let reused = w.pair_contacts();
+        params.modulus_refresh_angle = 0.0;
+        w.set_params(params).unwrap();
+        w.compute_forces();
+        let exact = w.pair_contacts();
+        assert_eq!(reused.len(), exact.len());
+        let worst = (reused.iter().zip(&exact))
+            .filter(|(_, e)| e.tangential.length() > 0.0)
+            .map(|(r, e)| (r.tangential - e.tangential).length() / e.tangential.length())
+            .fold(0.0, f64::max);
+        let bound = 2.0 * kappa * kappa * ((theta + eps) * g_c + 2f64.powi(-23)) + modulus;
+        eprintln!(
+            "θ = {theta}: largest tangential force difference {worst:e}, bound {bound:e} \
+             (G_C {g_c}, κ {kappa})"
+        );
+        assert!(worst > 0.0, "the reuse was used");
+        assert!(worst < bound, "θ = {theta}: {worst:e} vs {bound:e}");
     }
 }

@@ -128,7 +128,8 @@ pub struct SavedModulus {
 /// One touching pair's entry of the first-order modulus reuse while the bodies turn: the pair
 /// (i < j), each body's crystal-frame normal the entry expands about (on the grid of
 /// [`SavedModulus::normal`]), the composite modulus Ẽ* (Pa) and its gradients with respect to
-/// the two normals (Pa/rad).
+/// the two normals (Pa/rad), and with a crystal's tangential tensor both bodies' stick
+/// compliances reused with it (crystal-frame Voigt components, 1/Pa).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SavedCrystalModulus {
     pub i: u32,
@@ -136,6 +137,7 @@ pub struct SavedCrystalModulus {
     pub normals: [[f32; 3]; 2],
     pub gradients: [[f32; 3]; 2],
     pub modulus: f64,
+    pub compliance: Option<[[f32; 6]; 2]>,
 }
 
 const CHECKPOINT_MAGIC: &[u8; 8] = b"ANISOCKP";
@@ -186,18 +188,21 @@ impl Checkpoint {
         let mut pairs = std::collections::HashSet::with_capacity(entries);
         let plain = self.moduli.iter().map(|e| {
             let (normal, gradient) = (std::slice::from_ref(&e.normal), &[e.gradient][..]);
-            (e.i, e.j, normal.to_vec(), gradient.to_vec(), e.modulus)
-        });
-        let crystal = (self.crystal_moduli.iter()).map(|e| {
             (
                 e.i,
                 e.j,
-                e.normals.to_vec(),
-                e.gradients.to_vec(),
+                normal.to_vec(),
+                gradient.to_vec(),
                 e.modulus,
+                None,
             )
         });
-        for (k, (i, j, normals, gradients, modulus)) in plain.chain(crystal).enumerate() {
+        let crystal = self.crystal_moduli.iter().map(|e| {
+            let (normals, gradients) = (e.normals.to_vec(), e.gradients.to_vec());
+            (e.i, e.j, normals, gradients, e.modulus, e.compliance)
+        });
+        for (k, (i, j, normals, gradients, modulus, compliance)) in plain.chain(crystal).enumerate()
+        {
             let at = |what: String| bad(format!("modulus reuse entry {k} (pair {i}, {j}): {what}"));
             if !(i < j && (j as usize) < n) {
                 return at(format!("not a pair i < j < {n} of particles"));
@@ -217,6 +222,16 @@ impl Checkpoint {
             }
             if !(modulus.is_finite() && modulus > 0.0) {
                 return at(format!("modulus {modulus} Pa is not finite and positive"));
+            }
+            // A compliance's diagonal (the first three Voigt components) is positive.
+            if let Some(c) = compliance
+                .iter()
+                .flatten()
+                .find(|c| !(c.iter().all(|x| x.is_finite()) && c[..3].iter().all(|&x| x > 0.0)))
+            {
+                return at(format!(
+                    "stick compliance {c:?} 1/Pa is not finite with a positive diagonal"
+                ));
             }
         }
         for (k, e) in self.tangential.iter().enumerate() {
@@ -404,6 +419,7 @@ mod tests {
             normals: [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
             gradients: [[0.0, 1e9, 0.0], [0.0; 3]],
             modulus: 1e11,
+            compliance: None,
         }
     }
 
@@ -581,6 +597,15 @@ mod tests {
                     }]
                 }),
                 &["pair 0, 2", "gradient"],
+            ),
+            (
+                Box::new(|c| {
+                    c.crystal_moduli = vec![SavedCrystalModulus {
+                        compliance: Some([[1e-12, 1e-12, -1e-12, 0.0, 0.0, 0.0]; 2]),
+                        ..crystal_entry(0, 2)
+                    }]
+                }),
+                &["pair 0, 2", "stick compliance", "positive diagonal"],
             ),
         ];
         // A periodic box too narrow for the checkpoint's radii.

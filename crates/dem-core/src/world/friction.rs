@@ -80,14 +80,22 @@ impl Tangential {
     /// The tangential block of the body's compliance along the global normal `n`, on the
     /// orthonormal tangent basis (t1, t2) of the plane: [c(t1, t1), c(t1, t2), c(t2, t2)] (1/Pa),
     /// what adds between bodies. Mindlin's (2 − ν)/(4G) on the diagonal, or, for a crystal,
-    /// (R t_a)·C(R n)(R t_b) (R global → crystal).
+    /// (R t_a)·C(R n)(R t_b) (R global → crystal), with C(R n) looked up or `given` (the
+    /// modulus reuse's, `reuse::StickCache`).
     #[inline(always)]
-    fn plane_compliance(&self, crystal_from_global: &DMat3, n: DVec3, t: [DVec3; 2]) -> [f64; 3] {
+    fn plane_compliance(
+        &self,
+        crystal_from_global: &DMat3,
+        n: DVec3,
+        t: [DVec3; 2],
+        given: Option<[f64; 6]>,
+    ) -> [f64; 3] {
         match self {
             Tangential::Mindlin { compliance } => [0.25 * compliance, 0.0, 0.25 * compliance],
             Tangential::Anisotropic(table) => {
                 let r = crystal_from_global;
-                crystal_plane_block(table.lookup_voigt(*r * n), r, t)
+                let voigt = given.unwrap_or_else(|| table.lookup_voigt(*r * n));
+                crystal_plane_block(voigt, r, t)
             }
         }
     }
@@ -265,6 +273,21 @@ pub(crate) fn contact_stiffness(
     delta: f64,
     r_eff: f64,
 ) -> Stiffness {
+    contact_stiffness_with(t1, r1, t2, n, delta, r_eff, None)
+}
+
+/// [`contact_stiffness`] with the crystals' compliances given (`voigt`, body 1's and body 2's,
+/// from the modulus reuse) instead of looked up along their crystal-frame normals.
+#[inline(always)]
+pub(crate) fn contact_stiffness_with(
+    t1: &Tangential,
+    r1: &DMat3,
+    t2: Option<(&Tangential, &DMat3)>,
+    n: DVec3,
+    delta: f64,
+    r_eff: f64,
+    voigt: Option<[[f64; 6]; 2]>,
+) -> Stiffness {
     let a = (r_eff * delta).sqrt();
     match (t1, t2) {
         (Tangential::Mindlin { compliance: c1 }, None) => Stiffness::Scalar(8.0 * a / c1),
@@ -275,9 +298,9 @@ pub(crate) fn contact_stiffness(
         _ => {
             let (t1_, t2_) = n.any_orthonormal_pair();
             let t = [t1_, t2_];
-            let mut c = t1.plane_compliance(r1, n, t);
+            let mut c = t1.plane_compliance(r1, n, t, voigt.map(|v| v[0]));
             if let Some((t2, r2)) = t2 {
-                let c2 = t2.plane_compliance(r2, n, t);
+                let c2 = t2.plane_compliance(r2, n, t, voigt.map(|v| v[1]));
                 c = std::array::from_fn(|q| c[q] + c2[q]);
             }
             Stiffness::from_compliance(c, t, a)

@@ -47,7 +47,7 @@ use self::wall::MAX_WALLS;
 use crate::error::DemError;
 use crate::neighbours::{NeighbourList, SimBox};
 use crate::particles::Particles;
-use crate::reuse::{CrystalModulusCache, ModulusCache};
+use crate::reuse::{CrystalModulusCache, ModulusCache, StickCache};
 
 /// The world.
 pub struct World {
@@ -86,6 +86,9 @@ pub struct World {
     /// empty.
     cache_buf: Vec<ModulusCache>,
     crystal_cache_buf: Vec<CrystalModulusCache>,
+    /// Beside `crystal_cache_buf` with a crystal's tangential tensor: each pair's reused stick
+    /// compliances (empty otherwise).
+    stick_buf: Vec<StickCache>,
     /// Whether the next force computation uses the reuse's entries ([`ReuseFallback`]); empty
     /// `cache_buf` while it does not.
     fallback: ReuseFallback,
@@ -175,6 +178,7 @@ impl World {
             positive_pairs: 0,
             cache_buf: vec![],
             crystal_cache_buf: vec![],
+            stick_buf: vec![],
             fallback: ReuseFallback::default(),
             friction_histories: Default::default(),
             torque: vec![],
@@ -282,6 +286,14 @@ impl World {
                 self.params = old;
                 return Err(e);
             }
+        }
+        let laws = |p: &Params| p.friction.as_ref().map(|f| f.tangential.clone());
+        if laws(&self.params) != laws(&old) {
+            // The reuse's entries may hold compliances of the old laws (or lack the new ones').
+            self.cache_buf.clear();
+            self.crystal_cache_buf.clear();
+            self.stick_buf.clear();
+            self.touch_buf.clear();
         }
         if self.params.skin != old.skin {
             self.rebuild_list();

@@ -10,7 +10,7 @@ use super::force::Segments;
 use super::wall::near_walls;
 use super::World;
 use crate::neighbours::NeighbourList;
-use crate::reuse::{CrystalModulusCache, Entry, ModulusCache};
+use crate::reuse::{CrystalModulusCache, ModulusCache, StickCache};
 
 impl World {
     /// A new Verlet list at the current positions, and what depends on it: the modulus cache
@@ -61,7 +61,10 @@ impl World {
                 }),
             );
         }
+        self.stick_buf.clear();
         if !crystal.is_empty() {
+            // With a crystal's tangential tensor an entry without compliances is dropped too.
+            let tensor = (self.params.friction.as_ref()).is_some_and(super::force::has_tensor);
             self.crystal_cache_buf = by_pair(
                 &self.list,
                 crystal.iter().map(|e| {
@@ -70,9 +73,17 @@ impl World {
                         e.modulus,
                         e.gradients.map(widen),
                     );
+                    let entry = entry.filter(|_| !tensor || e.compliance.is_some());
                     ((e.i, e.j), entry)
                 }),
             );
+            if tensor {
+                let sticks = crystal.iter().map(|e| {
+                    let stick = e.compliance.map(StickCache::from_saved);
+                    ((e.i, e.j), stick)
+                });
+                self.stick_buf = by_pair(&self.list, sticks);
+            }
         }
         self.refresh_near_walls();
     }
@@ -110,6 +121,7 @@ impl World {
                     normals: normals.map(narrow),
                     gradients: gradients.map(narrow),
                     modulus,
+                    compliance: self.stick_buf.get(k).map(|s| s.to_saved()),
                 }
             })
             .collect()
@@ -136,12 +148,13 @@ impl World {
     }
 }
 
-/// One entry per pair of `list`: the given entry of its pair (i, j), or unset.
-fn by_pair<const K: usize>(
+/// One value per pair of `list`: the given value of its pair (i, j), or the default (an unset
+/// entry).
+fn by_pair<T: Copy + Default>(
     list: &NeighbourList,
-    entries: impl Iterator<Item = ((u32, u32), Option<Entry<K>>)>,
-) -> Vec<Entry<K>> {
-    let by_pair: std::collections::HashMap<(u32, u32), Entry<K>> =
+    entries: impl Iterator<Item = ((u32, u32), Option<T>)>,
+) -> Vec<T> {
+    let by_pair: std::collections::HashMap<(u32, u32), T> =
         entries.filter_map(|(pair, e)| Some((pair, e?))).collect();
     (0..list.pairs())
         .map(|k| {

@@ -15,7 +15,7 @@ use super::tangent::{tangential_four, Lanes, Lanes3, StiffnessLanes, TangentInpu
 use super::PAIR_CHUNK;
 use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, Touching};
 use crate::prefetch;
-use crate::reuse::{lookup_point, Entries, Entry};
+use crate::reuse::{lookup_point, Entries, Entry, StickCache};
 use crate::team::fast_or_portable;
 use crate::world::friction::{crystal_plane_block, Stiffness, Tangential};
 
@@ -456,6 +456,10 @@ fn chunk_with<const MODE: u8, const K: usize>(
             // Every pair of the chunk writes its new history: zero unless it touches.
             let first = k_first - out.k0;
             out.next[first..first + owners.len()].fill(DVec3::ZERO);
+            // The compliances reused with the modulus entries keyed by crystal-frame normals.
+            let reused = (MODE == CACHED && K == 2)
+                .then_some(())
+                .and(out.stick.as_mut());
             // Each contact's normal force, relative velocity, history and (for a tensor)
             // stiffness.
             for q in 0..m {
@@ -469,7 +473,7 @@ fn chunk_with<const MODE: u8, const K: usize>(
                 for c in 0..3 {
                     (tg.v[c][q], tg.xi[c][q]) = (v.to_array()[c], xi.to_array()[c]);
                 }
-                if tensor {
+                if tensor && reused.is_none() {
                     // Both bodies' crystal-frame normals, looked up together below.
                     b.dir[2 * q] = rot[i] * nrm;
                     b.dir[2 * q + 1] = rot[j] * nrm;
@@ -479,7 +483,25 @@ fn chunk_with<const MODE: u8, const K: usize>(
                 // Both bodies' stick compliances, then each contact's tensor stiffness (the
                 // operations of `contact_stiffness`).
                 let tg = &mut *scratch;
-                table.lookup_many_voigt(&b.dir[..2 * m], &mut tg.voigt[..2 * m]);
+                match reused {
+                    None => table.lookup_many_voigt(&b.dir[..2 * m], &mut tg.voigt[..2 * m]),
+                    Some(stick) => {
+                        // The refreshed contacts' at their entries' lookup points (K = 2:
+                        // crystal-frame already), stored as the entries keep them; then every
+                        // contact's as stored.
+                        let ns = refreshed;
+                        table.lookup_many_voigt(&b.at[..2 * ns], &mut tg.voigt[..2 * ns]);
+                        for k in 0..ns {
+                            let l = f.slot[b.stale[k] as usize] as usize;
+                            let voigt = [tg.voigt[2 * k], tg.voigt[2 * k + 1]];
+                            stick[first + l] = StickCache::new(voigt);
+                        }
+                        for q in 0..m {
+                            let s = stick[first + f.slot[q] as usize];
+                            (tg.voigt[2 * q], tg.voigt[2 * q + 1]) = (s.voigt(0), s.voigt(1));
+                        }
+                    }
+                }
                 for q in 0..m {
                     let l = f.slot[q] as usize;
                     let (i, j) = (owners[l] as usize, partners[l] as usize);

@@ -48,8 +48,9 @@ use super::fallback::ReuseCounts;
 use super::material::MaterialModel;
 use super::{Changes, World};
 use crate::neighbours::MinimumImage;
-use crate::reuse::{CrystalModulusCache, Entries, EntryMut, ModulusCache};
+use crate::reuse::{CrystalModulusCache, Entries, EntryMut, ModulusCache, StickCache};
 use crate::team::{block_range, Exec, Shared};
+use crate::world::friction::{Friction, Tangential};
 
 /// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count;
 /// at most 256, the range of the u8 slot index).
@@ -160,6 +161,13 @@ impl World {
         // one-material case also a mask per chunk of the pairs whose entries are set.
         let use_cache = refresh2 > 0.0 && !matches!(shared, Some(SharedModulus::Constant(_)));
         let crystal = self.params.turning();
+        // With a crystal's tangential tensor, the entries keyed by crystal-frame normals keep the
+        // bodies' compliances beside them (entries without them are dropped first).
+        let use_stick =
+            use_cache && crystal && self.params.friction.as_ref().is_some_and(has_tensor);
+        if use_stick && self.stick_buf.len() != npairs {
+            self.crystal_cache_buf.clear();
+        }
         let refill = if crystal {
             self.crystal_cache_buf.is_empty()
         } else {
@@ -177,6 +185,8 @@ impl World {
             if use_cache && crystal { npairs } else { 0 },
             CrystalModulusCache::default(),
         );
+        self.stick_buf
+            .resize(if use_stick { npairs } else { 0 }, StickCache::default());
         let use_masks = use_cache && shared.is_some();
         let chunks = if use_masks {
             seg.chunk0[seg.count()]
@@ -237,6 +247,7 @@ impl World {
         );
         let cache = Shared::new(&mut self.cache_buf);
         let crystal_cache = Shared::new(&mut self.crystal_cache_buf);
+        let stick_out = Shared::new(&mut self.stick_buf);
         // SAFETY (of callers): `r` is a range of pairs no other task uses.
         let entries = |r: std::ops::Range<usize>| unsafe {
             if crystal {
@@ -295,6 +306,7 @@ impl World {
                 TangentOut {
                     next: next_out.part(ks.clone()),
                     k0: ks.start,
+                    stick: use_stick.then(|| stick_out.part(ks.clone())),
                     torque: Sink {
                         own: torque_own.part(p0..p1),
                         spill: torque_spill.part(seg.spill0[s]..seg.spill0[s + 1]),
@@ -342,12 +354,14 @@ impl World {
                                 r_eff: pf.r_eff,
                                 f_n: pf.f_n,
                             };
-                            let (ft, x, ti, tj) = t.pair_force(
-                                contact,
-                                &p.radius,
-                                &p.velocity,
-                                &self.crystal_from_global,
-                            );
+                            let rot = &self.crystal_from_global;
+                            let voigt =
+                                (out.stick.as_mut()).filter(|_| pf.crystal_entry).map(|st| {
+                                    let e = &mut st[k - ks.start];
+                                    t.reused_compliance(&contact, rot, pf.refreshed, e)
+                                });
+                            let (ft, x, ti, tj) =
+                                t.pair_force(contact, &p.radius, &p.velocity, rot, voigt);
                             out.next[k - ks.start] = x;
                             f += ft;
                             // SAFETY: k is one of segment s's pairs.
@@ -462,6 +476,11 @@ impl World {
         )
     }
 
+    /// A copy of pair k's reused stick compliances (None without).
+    fn stick_copy(&self, k: usize) -> Option<StickCache> {
+        self.stick_buf.get(k).copied()
+    }
+
     /// The pair-at-a-time law as the last force computation ran it (its reuse angle included),
     /// for recomputing pair forces from the state; overlaps beyond the limit flag `excess`.
     fn recompute_law<'a>(&'a self, excess: &'a std::sync::atomic::AtomicBool) -> PairLaw<'a> {
@@ -510,8 +529,14 @@ impl World {
                             r_eff: pf.r_eff,
                             f_n: pf.f_n,
                         };
-                        t.pair_force(contact, &p.radius, &p.velocity, &self.crystal_from_global)
-                            .0
+                        let rot = &self.crystal_from_global;
+                        let voigt =
+                            (self.stick_copy(k))
+                                .filter(|_| pf.crystal_entry)
+                                .map(|mut st| {
+                                    t.reused_compliance(&contact, rot, pf.refreshed, &mut st)
+                                });
+                        t.pair_force(contact, &p.radius, &p.velocity, rot, voigt).0
                     });
             out.push(PairContactForce {
                 i,
@@ -547,6 +572,11 @@ impl World {
             )
         })
     }
+}
+
+/// Whether any material's tangential law is the crystal's tensor.
+pub(super) fn has_tensor(f: &Friction) -> bool {
+    (f.tangential.iter()).any(|t| matches!(t, Tangential::Anisotropic(_)))
 }
 
 /// The entry [`World::entry_copies`] found, as the pair law takes it.

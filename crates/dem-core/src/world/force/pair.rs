@@ -40,6 +40,9 @@ pub(super) struct PairForce {
     pub(super) f_n: f64,
     /// Whether the pair's cache entry was refreshed.
     pub(super) refreshed: bool,
+    /// Whether its modulus came from an entry keyed by crystal-frame normals (whose lookup
+    /// points the reused stick compliances share, `TangentInput::reused_compliance`).
+    pub(super) crystal_entry: bool,
 }
 
 impl PairLaw<'_> {
@@ -73,6 +76,7 @@ impl PairLaw<'_> {
         // Two isotropic bodies need no reuse (and their modulus is exact without it).
         let isotropic = |m: &MaterialModel| matches!(m, MaterialModel::Isotropic { .. });
         let mut refreshed = false;
+        let mut crystal_entry = false;
         let e = match cache.filter(|_| !(isotropic(m1) && isotropic(m2))) {
             None => {
                 let (e1, e2) = (m1.modulus(r1, nrm), m2.modulus(r2, nrm));
@@ -90,6 +94,7 @@ impl PairLaw<'_> {
                 value
             }),
             Some(EntryMut::Crystal(c)) => {
+                crystal_entry = true;
                 let keys = CrystalModulusCache::keys(nrm, r1, r2);
                 c.reuse(keys, self.refresh2).unwrap_or_else(|| {
                     let value;
@@ -114,6 +119,7 @@ impl PairLaw<'_> {
             r_eff,
             f_n,
             refreshed,
+            crystal_entry,
         })
     }
 }

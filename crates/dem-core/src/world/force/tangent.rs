@@ -10,8 +10,10 @@ use glam::{DMat3, DVec3};
 
 use super::segments::Sink;
 use crate::particles::Particles;
+use crate::reuse::{lookup_point, CrystalModulusCache, StickCache};
 use crate::world::friction::{
-    contact_stiffness, rolling_torque, tangential_force, Friction, Tangential,
+    contact_stiffness, contact_stiffness_with, rolling_torque, tangential_force, Friction,
+    Tangential,
 };
 
 /// What the tangential law reads: the spins, the laws, μ, γ_t, Δt and the committed histories.
@@ -32,11 +34,14 @@ pub(super) struct TangentInput<'a> {
 }
 
 /// Where a segment's pairs put their tangential results: the new histories of the segment's
-/// pairs (`next[k − k0]` for pair k) and the torque sums.
+/// pairs (`next[k − k0]` for pair k) and the torque sums; with the modulus reuse keyed by
+/// crystal-frame normals and a crystal's tangential tensor, the pairs' reused compliances
+/// (`stick[k − k0]`, refreshed with their modulus entries).
 pub(super) struct TangentOut<'a> {
     pub(super) next: &'a mut [DVec3],
     pub(super) k0: usize,
     pub(super) torque: Sink<'a>,
+    pub(super) stick: Option<&'a mut [StickCache]>,
 }
 
 /// One touching pair's geometry and normal force, as pass 1 found them.
@@ -75,9 +80,34 @@ impl<'a> TangentInput<'a> {
         }
     }
 
+    /// The crystals' compliances pair `c`'s tensor stiffness uses with the modulus reuse keyed by
+    /// crystal-frame normals: when its modulus entry was `refreshed` by this computation, both
+    /// bodies' looked up at the entry's lookup points (`reuse::lookup_point` of R₁n and R₂n, as
+    /// the batched pass) and stored in `stick`; the stored ones in any case.
+    pub(super) fn reused_compliance(
+        &self,
+        c: &PairContact,
+        rot: &[DMat3],
+        refreshed: bool,
+        stick: &mut StickCache,
+    ) -> [[f64; 6]; 2] {
+        if refreshed {
+            let keys = CrystalModulusCache::keys(c.n, &rot[c.i], &rot[c.j]);
+            let voigt = [(c.i, keys[0]), (c.j, keys[1])].map(|(b, m)| {
+                match &self.laws[self.material[b] as usize] {
+                    Tangential::Anisotropic(table) => table.lookup_voigt(lookup_point(m).1),
+                    Tangential::Mindlin { .. } => [0.0; 6],
+                }
+            });
+            *stick = StickCache::new(voigt);
+        }
+        [stick.voigt(0), stick.voigt(1)]
+    }
+
     /// Pair `c`'s tangential force on j (N; −F_t on i), its new history, and the torques on i
     /// and j (module documentation of `friction`). `radius`, `velocity` and `rot` are the
-    /// particles' (indices checked by the caller).
+    /// particles' (indices checked by the caller); `voigt` the crystals' compliances when the
+    /// modulus reuse gives them ([`TangentInput::reused_compliance`]), else looked up.
     #[inline(always)]
     pub(super) fn pair_force(
         &self,
@@ -85,6 +115,7 @@ impl<'a> TangentInput<'a> {
         radius: &[f64],
         velocity: &[DVec3],
         rot: &[DMat3],
+        voigt: Option<[[f64; 6]; 2]>,
     ) -> (DVec3, DVec3, DVec3, DVec3) {
         let PairContact {
             k,
@@ -101,7 +132,7 @@ impl<'a> TangentInput<'a> {
             &self.laws[self.material[i] as usize],
             &self.laws[self.material[j] as usize],
         );
-        let k_t = contact_stiffness(li, &rot[i], Some((lj, &rot[j])), n, delta, r_eff);
+        let k_t = contact_stiffness_with(li, &rot[i], Some((lj, &rot[j])), n, delta, r_eff, voigt);
         let v = velocity[j] - velocity[i] - (wi * ri + wj * rj).cross(n);
         let cap = self.mu * f_n;
         let (f, x) = tangential_force(n, v, k_t, self.gamma_t, cap, self.dt, self.pair[k]);
