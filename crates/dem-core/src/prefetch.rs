@@ -5,7 +5,8 @@
 //! particles ahead of the owners being summed, beyond what the caches keep between two visits.
 //! Once a chunk's contacts are found, their partners' lines are requested at once
 //! ([`item`]), so that the misses overlap each other and the chunk's geometry instead of
-//! stalling its law one after another.
+//! stalling its law one after another. So are the pairs' own records, which the list's order
+//! scatters over a chunk's range: the modulus reuse's entries and, with friction, the histories.
 //!
 //! A prefetch is a hint: it reads nothing into the program and cannot fault, so no result
 //! depends on it (the determinism invariant of the force kernel holds with or without it).

@@ -244,16 +244,26 @@ fn chunk_with<const MODE: u8, const K: usize>(
         .map(|(t, _)| &t.laws[t.material[owners[f.slot[0] as usize] as usize] as usize]);
     let tensor = matches!(law, Some(Tangential::Anisotropic(_)));
     let rotations = MODE == TABLE || (MODE == CACHED && K == 2) || tensor;
+    // The pairs' own records too (by pair index, scattered over the chunk): the reuse's
+    // entries and, with friction, the committed histories and reused compliances.
     for &l in &f.slot[..m] {
         let j = partners[l as usize] as usize;
         prefetch::item(vel, j);
+        prefetch::item(rad, j);
         sink.prefetch(j);
         if rotations {
             prefetch::item(rot, j);
         }
+        if let Some((cc, _)) = &cache {
+            prefetch::item(cc, l as usize);
+        }
         if let Some((t, out)) = &tangent {
             prefetch::item(t.angular_velocity, j);
             out.torque.prefetch(j);
+            prefetch::item(t.pair, k_first + l as usize);
+            if let Some(stick) = &out.stick {
+                prefetch::item(stick, k_first - out.k0 + l as usize);
+            }
         }
     }
     // Gather each contact's numbers into the chunk's arrays.
@@ -468,7 +478,7 @@ fn chunk_with<const MODE: u8, const K: usize>(
                 let tg = &mut *scratch;
                 tg.f_n[q] = fn_;
                 let (wi, wj) = (t.angular_velocity[i], t.angular_velocity[j]);
-                let v = vel[j] - vel[i] - (wi * rad[i] + wj * rad[j]).cross(nrm);
+                let v = vel[j] - vel[i] - (wi * b.ri[q] + wj * b.rj[q]).cross(nrm);
                 let xi = t.pair[k_first + l];
                 for c in 0..3 {
                     (tg.v[c][q], tg.xi[c][q]) = (v.to_array()[c], xi.to_array()[c]);
@@ -590,7 +600,7 @@ fn chunk_with<const MODE: u8, const K: usize>(
                 out.next[first + l] = DVec3::new(tg.x[0][q], tg.x[1][q], tg.x[2][q]);
                 let arm = -nrm.cross(ft);
                 let delta = b.overlap[q];
-                let (ti, tj) = (arm * (rad[i] - 0.5 * delta), arm * (rad[j] - 0.5 * delta));
+                let (ti, tj) = (arm * (b.ri[q] - 0.5 * delta), arm * (b.rj[q] - 0.5 * delta));
                 let w_rel = || t.angular_velocity[i] - t.angular_velocity[j];
                 let (ti, tj) = t.with_rolling(ti, tj, b.r_eff[q], tg.f_n[q], nrm, w_rel);
                 // SAFETY: (i, j) is a pair of the chunk, one of the segment's.
