@@ -111,7 +111,12 @@ impl ComplianceTable {
     #[inline]
     pub fn lookup_voigt(&self, n: DVec3) -> [f64; 6] {
         match &self.cubic {
-            Some(cells) => std::array::from_fn(|k| cells[k].eval(n)),
+            Some(cells) => {
+                // The direction located once for the six components.
+                let mut out = [[0.0; 6]];
+                CubicCells::eval_many_fields(cells, &[n], &mut out);
+                out[0]
+            }
             None => self.grid.interpolate_fields(&self.values, n),
         }
     }
