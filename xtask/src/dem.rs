@@ -189,7 +189,7 @@ pub struct BenchArgs {
     #[arg(long = "no-spatial-sort", action = clap::ArgAction::SetFalse)]
     spatial_sort: bool,
     /// Reuse a pair's modulus to first order while its normal turns less than this (rad, at most
-    /// 0.1; relative error ≤ 4.4e-8 for zirconia at the default, see `Params::modulus_refresh_angle`
+    /// 0.1; relative error ≤ 1.6e-7 for zirconia at the default, see `Params::modulus_refresh_angle`
     /// and docs/dem.md); 0 = look up every step (where many normals keep turning past the angle
     /// the world does that on its own for a while; see --no-reuse-fallback).
     #[arg(long, default_value_t = dem_core::DEFAULT_REFRESH_ANGLE)]

@@ -190,7 +190,7 @@ fn rounding_bounds(frame: &Frame, table: &ModulusTable, sums: &[f64]) -> Vec<f64
 /// Each atom's step-0 force (pairs, floor, gravity) in LAMMPS on 1, 2 and 4 ranks against
 /// dem-core's with lookups at every step: within 1e-10 of the atom's Σ_j |F_ij| + m g (the
 /// issue's bar) and within the rounding bound of [`rounding_bounds`]. dem-core's default modulus reuse
-/// differs from its lookups by less than its documented bound, 4.4e-8 (`Params`).
+/// differs from its lookups by less than its documented bound, 1.6e-7 (`Params`).
 #[test]
 fn packing_forces_match_dem_core_on_1_2_and_4_ranks() {
     let Some(s) = setup() else { return };
@@ -236,7 +236,7 @@ fn packing_forces_match_dem_core_on_1_2_and_4_ranks() {
                 d / bounds[k]
             );
         }
-        assert!(worst_reuse <= 4.4e-8, "{tag}: reuse {worst_reuse:e}");
+        assert!(worst_reuse <= 1.6e-7, "{tag}: reuse {worst_reuse:e}");
         eprintln!(
             "{tag}: {} atoms, {} contact pairs: worst |ΔF|/Σ|F_ij| {worst_sum:e}, {worst_bound:.3} \
              of the rounding bound; dem-core's default reuse against lookups {worst_reuse:e}",

@@ -187,7 +187,7 @@ impl ModulusTable {
     /// differences along two orthonormal tangents with a step of [`GRADIENT_STEP`] rad, whose
     /// truncation error is O(step²) (about 1e-6 of the third derivative) and which across a cell
     /// edge also see the cells differ by their interpolation error. It serves the DEM's
-    /// first-order modulus reuse, which multiplies it by angles of 1e-4 rad or less.
+    /// first-order modulus reuse, which multiplies it by angles of a few 1e-4 rad.
     pub fn lookup_with_gradient(&self, n: DVec3) -> (f64, DVec3) {
         if let Some(c) = &self.cubic {
             return c.eval_with_gradient(n);

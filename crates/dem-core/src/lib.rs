@@ -58,7 +58,7 @@ pub use particles::{Particles, Sphere};
 pub use world::{
     Checkpoint, Friction, MaterialModel, PairContactForce, Params, ReuseFallback,
     SavedCrystalModulus, SavedModulus, SavedTangential, SavedWallTangential, Tangential, Wall,
-    WallMotion, World, DEFAULT_REFRESH_ANGLE, LOOKUP_SPELL,
+    WallMotion, World, DEFAULT_REFRESH_ANGLE, LOOKUP_SPELL, TENSOR_REFRESH_ANGLE,
 };
 
 /// Test helpers shared by the crate's unit tests.

@@ -312,7 +312,7 @@ fn trajectories_ignore_threads_lists_and_restarts(mixed: bool) {
                 assert!(!c.crystal_moduli.is_empty(), "no reuse entries at step {k}");
                 // With the crystal's tensor (one material), the entries carry its compliances.
                 let tensor = c.crystal_moduli.iter().all(|e| e.compliance.is_some());
-                assert!(tensor == !mixed, "compliances with the entries: {tensor}");
+                assert!(tensor != mixed, "compliances with the entries: {tensor}");
                 let bytes = c.to_bytes();
                 w = frictional_world(skin);
                 w.restore(Checkpoint::from_bytes(&bytes).unwrap()).unwrap();
@@ -610,11 +610,12 @@ fn pair_contacts_add_up_to_the_forces() {
 /// With the modulus reuse keyed by crystal-frame normals, the crystal's stick compliances are
 /// looked up with a pair's entry and reused with it, to zeroth order: each body's C(m) is the
 /// one at the entry's lookup point, at most θ + ε away. That moves a contact's tangential force
-/// by at most 2 κ² ((θ + ε) G_C + 2⁻²³) relative (docs/dem.md), G_C = max |∂C/∂s|_F / tr C_tt
+/// by at most 2 κ² ((θ + ε) G_C + 2⁻²³) relative (docs/dem.md; θ at most
+/// `TENSOR_REFRESH_ANGLE`), G_C = max |∂C/∂s|_F / tr C_tt
 /// (per radian, C_tt the tangential block) and κ the largest condition number of a tangential
 /// block, both measured on the table here, plus the modulus reuse's bound in the cap of sliding
-/// contacts. The packing's forces after 200 steps at θ = 1e-3 rad (without tangential damping, so
-/// that the force is the spring's) against those of fresh lookups at the same state.
+/// contacts. The packing's forces after 200 steps (without tangential damping, so that the force
+/// is the spring's) against those of fresh lookups at the same state.
 #[test]
 fn reused_stick_compliances_stay_within_their_bound() {
     use contact_table::stick::{from_voigt, ComplianceTable};
@@ -653,8 +654,10 @@ fn reused_stick_compliances_stay_within_their_bound() {
         }
     }
     let eps = 0.5 * 3f64.sqrt() / 32767.0;
-    // θ and the modulus reuse's bound at θ (docs/dem.md), in the cap of sliding contacts.
-    for (theta, modulus) in [(1e-3, 1.4e-6), (1e-4, 6.0e-8)] {
+    // θ and the modulus reuse's bound at θ (docs/dem.md), in the cap of sliding contacts; a
+    // larger θ than TENSOR_REFRESH_ANGLE runs at that angle.
+    let mut found = vec![];
+    for (theta, modulus) in [(1e-3, 6.0e-8), (1e-4, 6.0e-8), (5e-5, 6.0e-8)] {
         let mut w = frictional_world(1e-5, false);
         let mut params = w.params().clone();
         params.modulus_refresh_angle = theta;
@@ -672,12 +675,19 @@ fn reused_stick_compliances_stay_within_their_bound() {
             .filter(|(_, e)| e.tangential.length() > 0.0)
             .map(|(r, e)| (r.tangential - e.tangential).length() / e.tangential.length())
             .fold(0.0, f64::max);
-        let bound = 2.0 * kappa * kappa * ((theta + eps) * g_c + 2f64.powi(-23)) + modulus;
+        let angle = f64::min(theta, dem_core::TENSOR_REFRESH_ANGLE);
+        let bound = 2.0 * kappa * kappa * ((angle + eps) * g_c + 2f64.powi(-23)) + modulus;
         eprintln!(
             "θ = {theta}: largest tangential force difference {worst:e}, bound {bound:e} \
              (G_C {g_c}, κ {kappa})"
         );
         assert!(worst > 0.0, "the reuse was used");
         assert!(worst < bound, "θ = {theta}: {worst:e} vs {bound:e}");
+        found.push(worst);
     }
+    assert_eq!(
+        found[0], found[1],
+        "θ = 1e-3 rad runs at TENSOR_REFRESH_ANGLE"
+    );
+    assert!(found[2] < found[1], "a smaller angle, a smaller difference");
 }

@@ -126,7 +126,7 @@ class World:
         gamma_n: float = 0.0,
         skin: float = 1e-4,
         max_overlap_fraction: float = 0.2,
-        modulus_refresh_angle: float = 1e-4,
+        modulus_refresh_angle: float = 3e-4,
         rotations: bool = False,
         allow_unstable_dt: bool = False,
         friction: Optional[float] = None,

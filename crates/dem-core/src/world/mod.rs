@@ -39,7 +39,7 @@ pub use self::fallback::{ReuseFallback, LOOKUP_SPELL};
 pub use self::force::PairContactForce;
 pub use self::friction::{Friction, SavedTangential, SavedWallTangential, Tangential};
 pub use self::material::MaterialModel;
-pub use self::params::{Params, DEFAULT_REFRESH_ANGLE};
+pub use self::params::{Params, DEFAULT_REFRESH_ANGLE, TENSOR_REFRESH_ANGLE};
 pub use self::wall::{Wall, WallMotion};
 
 use self::force::{Batch, Segments, Sum4};

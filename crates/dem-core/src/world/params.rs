@@ -38,16 +38,19 @@ pub struct Params {
     /// every step; the default is [`DEFAULT_REFRESH_ANGLE`]. The error this admits is at most
     /// ½ (θ + ε)² max|∇² ln Ẽ*| plus θ times the gradient's error plus the stored modulus'
     /// rounding (ε = 2.6e-5 and the roundings are those of the 16-byte entries, docs/dem.md):
-    /// for zirconia and θ = 1e-4 rad 4.4e-8 relative, forty times below the default table's
-    /// interpolation error.
+    /// for zirconia 1.6e-7 relative at the default θ = 3e-4 rad, ten times below the default
+    /// table's interpolation error (4.4e-8 at 1e-4 rad).
     /// A pair's entry lives while the pair
     /// touches (it is dropped the first step it does not), survives list rebuilds and is saved in
     /// checkpoints, so the trajectory depends neither on the list nor on restarts. While the
     /// bodies turn ([`Params::turning`]) an entry is keyed by both bodies' crystal-frame normals
     /// R₁n and R₂n instead of n (32 bytes instead of 16), refreshed when either has turned θ, so
     /// that it follows the bodies' rotations too, with the same bound for each body's part (the
-    /// `reuse` module; docs/dem.md). Orientations set by hand ([`World::set_orientation`]) make
-    /// the world drop entries keyed by the global normal at the next force computation.
+    /// `reuse` module; docs/dem.md). With the crystal's tangential tensor such entries keep its
+    /// stick compliances too, used to zeroth order, so they refresh at
+    /// [`TENSOR_REFRESH_ANGLE`] if θ is larger ([`Params::reuse_refresh2`]). Orientations set by
+    /// hand ([`World::set_orientation`]) make the world drop entries keyed by the global normal
+    /// at the next force computation.
     ///
     /// The reuse pays most in packings, where normals hardly turn. Where many turn past θ every
     /// step its refreshes cost more than looking up at every step; the world then looks up at
@@ -111,9 +114,19 @@ impl Params {
     }
 
     /// The square of the refresh angle the modulus reuse runs with (rad²; 0: lookups every
-    /// step), [`Params::modulus_refresh_angle`]'s.
+    /// step): [`Params::modulus_refresh_angle`]'s, at most [`TENSOR_REFRESH_ANGLE`]'s when
+    /// turning bodies have the crystal's tangential tensor, whose compliances the entries keep
+    /// to zeroth order.
     pub fn reuse_refresh2(&self) -> f64 {
-        self.modulus_refresh_angle.powi(2)
+        let tensor = self.friction.as_ref().is_some_and(|f| {
+            (f.tangential.iter()).any(|t| matches!(t, super::friction::Tangential::Anisotropic(_)))
+        });
+        let angle = if tensor && self.turning() {
+            self.modulus_refresh_angle.min(TENSOR_REFRESH_ANGLE)
+        } else {
+            self.modulus_refresh_angle
+        };
+        angle.powi(2)
     }
 }
 
@@ -142,8 +155,13 @@ impl Default for Params {
     }
 }
 
-/// The default [`Params::modulus_refresh_angle`] (rad): its error bound for zirconia, 4.4e-8
-/// relative (with the 16-byte reuse entries), is a fortieth of the default table's interpolation
-/// error, and it spares the two table lookups of almost every contact of a packing
-/// (docs/dem.md).
-pub const DEFAULT_REFRESH_ANGLE: f64 = 1e-4;
+/// The default [`Params::modulus_refresh_angle`] (rad): its error bound for zirconia, 1.6e-7
+/// relative (with the 16-byte reuse entries), is a tenth of the default table's interpolation
+/// error; it spares the two table lookups of almost every contact of a packing, and of most
+/// contacts where grains fly about (docs/dem.md).
+pub const DEFAULT_REFRESH_ANGLE: f64 = 3e-4;
+
+/// The largest refresh angle of entries that keep the crystal's stick compliances (rad): these
+/// are reused to zeroth order, and at this angle a contact's tangential force stays within
+/// 1.8e-4 of fresh lookups for zirconia (docs/dem.md, *Friction*).
+pub const TENSOR_REFRESH_ANGLE: f64 = 1e-4;
