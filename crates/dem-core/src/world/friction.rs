@@ -263,23 +263,11 @@ pub(crate) fn tangential_force(
 }
 
 /// The stiffness of a contact between bodies of laws `t1` (crystal-from-global rotation `r1`)
-/// and `t2` (None: a rigid wall) at normal `n`, overlap `delta`, composite radius `r_eff`.
+/// and `t2` (None: a rigid wall) at normal `n`, overlap `delta`, composite radius `r_eff`; a
+/// crystal's compliance looked up along its crystal-frame normal, or given (`voigt`, body 1's
+/// and body 2's, from the modulus reuse).
 #[inline(always)]
 pub(crate) fn contact_stiffness(
-    t1: &Tangential,
-    r1: &DMat3,
-    t2: Option<(&Tangential, &DMat3)>,
-    n: DVec3,
-    delta: f64,
-    r_eff: f64,
-) -> Stiffness {
-    contact_stiffness_with(t1, r1, t2, n, delta, r_eff, None)
-}
-
-/// [`contact_stiffness`] with the crystals' compliances given (`voigt`, body 1's and body 2's,
-/// from the modulus reuse) instead of looked up along their crystal-frame normals.
-#[inline(always)]
-pub(crate) fn contact_stiffness_with(
     t1: &Tangential,
     r1: &DMat3,
     t2: Option<(&Tangential, &DMat3)>,

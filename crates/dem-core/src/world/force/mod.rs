@@ -248,7 +248,7 @@ impl World {
         let cache = Shared::new(&mut self.cache_buf);
         let crystal_cache = Shared::new(&mut self.crystal_cache_buf);
         let stick_out = Shared::new(&mut self.stick_buf);
-        // SAFETY (of callers): `r` is a range of pairs no other task uses.
+        // SAFETY: called only with a segment's pair range, which no other task touches.
         let entries = |r: std::ops::Range<usize>| unsafe {
             if crystal {
                 Entries::Crystal(crystal_cache.part(r))

@@ -12,8 +12,7 @@ use super::segments::Sink;
 use crate::particles::Particles;
 use crate::reuse::{lookup_point, CrystalModulusCache, StickCache};
 use crate::world::friction::{
-    contact_stiffness, contact_stiffness_with, rolling_torque, tangential_force, Friction,
-    Tangential,
+    contact_stiffness, rolling_torque, tangential_force, Friction, Tangential,
 };
 
 /// What the tangential law reads: the spins, the laws, μ, γ_t, Δt and the committed histories.
@@ -132,7 +131,7 @@ impl<'a> TangentInput<'a> {
             &self.laws[self.material[i] as usize],
             &self.laws[self.material[j] as usize],
         );
-        let k_t = contact_stiffness_with(li, &rot[i], Some((lj, &rot[j])), n, delta, r_eff, voigt);
+        let k_t = contact_stiffness(li, &rot[i], Some((lj, &rot[j])), n, delta, r_eff, voigt);
         let v = velocity[j] - velocity[i] - (wi * ri + wj * rj).cross(n);
         let cap = self.mu * f_n;
         let (f, x) = tangential_force(n, v, k_t, self.gamma_t, cap, self.dt, self.pair[k]);
@@ -182,7 +181,7 @@ impl<'a> TangentInput<'a> {
         // The wall is body 2, the contact normal from the particle to the wall.
         let n = -normal;
         let li = &self.laws[self.material[i] as usize];
-        let k_t = contact_stiffness(li, rot, wall, n, delta, radius);
+        let k_t = contact_stiffness(li, rot, wall, n, delta, radius, None);
         let v = v_wall - velocity - (self.angular_velocity[i] * radius).cross(n);
         let cap = self.mu * f_n;
         let (f, x) = tangential_force(n, v, k_t, self.gamma_t, cap, self.dt, self.wall[slot]);
