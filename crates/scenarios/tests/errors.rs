@@ -79,18 +79,8 @@ fn an_interrupted_pyramid_keeps_earlier_files_and_marks_its_summary() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("summary.json"), r#"{"complete": true, "a": {}}"#).unwrap();
     std::fs::write(dir.join("final_a.vtk"), "an earlier run's state\n").unwrap();
-    // A time step five times below the default, so that the run (about 1.5 s at the default
-    // in the test build) outlasts the signal by seconds even on a loaded machine.
     let mut child = Command::new(env!("CARGO_BIN_EXE_pyramid"))
-        .args([
-            "--arrangements",
-            "a",
-            "--force-tolerance",
-            "1e-12",
-            "--dt",
-            "2e-7",
-            "--out",
-        ])
+        .args(["--arrangements", "a", "--force-tolerance", "1e-12", "--out"])
         .arg(&dir)
         .stderr(std::process::Stdio::null())
         .spawn()
