@@ -113,6 +113,11 @@ pub(crate) fn crystal_plane_block(voigt: [f64; 6], r: &DMat3, t: [DVec3; 2]) -> 
 }
 
 impl Friction {
+    /// Whether any material's tangential law is the crystal's tensor.
+    pub(crate) fn has_tensor(&self) -> bool {
+        (self.tangential.iter()).any(|t| matches!(t, Tangential::Anisotropic(_)))
+    }
+
     /// Errors, naming the field and its value, unless μ and γ_t are finite and non-negative and
     /// there is one positive finite compliance per material.
     pub(crate) fn check(&self, materials: usize) -> Result<(), DemError> {

@@ -118,10 +118,7 @@ impl Params {
     /// turning bodies have the crystal's tangential tensor, whose compliances the entries keep
     /// to zeroth order.
     pub fn reuse_refresh2(&self) -> f64 {
-        let tensor = self.friction.as_ref().is_some_and(|f| {
-            (f.tangential.iter()).any(|t| matches!(t, super::friction::Tangential::Anisotropic(_)))
-        });
-        let angle = if tensor && self.turning() {
+        let angle = if self.reuse_keeps_compliances() {
             self.modulus_refresh_angle.min(TENSOR_REFRESH_ANGLE)
         } else {
             self.modulus_refresh_angle
@@ -131,6 +128,12 @@ impl Params {
 }
 
 impl Params {
+    /// Whether the modulus reuse's entries (keyed by crystal-frame normals, the bodies turning)
+    /// keep the crystal's stick compliances: some material has the tangential tensor.
+    pub(crate) fn reuse_keeps_compliances(&self) -> bool {
+        self.turning() && self.friction.as_ref().is_some_and(|f| f.has_tensor())
+    }
+
     /// Whether orientations are integrated: [`Params::rotations`], or friction, whose torques
     /// turn the spheres.
     pub fn turning(&self) -> bool {

@@ -64,7 +64,7 @@ impl World {
         self.stick_buf.clear();
         if !crystal.is_empty() {
             // With a crystal's tangential tensor an entry without compliances is dropped too.
-            let tensor = (self.params.friction.as_ref()).is_some_and(super::force::has_tensor);
+            let tensor = self.params.reuse_keeps_compliances();
             self.crystal_cache_buf = by_pair(
                 &self.list,
                 crystal.iter().map(|e| {

@@ -61,7 +61,6 @@ impl World {
     /// enter nothing: with friction alone they keep them, as LAMMPS's spheres have none, and
     /// [`crate::Params::rotations`] integrates them all the same.)
     fn crystals_turn(&self) -> bool {
-        use super::friction::Tangential;
         use super::material::MaterialModel;
         let Some(fr) = &self.params.friction else {
             return false;
@@ -69,7 +68,7 @@ impl World {
         self.materials
             .iter()
             .any(|m| matches!(m, MaterialModel::Table(_)))
-            || (fr.tangential.iter()).any(|t| matches!(t, Tangential::Anisotropic(_)))
+            || fr.has_tensor()
     }
 
     /// Errors if the step exceeds [`World::stable_time_step`], naming both.

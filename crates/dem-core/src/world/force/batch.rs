@@ -467,9 +467,11 @@ fn chunk_with<const MODE: u8, const K: usize>(
             let first = k_first - out.k0;
             out.next[first..first + owners.len()].fill(DVec3::ZERO);
             // The compliances reused with the modulus entries keyed by crystal-frame normals.
-            let reused = (MODE == CACHED && K == 2)
-                .then_some(())
-                .and(out.stick.as_mut());
+            let reused = if MODE == CACHED && K == 2 {
+                out.stick.as_mut()
+            } else {
+                None
+            };
             // Each contact's normal force, relative velocity, history and (for a tensor)
             // stiffness.
             for q in 0..m {

@@ -50,7 +50,6 @@ use super::{Changes, World};
 use crate::neighbours::MinimumImage;
 use crate::reuse::{CrystalModulusCache, Entries, EntryMut, ModulusCache, StickCache};
 use crate::team::{block_range, Exec, Shared};
-use crate::world::friction::{Friction, Tangential};
 
 /// Pairs per chunk of the batched pass 1 (fixed, so results do not depend on the thread count;
 /// at most 256, the range of the u8 slot index).
@@ -163,8 +162,7 @@ impl World {
         let crystal = self.params.turning();
         // With a crystal's tangential tensor, the entries keyed by crystal-frame normals keep the
         // bodies' compliances beside them (entries without them are dropped first).
-        let use_stick =
-            use_cache && crystal && self.params.friction.as_ref().is_some_and(has_tensor);
+        let use_stick = use_cache && self.params.reuse_keeps_compliances();
         if use_stick && self.stick_buf.len() != npairs {
             self.crystal_cache_buf.clear();
         }
@@ -572,11 +570,6 @@ impl World {
             )
         })
     }
-}
-
-/// Whether any material's tangential law is the crystal's tensor.
-pub(super) fn has_tensor(f: &Friction) -> bool {
-    (f.tangential.iter()).any(|t| matches!(t, Tangential::Anisotropic(_)))
 }
 
 /// The entry [`World::entry_copies`] found, as the pair law takes it.
