@@ -10,14 +10,15 @@ use contact_table::law::sphere_force;
 use contact_table::ModulusTable;
 use glam::{DMat3, DVec3};
 
+use super::lanes::{matrix_lanes, Lanes, Lanes3};
 use super::segments::Sink;
-use super::tangent::{tangential_four, Lanes, Lanes3, StiffnessLanes, TangentInput, TangentOut};
+use super::tangent::{tangential_four, tensor_four, StiffnessLanes, TangentInput, TangentOut};
 use super::PAIR_CHUNK;
 use crate::neighbours::{touching_unchecked, MinimumImage, NeighbourList, Touching};
 use crate::prefetch;
 use crate::reuse::{lookup_point, Entries, Entry, StickCache};
 use crate::team::fast_or_portable;
-use crate::world::friction::{crystal_plane_block, Stiffness, Tangential};
+use crate::world::friction::Tangential;
 
 /// Per-task scratch of the batched pass 1, reused from chunk to chunk (no allocation or
 /// zeroing per chunk). Slot q < m describes the q-th contact of the chunk. The contacts' numbers
@@ -48,22 +49,21 @@ pub(in crate::world) struct Batch {
     at: [DVec3; 2 * PAIR_CHUNK],
     nq: [[i16; 3]; 2 * PAIR_CHUNK],
     gradient: [DVec3; 2 * PAIR_CHUNK],
+    /// With the reuse keyed by crystal-frame normals, contact q's keys (`Entry::keys`) at 2q and
+    /// 2q + 1.
+    keys: [DVec3; 2 * PAIR_CHUNK],
     /// With friction: each contact's tangential inputs and results ([`Tangents`]), allocated by
     /// the first frictional chunk (a frictionless pass never touches it).
     tangent: Option<Box<Tangents>>,
 }
 
 /// The friction's part of [`Batch`]: per contact slot q, the normal force (N), the contact
-/// point's relative velocity (m/s), the committed history (m), a tensor stiffness's basis,
-/// matrix and inverse, then the tangential force (N) and new history (m), component by
-/// component, for the four-contact law ([`tangential_four`]).
+/// point's relative velocity (m/s), the committed history (m), then the tangential force (N) and
+/// new history (m), component by component, for the four-contact law ([`tangential_four`]).
 struct Tangents {
     f_n: [f64; PAIR_CHUNK],
     v: [[f64; PAIR_CHUNK]; 3],
     xi: [[f64; PAIR_CHUNK]; 3],
-    basis: [[[f64; PAIR_CHUNK]; 3]; 2],
-    k: [[[f64; PAIR_CHUNK]; 2]; 2],
-    k_inv: [[[f64; PAIR_CHUNK]; 2]; 2],
     f: [[f64; PAIR_CHUNK]; 3],
     x: [[f64; PAIR_CHUNK]; 3],
     /// Both bodies' stick compliances (Voigt, crystal frame; body 1 at 2q, body 2 at 2q + 1).
@@ -73,14 +73,10 @@ struct Tangents {
 impl Default for Tangents {
     fn default() -> Self {
         let v3 = [[0.0; PAIR_CHUNK]; 3];
-        let m2 = [[[0.0; PAIR_CHUNK]; 2]; 2];
         Self {
             f_n: [0.0; PAIR_CHUNK],
             v: v3,
             xi: v3,
-            basis: [v3; 2],
-            k: m2,
-            k_inv: m2,
             f: v3,
             x: v3,
             voigt: [[0.0; 6]; 2 * PAIR_CHUNK],
@@ -105,6 +101,7 @@ impl Default for Batch {
             at: [DVec3::ZERO; 2 * PAIR_CHUNK],
             nq: [[0; 3]; 2 * PAIR_CHUNK],
             gradient: [DVec3::ZERO; 2 * PAIR_CHUNK],
+            keys: [DVec3::ZERO; 2 * PAIR_CHUNK],
             tangent: None,
         }
     }
@@ -346,13 +343,26 @@ fn chunk_with<const MODE: u8, const K: usize>(
             // the table's cells are cache misses in large scenes too, and short loops of
             // independent iterations overlap them (whole refreshes one after another do not).
             // The keys: the global normal, or both crystal-frame normals (`Entry`).
+            if K == 2 {
+                // Both crystal-frame normals of every contact first, in a loop of their own
+                // (independent iterations, whose rotations' loads overlap).
+                for q in 0..m {
+                    // SAFETY: as above.
+                    let (r1, r2) = unsafe {
+                        let l = at(&f.slot, q) as usize;
+                        let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
+                        (&*rot.as_ptr().add(i), &*rot.as_ptr().add(j))
+                    };
+                    let [m1, m2] = Entry::<2>::keys(normal(b, q), r1, r2);
+                    (b.keys[2 * q], b.keys[2 * q + 1]) = (m1, m2);
+                }
+            }
             let key = |b: &Batch, q: usize| -> [DVec3; K] {
                 if K == 1 {
-                    return [normal(b, q); K];
+                    [normal(b, q); K]
+                } else {
+                    std::array::from_fn(|k| b.keys[2 * q + k])
                 }
-                let l = f.slot[q] as usize;
-                let (i, j) = (owners[l] as usize, partners[l] as usize);
-                Entry::<K>::keys(normal(b, q), &rot[i], &rot[j])
             };
             let mut stale = 0u64;
             for q in 0..m {
@@ -492,8 +502,8 @@ fn chunk_with<const MODE: u8, const K: usize>(
                 }
             }
             if let Some(Tangential::Anisotropic(table)) = law {
-                // Both bodies' stick compliances, then each contact's tensor stiffness (the
-                // operations of `contact_stiffness`).
+                // Both bodies' stick compliances (each contact's tensor stiffness follows four
+                // contacts at a time, below).
                 let tg = &mut *scratch;
                 match reused {
                     None => table.lookup_many_voigt(&b.dir[..2 * m], &mut tg.voigt[..2 * m]),
@@ -514,30 +524,6 @@ fn chunk_with<const MODE: u8, const K: usize>(
                         }
                     }
                 }
-                for q in 0..m {
-                    let l = f.slot[q] as usize;
-                    let (i, j) = (owners[l] as usize, partners[l] as usize);
-                    let nrm = DVec3::new(b.normal[0][q], b.normal[1][q], b.normal[2][q]);
-                    let a = (b.r_eff[q] * b.overlap[q]).sqrt();
-                    let (t1, t2) = nrm.any_orthonormal_pair();
-                    let basis = [t1, t2];
-                    let c = crystal_plane_block(tg.voigt[2 * q], &rot[i], basis);
-                    let c2 = crystal_plane_block(tg.voigt[2 * q + 1], &rot[j], basis);
-                    let sum = std::array::from_fn(|e| c[e] + c2[e]);
-                    let Stiffness::Tensor { t: basis, k, k_inv } =
-                        Stiffness::from_compliance(sum, basis, a)
-                    else {
-                        unreachable!("from_compliance gives a tensor")
-                    };
-                    for a in 0..2 {
-                        for c in 0..3 {
-                            tg.basis[a][c][q] = basis[a].to_array()[c];
-                        }
-                        for e in 0..2 {
-                            (tg.k[a][e][q], tg.k_inv[a][e][q]) = (k[a][e], k_inv[a][e]);
-                        }
-                    }
-                }
             }
             // The padding lanes: zero velocity, history and normal force (so zero force).
             let tg = &mut *scratch;
@@ -545,11 +531,6 @@ fn chunk_with<const MODE: u8, const K: usize>(
                 tg.f_n[q] = 0.0;
                 for c in 0..3 {
                     (tg.v[c][q], tg.xi[c][q]) = (0.0, 0.0);
-                }
-                for a in 0..2 {
-                    for e in 0..2 {
-                        (tg.k[a][e][q], tg.k_inv[a][e][q]) = (1.0, 1.0);
-                    }
                 }
             }
             // The law four contacts at a time.
@@ -563,11 +544,34 @@ fn chunk_with<const MODE: u8, const K: usize>(
                     |a: &[f64; PAIR_CHUNK]| -> Lanes { a[r.clone()].try_into().expect("four") };
                 let three = |a: &[[f64; PAIR_CHUNK]; 3]| -> Lanes3 { a.each_ref().map(four) };
                 let k_t = if tensor {
-                    StiffnessLanes::Tensor {
-                        t: tg.basis.each_ref().map(three),
-                        k: tg.k.each_ref().map(|row| row.each_ref().map(four)),
-                        k_inv: tg.k_inv.each_ref().map(|row| row.each_ref().map(four)),
+                    // The operations of `contact_stiffness`, four contacts at a time; padding
+                    // lanes (no contact) take identity rotations and compliances, and a zero
+                    // contact radius (zero overlap), so a zero force.
+                    let (re, delta) = (four(&b.r_eff), four(&b.overlap));
+                    let a: Lanes = std::array::from_fn(|l| (re[l] * delta[l]).sqrt());
+                    let valid = (m - g).min(4);
+                    let pair = |l: usize| {
+                        let s = f.slot[g + l] as usize;
+                        (owners[s] as usize, partners[s] as usize)
+                    };
+                    let rots = [
+                        matrix_lanes((0..valid).map(|l| &rot[pair(l).0])),
+                        matrix_lanes((0..valid).map(|l| &rot[pair(l).1])),
+                    ];
+                    let mut voigt = [[[0.0; 4]; 6]; 2];
+                    for l in 0..4 {
+                        for (body, v) in voigt.iter_mut().enumerate() {
+                            // (Padding lanes: the identity.)
+                            let c = match l < valid {
+                                true => tg.voigt[2 * (g + l) + body],
+                                false => [1.0, 1.0, 1.0, 0.0, 0.0, 0.0],
+                            };
+                            for (e, x) in c.into_iter().enumerate() {
+                                v[e][l] = x;
+                            }
+                        }
                     }
+                    tensor_four(&three(&b.normal), &rots, &voigt, &a)
                 } else {
                     // Mindlin's 8 G* a, as `contact_stiffness` computes it.
                     let (re, delta) = (four(&b.r_eff), four(&b.overlap));

@@ -30,6 +30,7 @@
 //! only, by the frictionless code path.
 
 mod batch;
+mod lanes;
 mod pair;
 mod pass2;
 mod segments;

@@ -8,6 +8,7 @@
 
 use glam::{DMat3, DVec3};
 
+use super::lanes::{dot, lanes, mat_vec, Lanes, Lanes3, RotationLanes};
 use super::segments::Sink;
 use crate::particles::Particles;
 use crate::reuse::{lookup_point, CrystalModulusCache, StickCache};
@@ -192,11 +193,6 @@ impl<'a> TangentInput<'a> {
     }
 }
 
-/// Four lanes of numbers, one contact per lane.
-pub(super) type Lanes = [f64; 4];
-/// Four lanes of vectors (component, lane).
-pub(super) type Lanes3 = [Lanes; 3];
-
 /// Four contacts' stiffnesses: Mindlin's scalars, or tensors on tangent bases (the fields of
 /// [`crate::world::friction::Stiffness`], lane by lane).
 #[derive(Clone, Copy)]
@@ -210,16 +206,6 @@ pub(super) enum StiffnessLanes {
     },
 }
 
-#[inline(always)]
-fn lanes(f: impl FnMut(usize) -> f64) -> Lanes {
-    std::array::from_fn(f)
-}
-
-#[inline(always)]
-fn dot(a: &Lanes3, b: &Lanes3) -> Lanes {
-    lanes(|l| (a[0][l] * b[0][l]) + (a[1][l] * b[1][l]) + (a[2][l] * b[2][l]))
-}
-
 /// A 2 × 2 matrix on the basis `t` applied to `x`, lane by lane (`friction::on_basis`).
 #[inline(always)]
 fn on_basis(t: &[Lanes3; 2], m: &[[Lanes; 2]; 2], x: &Lanes3) -> Lanes3 {
@@ -230,6 +216,70 @@ fn on_basis(t: &[Lanes3; 2], m: &[[Lanes; 2]; 2], x: &Lanes3) -> Lanes3 {
                 + t[1][c][l] * (m[1][0][l] * x1[l] + m[1][1][l] * x2[l])
         })
     })
+}
+
+/// Four contacts' crystal compliances, lane by lane: Voigt component (11, 22, 33, 23, 13, 12, as
+/// `contact_table::stick::from_voigt`), lane.
+pub(super) type VoigtLanes = [Lanes; 6];
+
+/// Four contacts' tensor stiffnesses with the operations of `friction::contact_stiffness` for two
+/// crystals, lane by lane (so the same bits as one contact at a time): the tangent basis
+/// `n.any_orthonormal_pair()` of each normal `n`, each body's tangential compliance block on it
+/// (`friction::crystal_plane_block` of its crystal-from-global rotation `rot[body]` and
+/// crystal-frame compliance `voigt[body]`), their sum, and `Stiffness::from_compliance` at
+/// contact radius `a`.
+#[inline(always)]
+pub(super) fn tensor_four(
+    n: &Lanes3,
+    rot: &[RotationLanes; 2],
+    voigt: &[VoigtLanes; 2],
+    a: &Lanes,
+) -> StiffnessLanes {
+    // glam's `any_orthonormal_pair` (Duff et al. 2017), operation for operation.
+    let [nx, ny, nz] = n;
+    let mut t = [[[0.0; 4]; 3]; 2];
+    for l in 0..4 {
+        let sign = nz[l].signum();
+        let inv = -1.0 / (sign + nz[l]);
+        let b = nx[l] * ny[l] * inv;
+        t[0][0][l] = 1.0 + sign * nx[l] * nx[l] * inv;
+        t[0][1][l] = sign * b;
+        t[0][2][l] = -sign * nx[l];
+        t[1][0][l] = b;
+        t[1][1][l] = sign + ny[l] * ny[l] * inv;
+        t[1][2][l] = -ny[l];
+    }
+    let b1 = plane_block_four(&rot[0], &voigt[0], &t);
+    let b2 = plane_block_four(&rot[1], &voigt[1], &t);
+    // `Stiffness::from_compliance` of the sum.
+    let mut k = [[[0.0; 4]; 2]; 2];
+    let mut k_inv = [[[0.0; 4]; 2]; 2];
+    for l in 0..4 {
+        let (c11, c12, c22) = (
+            b1[0][l] + b2[0][l],
+            b1[1][l] + b2[1][l],
+            b1[2][l] + b2[2][l],
+        );
+        let det = c11 * c22 - c12 * c12;
+        let s = 2.0 * a[l] / det;
+        let h = 1.0 / (2.0 * a[l]);
+        (k[0][0][l], k[0][1][l]) = (c22 * s, -c12 * s);
+        (k[1][0][l], k[1][1][l]) = (-c12 * s, c11 * s);
+        (k_inv[0][0][l], k_inv[0][1][l]) = (c11 * h, c12 * h);
+        (k_inv[1][0][l], k_inv[1][1][l]) = (c12 * h, c22 * h);
+    }
+    StiffnessLanes::Tensor { t, k, k_inv }
+}
+
+/// `friction::crystal_plane_block` for four contacts: [(R t_a)·C(R t_b)] for (a, b) = (1, 1),
+/// (1, 2), (2, 2), lane by lane.
+#[inline(always)]
+fn plane_block_four(r: &RotationLanes, v: &VoigtLanes, t: &[Lanes3; 2]) -> [Lanes; 3] {
+    let [c11, c22, c33, c23, c13, c12] = *v;
+    let c = [[c11, c12, c13], [c12, c22, c23], [c13, c23, c33]];
+    let (u1, u2) = (mat_vec(r, &t[0]), mat_vec(r, &t[1]));
+    let (c1, c2) = (mat_vec(&c, &u1), mat_vec(&c, &u2));
+    [dot(&u1, &c1), dot(&u1, &c2), dot(&u2, &c2)]
 }
 
 /// `friction::tangential_force` for four contacts at once, with the same operations lane by
@@ -292,7 +342,80 @@ pub(super) fn tangential_four(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::friction::{tangential_force, Stiffness};
+    use crate::world::friction::{crystal_plane_block, tangential_force, Stiffness};
+
+    /// Four contacts' tensor stiffnesses at once are each contact's `contact_stiffness` to the
+    /// bit: normals in both hemispheres (the basis's sign), random rotations and symmetric
+    /// compliances, contact radii over two decades.
+    #[test]
+    fn four_tensor_stiffnesses_equal_four_single_contacts() {
+        let mut rng = crate::test_support::uniform(0x9e37_79b9_7f4a_7c15);
+        let mut u = move || rng() - 0.5;
+        let normals = [
+            DVec3::new(u(), u(), 0.3).normalize(),
+            DVec3::new(u(), u(), -0.7).normalize(),
+            DVec3::NEG_Z,
+            DVec3::new(u(), u(), u()).normalize(),
+        ];
+        let rotation = |u: &mut dyn FnMut() -> f64| {
+            DMat3::from_quat(glam::DQuat::from_xyzw(u(), u(), u(), u()).normalize())
+        };
+        let rot: [[DMat3; 4]; 2] =
+            std::array::from_fn(|_| std::array::from_fn(|_| rotation(&mut u)));
+        // Diagonally dominant, so positive definite (1/Pa).
+        let voigt: [[[f64; 6]; 4]; 2] = std::array::from_fn(|_| {
+            std::array::from_fn(|_| {
+                let d = |u: &mut dyn FnMut() -> f64| (3.0 + u()) * 1e-12;
+                let o = |u: &mut dyn FnMut() -> f64| u() * 0.5e-12;
+                [
+                    d(&mut u),
+                    d(&mut u),
+                    d(&mut u),
+                    o(&mut u),
+                    o(&mut u),
+                    o(&mut u),
+                ]
+            })
+        });
+        let a: Lanes = [1e-6, 3e-5, 1e-4, 2e-5];
+        let to3 = |v: [DVec3; 4]| -> Lanes3 {
+            std::array::from_fn(|c| std::array::from_fn(|l| v[l].to_array()[c]))
+        };
+        let rot_lanes = rot.map(|r| {
+            std::array::from_fn(|col| {
+                std::array::from_fn(|c| std::array::from_fn(|l| r[l].col(col)[c]))
+            })
+        });
+        let voigt_lanes = voigt.map(|v| std::array::from_fn(|e| std::array::from_fn(|l| v[l][e])));
+        let StiffnessLanes::Tensor { t, k, k_inv } =
+            tensor_four(&to3(normals), &rot_lanes, &voigt_lanes, &a)
+        else {
+            panic!("a tensor")
+        };
+        for l in 0..4 {
+            let (t1, t2) = normals[l].any_orthonormal_pair();
+            let c1 = crystal_plane_block(voigt[0][l], &rot[0][l], [t1, t2]);
+            let c2 = crystal_plane_block(voigt[1][l], &rot[1][l], [t1, t2]);
+            let sum = std::array::from_fn(|e| c1[e] + c2[e]);
+            let Stiffness::Tensor {
+                t: ts,
+                k: ks,
+                k_inv: kis,
+            } = Stiffness::from_compliance(sum, [t1, t2], a[l])
+            else {
+                panic!("a tensor")
+            };
+            for x in 0..2 {
+                for c in 0..3 {
+                    assert_eq!(t[x][c][l].to_bits(), ts[x].to_array()[c].to_bits(), "basis");
+                }
+                for y in 0..2 {
+                    assert_eq!(k[x][y][l].to_bits(), ks[x][y].to_bits(), "stiffness");
+                    assert_eq!(k_inv[x][y][l].to_bits(), kis[x][y].to_bits(), "inverse");
+                }
+            }
+        }
+    }
 
     /// Four contacts at once give each contact's scalar law to the bit: sticking, sliding
     /// (capped), a history out of the plane, a zero lane; scalar and tensor stiffnesses.
