@@ -210,12 +210,14 @@ pub(super) enum StiffnessLanes {
 #[inline(always)]
 fn on_basis(t: &[Lanes3; 2], m: &[[Lanes; 2]; 2], x: &Lanes3) -> Lanes3 {
     let (x1, x2) = (dot(&t[0], x), dot(&t[1], x));
-    std::array::from_fn(|c| {
-        lanes(|l| {
-            t[0][c][l] * (m[0][0][l] * x1[l] + m[0][1][l] * x2[l])
-                + t[1][c][l] * (m[1][0][l] * x1[l] + m[1][1][l] * x2[l])
-        })
-    })
+    let mut out = [[0.0; 4]; 3];
+    for c in 0..3 {
+        for l in 0..4 {
+            out[c][l] = t[0][c][l] * (m[0][0][l] * x1[l] + m[0][1][l] * x2[l])
+                + t[1][c][l] * (m[1][0][l] * x1[l] + m[1][1][l] * x2[l]);
+        }
+    }
+    out
 }
 
 /// Four contacts' crystal compliances, lane by lane: Voigt component (11, 22, 33, 23, 13, 12, as
