@@ -225,7 +225,7 @@ impl Stiffness {
     #[inline(always)]
     pub(crate) fn apply_inverse(&self, f: DVec3) -> DVec3 {
         match *self {
-            Stiffness::Scalar(k) => f / k,
+            Stiffness::Scalar(k) => f * (1.0 / k),
             Stiffness::Tensor { t, k_inv, .. } => on_basis(t, k_inv, f),
         }
     }
@@ -253,15 +253,16 @@ pub(crate) fn tangential_force(
 ) -> (DVec3, DVec3) {
     let vt = v - n * v.dot(n);
     let mut x = xi - n * xi.dot(n);
-    let (before, after) = (xi.length(), x.length());
-    if after > 0.0 {
-        x *= before / after;
+    // Turned into the plane with its length kept: |ξ| / |x| as one root.
+    let (before2, after2) = (xi.length_squared(), x.length_squared());
+    if after2 > 0.0 {
+        x *= (before2 / after2).sqrt();
     }
     x += vt * dt;
     let mut f = -k_t.apply(x) - vt * gamma_t;
-    let magnitude = f.length();
-    if magnitude > cap {
-        f *= cap / magnitude;
+    let magnitude2 = f.length_squared();
+    if magnitude2 > cap * cap {
+        f *= cap / magnitude2.sqrt();
         x = -k_t.apply_inverse(f + vt * gamma_t);
     }
     (f, x)
@@ -283,11 +284,11 @@ pub(crate) fn contact_stiffness(
 ) -> Stiffness {
     let a = (r_eff * delta).sqrt();
     match (t1, t2) {
-        (Tangential::Mindlin { compliance: c1 }, None) => Stiffness::Scalar(8.0 * a / c1),
+        (Tangential::Mindlin { compliance: c1 }, None) => Stiffness::Scalar(a * (8.0 / c1)),
         (
             Tangential::Mindlin { compliance: c1 },
             Some((Tangential::Mindlin { compliance: c2 }, _)),
-        ) => Stiffness::Scalar(8.0 * a / (c1 + c2)),
+        ) => Stiffness::Scalar(a * (8.0 / (c1 + c2))),
         _ => {
             let (t1_, t2_) = n.any_orthonormal_pair();
             let t = [t1_, t2_];

@@ -575,9 +575,9 @@ fn chunk_with<const MODE: u8, const K: usize>(
                 } else {
                     // Mindlin's 8 G* a, as `contact_stiffness` computes it.
                     let (re, delta) = (four(&b.r_eff), four(&b.overlap));
-                    let c2 = compliance + compliance;
+                    let per_radius = 8.0 / (compliance + compliance);
                     StiffnessLanes::Scalar(std::array::from_fn(|l| {
-                        8.0 * (re[l] * delta[l]).sqrt() / c2
+                        (re[l] * delta[l]).sqrt() * per_radius
                     }))
                 };
                 let fn4 = four(&tg.f_n);

@@ -302,17 +302,16 @@ pub(super) fn tangential_four(
     let vt: Lanes3 = std::array::from_fn(|c| lanes(|l| v[c][l] - n[c][l] * vn[l]));
     let xn = dot(xi, n);
     let mut x: Lanes3 = std::array::from_fn(|c| lanes(|l| xi[c][l] - n[c][l] * xn[l]));
-    let before = dot(xi, xi).map(f64::sqrt);
-    let after = dot(&x, &x).map(f64::sqrt);
-    let scale = lanes(|l| before[l] / after[l]);
+    let (before2, after2) = (dot(xi, xi), dot(&x, &x));
+    let scale = lanes(|l| (before2[l] / after2[l]).sqrt());
     for c in &mut x {
-        *c = lanes(|l| {
-            if after[l] > 0.0 {
+        for l in 0..4 {
+            c[l] = if after2[l] > 0.0 {
                 c[l] * scale[l]
             } else {
                 c[l]
-            }
-        });
+            };
+        }
     }
     for (c, w) in x.iter_mut().zip(&vt) {
         *c = lanes(|l| c[l] + w[l] * dt);
@@ -322,21 +321,28 @@ pub(super) fn tangential_four(
         StiffnessLanes::Tensor { t, k, .. } => on_basis(t, k, &x),
     };
     let mut f: Lanes3 = std::array::from_fn(|c| lanes(|l| -spring[c][l] - vt[c][l] * gamma_t));
-    let magnitude = dot(&f, &f).map(f64::sqrt);
+    let magnitude2 = dot(&f, &f);
     // Coulomb's cap, computed for every lane and selected (no branch: which contacts slide is
     // unpredictable).
-    let capped: [bool; 4] = std::array::from_fn(|l| magnitude[l] > cap[l]);
-    let ratio = lanes(|l| cap[l] / magnitude[l]);
+    let capped: [bool; 4] = std::array::from_fn(|l| magnitude2[l] > cap[l] * cap[l]);
+    let ratio = lanes(|l| cap[l] / magnitude2[l].sqrt());
     for c in &mut f {
-        *c = lanes(|l| if capped[l] { c[l] * ratio[l] } else { c[l] });
+        for l in 0..4 {
+            c[l] = if capped[l] { c[l] * ratio[l] } else { c[l] };
+        }
     }
     let loaded: Lanes3 = std::array::from_fn(|c| lanes(|l| f[c][l] + vt[c][l] * gamma_t));
     let back = match k_t {
-        StiffnessLanes::Scalar(k) => loaded.map(|c| lanes(|l| c[l] / k[l])),
+        StiffnessLanes::Scalar(k) => {
+            let inverse = lanes(|l| 1.0 / k[l]);
+            loaded.map(|c| lanes(|l| c[l] * inverse[l]))
+        }
         StiffnessLanes::Tensor { t, k_inv, .. } => on_basis(t, k_inv, &loaded),
     };
     for (c, b) in x.iter_mut().zip(&back) {
-        *c = lanes(|l| if capped[l] { -b[l] } else { c[l] });
+        for l in 0..4 {
+            c[l] = if capped[l] { -b[l] } else { c[l] };
+        }
     }
     (f, x)
 }
