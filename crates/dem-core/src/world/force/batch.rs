@@ -351,7 +351,7 @@ fn chunk_with<const MODE: u8, const K: usize>(
                     let (r1, r2) = unsafe {
                         let l = at(&f.slot, q) as usize;
                         let (i, j) = (at(owners, l) as usize, at(partners, l) as usize);
-                        (&*rot.as_ptr().add(i), &*rot.as_ptr().add(j))
+                        (rot.get_unchecked(i), rot.get_unchecked(j))
                     };
                     let [m1, m2] = Entry::<2>::keys(normal(b, q), r1, r2);
                     (b.keys[2 * q], b.keys[2 * q + 1]) = (m1, m2);
