@@ -538,63 +538,11 @@ fn chunk_with<const MODE: u8, const K: usize>(
                 Some(Tangential::Mindlin { compliance }) => *compliance,
                 _ => 0.0,
             };
-            for g in (0..m4).step_by(4) {
-                let r = g..g + 4;
-                let four =
-                    |a: &[f64; PAIR_CHUNK]| -> Lanes { a[r.clone()].try_into().expect("four") };
-                let three = |a: &[[f64; PAIR_CHUNK]; 3]| -> Lanes3 { a.each_ref().map(four) };
-                let k_t = if tensor {
-                    // The operations of `contact_stiffness`, four contacts at a time; padding
-                    // lanes (no contact) take identity rotations and compliances, and a zero
-                    // contact radius (zero overlap), so a zero force.
-                    let (re, delta) = (four(&b.r_eff), four(&b.overlap));
-                    let a: Lanes = std::array::from_fn(|l| (re[l] * delta[l]).sqrt());
-                    let valid = (m - g).min(4);
-                    let pair = |l: usize| {
-                        let s = f.slot[g + l] as usize;
-                        (owners[s] as usize, partners[s] as usize)
-                    };
-                    let rots = [
-                        matrix_lanes((0..valid).map(|l| &rot[pair(l).0])),
-                        matrix_lanes((0..valid).map(|l| &rot[pair(l).1])),
-                    ];
-                    let mut voigt = [[[0.0; 4]; 6]; 2];
-                    for l in 0..4 {
-                        for (body, v) in voigt.iter_mut().enumerate() {
-                            // (Padding lanes: the identity.)
-                            let c = match l < valid {
-                                true => tg.voigt[2 * (g + l) + body],
-                                false => [1.0, 1.0, 1.0, 0.0, 0.0, 0.0],
-                            };
-                            for (e, x) in c.into_iter().enumerate() {
-                                v[e][l] = x;
-                            }
-                        }
-                    }
-                    tensor_four(&three(&b.normal), &rots, &voigt, &a)
-                } else {
-                    // Mindlin's 8 G* a, as `contact_stiffness` computes it.
-                    let (re, delta) = (four(&b.r_eff), four(&b.overlap));
-                    let per_radius = 8.0 / (compliance + compliance);
-                    StiffnessLanes::Scalar(std::array::from_fn(|l| {
-                        (re[l] * delta[l]).sqrt() * per_radius
-                    }))
-                };
-                let fn4 = four(&tg.f_n);
-                let cap: Lanes = std::array::from_fn(|l| t.mu * fn4[l]);
-                let (ft, x) = tangential_four(
-                    &three(&b.normal),
-                    &three(&tg.v),
-                    &three(&tg.xi),
-                    &k_t,
-                    t.gamma_t,
-                    cap,
-                    t.dt,
-                );
-                for c in 0..3 {
-                    tg.f[c][r.clone()].copy_from_slice(&ft[c]);
-                    tg.x[c][r.clone()].copy_from_slice(&x[c]);
-                }
+            // (One loop per law, chosen once per chunk, so that each is compiled for its law.)
+            let pairs = (&f.slot, owners, partners);
+            match tensor {
+                true => tangential_groups::<true>(b, tg, pairs, rot, t, 0.0, m),
+                false => tangential_groups::<false>(b, tg, pairs, rot, t, compliance, m),
             }
             // Into the sums, in the pairs' order: the pair's force and torques.
             for q in 0..m {
@@ -623,6 +571,82 @@ fn chunk_with<const MODE: u8, const K: usize>(
         positive,
         contacts: m,
         refreshed,
+    }
+}
+
+/// The tangential law for a chunk's `m` contacts (padded to whole groups of four), four contacts
+/// at a time from the friction scratch `tg` and the chunk's geometry `b`, into `tg.f` and
+/// `tg.x`: a crystal's tensor stiffness (`TENSOR`, from the rotations `rot` of the contacts'
+/// pairs `(slot, owners, partners)` and the compliances in `tg.voigt`) or Mindlin's scalar of
+/// the isotropic `compliance`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn tangential_groups<const TENSOR: bool>(
+    b: &Batch,
+    tg: &mut Tangents,
+    (slot, owners, partners): (&[u8; PAIR_CHUNK], &[u32], &[u32]),
+    rot: &[DMat3],
+    t: &TangentInput,
+    compliance: f64,
+    m: usize,
+) {
+    let m4 = m.div_ceil(4) * 4;
+    for g in (0..m4).step_by(4) {
+        let r = g..g + 4;
+        let four = |a: &[f64; PAIR_CHUNK]| -> Lanes { a[r.clone()].try_into().expect("four") };
+        let three = |a: &[[f64; PAIR_CHUNK]; 3]| -> Lanes3 { a.each_ref().map(four) };
+        let k_t = if TENSOR {
+            // The operations of `contact_stiffness`, four contacts at a time; padding
+            // lanes (no contact) take identity rotations and compliances, and a zero
+            // contact radius (zero overlap), so a zero force.
+            let (re, delta) = (four(&b.r_eff), four(&b.overlap));
+            let a: Lanes = std::array::from_fn(|l| (re[l] * delta[l]).sqrt());
+            let valid = (m - g).min(4);
+            let pair = |l: usize| {
+                let s = slot[g + l] as usize;
+                (owners[s] as usize, partners[s] as usize)
+            };
+            let rots = [
+                matrix_lanes((0..valid).map(|l| &rot[pair(l).0])),
+                matrix_lanes((0..valid).map(|l| &rot[pair(l).1])),
+            ];
+            let mut voigt = [[[0.0; 4]; 6]; 2];
+            for l in 0..4 {
+                for (body, v) in voigt.iter_mut().enumerate() {
+                    // (Padding lanes: the identity.)
+                    let c = match l < valid {
+                        true => tg.voigt[2 * (g + l) + body],
+                        false => [1.0, 1.0, 1.0, 0.0, 0.0, 0.0],
+                    };
+                    for (e, x) in c.into_iter().enumerate() {
+                        v[e][l] = x;
+                    }
+                }
+            }
+            tensor_four(&three(&b.normal), &rots, &voigt, &a)
+        } else {
+            // Mindlin's 8 G* a, as `contact_stiffness` computes it.
+            let (re, delta) = (four(&b.r_eff), four(&b.overlap));
+            let per_radius = 8.0 / (compliance + compliance);
+            StiffnessLanes::Scalar(std::array::from_fn(|l| {
+                (re[l] * delta[l]).sqrt() * per_radius
+            }))
+        };
+        let fn4 = four(&tg.f_n);
+        let cap: Lanes = std::array::from_fn(|l| t.mu * fn4[l]);
+        let (ft, x) = tangential_four(
+            &three(&b.normal),
+            &three(&tg.v),
+            &three(&tg.xi),
+            &k_t,
+            t.gamma_t,
+            cap,
+            t.dt,
+        );
+        for c in 0..3 {
+            tg.f[c][r.clone()].copy_from_slice(&ft[c]);
+            tg.x[c][r.clone()].copy_from_slice(&x[c]);
+        }
     }
 }
 
