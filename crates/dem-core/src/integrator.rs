@@ -358,13 +358,99 @@ fast_or_portable! {
             }
         }
         if let Some(rt) = rt {
-            for i in 0..n {
+            // Four spheres at a time (their roots and divisions in one instruction each), the
+            // rest one at a time: the same operations either way.
+            let n4 = n / 4 * 4;
+            for i in (0..n4).step_by(4) {
+                let r = i..i + 4;
+                rotate_four(&mut q[r.clone()], &w[r.clone()], &fixed[r.clone()], &mut rt[r], dt);
+            }
+            for i in n4..n {
                 if !fixed[i] {
                     q[i] = orientation_step(q[i], w[i], dt);
                 }
                 rt[i] = glam::DMat3::from_quat(q[i]).transpose();
             }
         }
+    }
+}
+
+/// [`orientation_step`] (where not `fixed`) and the crystal-from-global rotation
+/// `DMat3::from_quat(q).transpose()` of four spheres, lane by lane with glam's operations in
+/// glam's order (so the same bits as one sphere at a time).
+#[inline(always)]
+fn rotate_four(q: &mut [DQuat], w: &[DVec3], fixed: &[bool], rt: &mut [glam::DMat3], dt: f64) {
+    type L = [f64; 4];
+    let (q, w, fixed, rt): (
+        &mut [DQuat; 4],
+        &[DVec3; 4],
+        &[bool; 4],
+        &mut [glam::DMat3; 4],
+    ) = (
+        q.try_into().expect("four"),
+        w.try_into().expect("four"),
+        fixed.try_into().expect("four"),
+        rt.try_into().expect("four"),
+    );
+    let (x1, y1, z1, w1): (L, L, L, L) = (
+        std::array::from_fn(|l| q[l].x),
+        std::array::from_fn(|l| q[l].y),
+        std::array::from_fn(|l| q[l].z),
+        std::array::from_fn(|l| q[l].w),
+    );
+    let (x0, y0, z0): (L, L, L) = (
+        std::array::from_fn(|l| w[l].x),
+        std::array::from_fn(|l| w[l].y),
+        std::array::from_fn(|l| w[l].z),
+    );
+    let w0 = 0.0;
+    // (0, ω) ⊗ q (`DQuat::mul_quat`), times ½, times dt, added to q.
+    let mut stepped = [[0.0; 4]; 4];
+    for l in 0..4 {
+        let product = [
+            w0 * x1[l] + x0[l] * w1[l] + y0[l] * z1[l] - z0[l] * y1[l],
+            w0 * y1[l] - x0[l] * z1[l] + y0[l] * w1[l] + z0[l] * x1[l],
+            w0 * z1[l] + x0[l] * y1[l] - y0[l] * x1[l] + z0[l] * w1[l],
+            w0 * w1[l] - x0[l] * x1[l] - y0[l] * y1[l] - z0[l] * z1[l],
+        ];
+        let qv = [x1[l], y1[l], z1[l], w1[l]];
+        for c in 0..4 {
+            stepped[c][l] = qv[c] + (product[c] * 0.5) * dt;
+        }
+    }
+    // `DVec4::normalize`: times the reciprocal of the root of the dot product.
+    let [sx, sy, sz, sw] = stepped;
+    let dot: L =
+        std::array::from_fn(|l| sx[l] * sx[l] + sy[l] * sy[l] + sz[l] * sz[l] + sw[l] * sw[l]);
+    let length: L = dot.map(f64::sqrt);
+    let recip: L = length.map(|x| 1.0 / x);
+    let mut out = [[0.0; 4]; 4];
+    for l in 0..4 {
+        let stepped = [
+            sx[l] * recip[l],
+            sy[l] * recip[l],
+            sz[l] * recip[l],
+            sw[l] * recip[l],
+        ];
+        let kept = [x1[l], y1[l], z1[l], w1[l]];
+        let v = if fixed[l] { kept } else { stepped };
+        for c in 0..4 {
+            out[c][l] = v[c];
+        }
+    }
+    let [x, y, z, qw] = out;
+    // `DMat3::from_quat`, transposed.
+    for l in 0..4 {
+        q[l] = DQuat::from_xyzw(x[l], y[l], z[l], qw[l]);
+        let (x2, y2, z2) = (x[l] + x[l], y[l] + y[l], z[l] + z[l]);
+        let (xx, xy, xz) = (x[l] * x2, x[l] * y2, x[l] * z2);
+        let (yy, yz, zz) = (y[l] * y2, y[l] * z2, z[l] * z2);
+        let (wx, wy, wz) = (qw[l] * x2, qw[l] * y2, qw[l] * z2);
+        rt[l] = glam::DMat3::from_cols(
+            DVec3::new(1.0 - (yy + zz), xy - wz, xz + wy),
+            DVec3::new(xy + wz, 1.0 - (xx + zz), yz - wx),
+            DVec3::new(xz - wy, yz + wx, 1.0 - (xx + yy)),
+        );
     }
 }
 
@@ -509,6 +595,62 @@ mod tests {
             b.velocity[n - 5].y = f64::NAN;
             let (ra, rb) = (step(false, &mut a), step(true, &mut b));
             assert!(ra.non_finite && rb.non_finite);
+        }
+    }
+    /// The rotation step four spheres at a time (`rotate_four`, compiled for AVX2 + FMA and
+    /// portably) gives the bits of `orientation_step` and `DMat3::from_quat(q).transpose()` one
+    /// sphere at a time: random orientations and spins over six decades (some zero, some of
+    /// negative zero components), fixed spheres, and counts that leave every remainder of four.
+    #[test]
+    fn four_spheres_rotate_as_one_sphere_at_a_time_to_the_bit() {
+        use crate::particles::Sphere;
+        use glam::DMat3;
+        let mut u = crate::test_support::uniform(0x2545_f491_4f6c_dd1du64);
+        let dt = 1e-4;
+        for n in [1usize, 7, 8, 9, 10, 43] {
+            let mut p = Particles::default();
+            for k in 0..n {
+                let mut s = Sphere::new(DVec3::ZERO, 0.01, 1000.0);
+                s.orientation =
+                    DQuat::from_xyzw(u() - 0.5, u() - 0.5, u() - 0.5, u() - 0.5).normalize();
+                s.fixed = k % 5 == 3;
+                p.push(s);
+                let scale = 10f64.powi((k % 7) as i32 - 3);
+                p.angular_velocity[k] = match k % 6 {
+                    2 => DVec3::new(0.0, -0.0, 0.0),
+                    _ => DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * scale,
+                };
+            }
+            let want: Vec<(DQuat, DMat3)> = (0..n)
+                .map(|i| {
+                    let q = match p.fixed[i] {
+                        true => p.orientation[i],
+                        false => orientation_step(p.orientation[i], p.angular_velocity[i], dt),
+                    };
+                    (q, DMat3::from_quat(q).transpose())
+                })
+                .collect();
+            let bits = |q: DQuat, m: DMat3| -> Vec<u64> {
+                q.to_array()
+                    .into_iter()
+                    .chain(m.to_cols_array())
+                    .map(f64::to_bits)
+                    .collect()
+            };
+            for portable in [false, true] {
+                let mut p = p.clone();
+                let mut rt = vec![DMat3::ZERO; n];
+                crate::team::tests_use_portable(portable);
+                rotate(&mut p, None, Some(&mut rt), dt, Exec::Rayon);
+                crate::team::tests_use_portable(false);
+                for i in 0..n {
+                    assert_eq!(
+                        bits(p.orientation[i], rt[i]),
+                        bits(want[i].0, want[i].1),
+                        "sphere {i} of {n}, portable {portable}"
+                    );
+                }
+            }
         }
     }
 
