@@ -358,8 +358,8 @@ fast_or_portable! {
             }
         }
         if let Some(rt) = rt {
-            // Four spheres at a time (their roots and divisions in one instruction each), the
-            // rest one at a time: the same operations either way.
+            // Four spheres at a time (their independent arithmetic interleaved), the rest one
+            // at a time: the same operations either way.
             let n4 = n / 4 * 4;
             for i in (0..n4).step_by(4) {
                 let r = i..i + 4;
@@ -597,6 +597,7 @@ mod tests {
             assert!(ra.non_finite && rb.non_finite);
         }
     }
+
     /// The rotation step four spheres at a time (`rotate_four`, compiled for AVX2 + FMA and
     /// portably) gives the bits of `orientation_step` and `DMat3::from_quat(q).transpose()` one
     /// sphere at a time: random orientations and spins over six decades (some zero, some of
